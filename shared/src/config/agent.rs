@@ -1,0 +1,191 @@
+//! Learning parameters of the options and the navigation agents (paper §4.2–§4.4, DESIGN §6).
+
+use super::{Invalid, Validate, non_negative, positive, within};
+use serde::{Deserialize, Serialize};
+
+/// Tabular Sarsa(λ) with replacing traces and annealed ε-greedy selection.
+/// `ε_t = ε_∞ + (ε_0 − ε_∞)·2^(−t/h)`, t counted in the learner's own primitive steps.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct SarsaParams {
+    pub lambda: f64,
+    pub alpha: f64,
+    pub gamma: f64,
+    /// ε_0.
+    pub epsilon_0: f64,
+    /// ε_∞.
+    pub epsilon_inf: f64,
+    /// h, the half-life of ε, in primitive steps.
+    pub half_life: f64,
+    /// Initial Q value of every state-action pair.
+    pub q0: f64,
+    /// Traces below this are dropped, so a long episode stays cheap.
+    pub trace_threshold: f64,
+}
+
+impl Default for SarsaParams {
+    /// The navigation learner of §4.4.
+    fn default() -> Self {
+        Self::navigation()
+    }
+}
+
+impl SarsaParams {
+    /// §4.4: λ 0.9, α 0.1, γ 1.0, Q₀ 0, ε 0.1 → 0.01, half-life 100,000 primitive steps.
+    pub fn navigation() -> Self {
+        Self {
+            lambda: 0.9,
+            alpha: 0.1,
+            gamma: 1.0,
+            epsilon_0: 0.1,
+            epsilon_inf: 0.01,
+            half_life: 100_000.0,
+            q0: 0.0,
+            trace_threshold: 1e-4,
+        }
+    }
+    /// §4.2: λ 0.9, α 0.1, γ 1.0, ε 1.0 → 0.001 with half-life 400 steps, Q₀ 0.
+    pub fn trajectory_following() -> Self {
+        Self { epsilon_0: 1.0, epsilon_inf: 0.001, half_life: 400.0, ..Self::navigation() }
+    }
+    /// §4.3: λ 0.9, α 0.1, γ 0.997, no ε-greedy, Q₀ 1.0 (optimistic).
+    pub fn hill_climbing() -> Self {
+        Self { gamma: 0.997, epsilon_0: 0.0, epsilon_inf: 0.0, q0: 1.0, ..Self::navigation() }
+    }
+    /// ε after `t` steps.
+    pub fn epsilon(&self, t: u64) -> f64 {
+        if self.half_life <= 0.0 {
+            return self.epsilon_inf;
+        }
+        self.epsilon_inf + (self.epsilon_0 - self.epsilon_inf) * (-(t as f64) / self.half_life).exp2()
+    }
+    fn check(&self, at: &str) -> Result<(), Invalid> {
+        within(&format!("{at}.lambda"), self.lambda, 0.0, 1.0)?;
+        within(&format!("{at}.alpha"), self.alpha, 0.0, 1.0)?;
+        within(&format!("{at}.gamma"), self.gamma, 0.0, 1.0)?;
+        within(&format!("{at}.epsilon_0"), self.epsilon_0, 0.0, 1.0)?;
+        within(&format!("{at}.epsilon_inf"), self.epsilon_inf, 0.0, 1.0)?;
+        non_negative(&format!("{at}.half_life"), self.half_life)?;
+        if !self.q0.is_finite() {
+            return Err(Invalid::new(format!("{at}.q0"), "is not finite", "use a finite number"));
+        }
+        non_negative(&format!("{at}.trace_threshold"), self.trace_threshold)
+    }
+}
+
+/// Trajectory-following options TF_ij (§3.3, §4.2).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct TfConfig {
+    pub sarsa: SarsaParams,
+    /// N of the Top-N state: the top three winners (§4.2).
+    pub top_n: usize,
+    /// c_TF, the weight of the corrective component of Eq. 3: 0.1 (§4.2).
+    pub c_tf: f64,
+}
+
+impl Default for TfConfig {
+    fn default() -> Self {
+        Self { sarsa: SarsaParams::trajectory_following(), top_n: 3, c_tf: 0.1 }
+    }
+}
+
+/// Hill-climbing options HC_i (§3.4, §4.3).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct HcConfig {
+    pub sarsa: SarsaParams,
+    /// N of the Top-N state: 4 (§4.3 shows n = 4).
+    pub top_n: usize,
+    /// c_w, the window of Eq. 4: 10 steps.
+    pub c_w: usize,
+    /// c_stop, the threshold of Eq. 4: 0.005.
+    pub c_stop: f64,
+    /// c_R1, the weight of Δf in Eq. 5: 10.
+    pub c_r1: f64,
+    /// c_R2, the step penalty of Eq. 5: 0.001.
+    pub c_r2: f64,
+}
+
+impl Default for HcConfig {
+    fn default() -> Self {
+        Self { sarsa: SarsaParams::hill_climbing(), top_n: 4, c_w: 10, c_stop: 0.005, c_r1: 10.0, c_r2: 0.001 }
+    }
+}
+
+/// The navigation task (§4.4).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct NavConfig {
+    pub sarsa: SarsaParams,
+    /// Reward on reaching the goal: 0.
+    pub reward_goal: f64,
+    /// Reward for a step: −1.
+    pub reward_step: f64,
+    /// Reward for a step that stalls: −6 (in place of the step's −1).
+    pub reward_stall: f64,
+    /// Primitive steps before an episode times out: 10,000 (30,000 in ACES).
+    pub timeout: u64,
+    /// Add the position tile to the state (ACES).
+    pub use_tile: bool,
+}
+
+impl Default for NavConfig {
+    fn default() -> Self {
+        Self {
+            sarsa: SarsaParams::navigation(),
+            reward_goal: 0.0,
+            reward_step: -1.0,
+            reward_stall: -6.0,
+            timeout: 10_000,
+            use_tile: false,
+        }
+    }
+}
+
+/// Everything an agent is configured with.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(default, deny_unknown_fields)]
+pub struct AgentConfig {
+    pub nav: NavConfig,
+    pub tf: TfConfig,
+    pub hc: HcConfig,
+}
+
+impl Validate for AgentConfig {
+    fn validate(&self) -> Result<(), Invalid> {
+        self.nav.sarsa.check("nav.sarsa")?;
+        self.tf.sarsa.check("tf.sarsa")?;
+        self.hc.sarsa.check("hc.sarsa")?;
+        if self.nav.timeout == 0 {
+            return Err(Invalid::new("nav.timeout", "is 0", "use a number of steps ≥ 1 (the paper: 10000)"));
+        }
+        for (f, n) in [("tf.top_n", self.tf.top_n), ("hc.top_n", self.hc.top_n)] {
+            if n == 0 || n > crate::msg::MAX_TOP_N {
+                return Err(Invalid::new(f, format!("is {n}"), format!("use 1 to {}", crate::msg::MAX_TOP_N)));
+            }
+        }
+        non_negative("tf.c_tf", self.tf.c_tf)?;
+        if self.hc.c_w == 0 {
+            return Err(Invalid::new("hc.c_w", "is 0", "use a window of at least 1 step (the paper: 10)"));
+        }
+        positive("hc.c_stop", self.hc.c_stop)?;
+        non_negative("hc.c_r1", self.hc.c_r1)?;
+        non_negative("hc.c_r2", self.hc.c_r2)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn epsilon_halves_toward_its_floor() {
+        let p = SarsaParams::trajectory_following();
+        assert_eq!(p.epsilon(0), 1.0);
+        let half = p.epsilon_inf + (p.epsilon_0 - p.epsilon_inf) / 2.0;
+        assert!((p.epsilon(400) - half).abs() < 1e-12);
+        assert!((p.epsilon(1_000_000) - p.epsilon_inf).abs() < 1e-9);
+        assert_eq!(SarsaParams::hill_climbing().epsilon(0), 0.0);
+    }
+}

@@ -1,0 +1,171 @@
+//! Growing Neural Gas parameters (Fritzke 1995; paper §2.1; DESIGN §5).
+//!
+//! Every choice that published GNGs disagree on is a field here, so two implementations can
+//! be compared like for like. `Default` is Fritzke's paper; [`GngParams::soda_laser`] holds
+//! the values of Provost's own toolkit (PLASTK `vq/gng.py`) used on laser scans.
+
+use super::{Invalid, Validate, positive, within};
+use serde::{Deserialize, Serialize};
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct GngParams {
+    /// ε_b: how far the winner moves toward the signal.
+    pub epsilon_b: f64,
+    /// ε_n: how far the winner's topological neighbours move.
+    pub epsilon_n: f64,
+    /// λ: a unit is inserted every λ signals.
+    pub lambda: u64,
+    /// α: error reduction of q and f at an insertion.
+    pub alpha: f64,
+    /// a_max: edges older than this are removed.
+    pub a_max: u32,
+    /// How all errors decay after each signal.
+    pub decay: Decay,
+    /// What is added to the winner's error.
+    pub error: ErrorMeasure,
+    /// Order of ageing the winner's edges and refreshing the s1–s2 edge.
+    pub edge_order: EdgeOrder,
+    /// The error a newly inserted unit starts with.
+    pub new_unit_error: NewUnitError,
+    /// What counts signals toward the next insertion.
+    pub insertion_counter: InsertionCounter,
+    /// Remove units left without edges (Fritzke: yes).
+    pub remove_isolated: bool,
+    /// Stop inserting at this many units.
+    pub max_units: usize,
+    /// Stop inserting while the mean error per unit is below this (PLASTK's rule); none: never.
+    pub error_threshold: Option<f64>,
+}
+
+/// Error decay after every signal.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
+pub enum Decay {
+    /// `E ← d·E` (Fritzke).
+    Multiply { d: f64 },
+    /// `E ← E − β·E` (PLASTK; the same as `Multiply { d: 1 − β }`, kept for fidelity).
+    Subtract { beta: f64 },
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ErrorMeasure {
+    /// `‖x − w_s1‖²` (Fritzke).
+    Squared,
+    /// `‖x − w_s1‖`.
+    Plain,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum EdgeOrder {
+    /// Age all of s1's edges, then set s1–s2 to age 0 (Fritzke's step order).
+    AgeThenRefresh,
+    /// Set s1–s2 to age 0 first, then age all of s1's edges (s1–s2 ends at age 1).
+    RefreshThenAge,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum NewUnitError {
+    /// `E_r = E_q` after `E_q` was reduced by α (Fritzke).
+    AlphaEq,
+    /// `E_r = (E_q + E_f) / 2`, after the reduction.
+    MeanQf,
+    /// `E_r = 0`.
+    Zero,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum InsertionCounter {
+    /// Insert when the total number of signals is a multiple of λ (Fritzke).
+    Global,
+    /// Count signals since the last insertion; signals while growth is stopped do not count.
+    SinceLast,
+}
+
+impl Default for GngParams {
+    /// Fritzke (1995), §4: λ 100, ε_b 0.2, ε_n 0.006, α 0.5, a_max 50, d 0.995.
+    fn default() -> Self {
+        Self {
+            epsilon_b: 0.2,
+            epsilon_n: 0.006,
+            lambda: 100,
+            alpha: 0.5,
+            a_max: 50,
+            decay: Decay::Multiply { d: 0.995 },
+            error: ErrorMeasure::Squared,
+            edge_order: EdgeOrder::AgeThenRefresh,
+            new_unit_error: NewUnitError::AlphaEq,
+            insertion_counter: InsertionCounter::Global,
+            remove_isolated: true,
+            max_units: 100,
+            error_threshold: None,
+        }
+    }
+}
+
+impl GngParams {
+    /// Provost's toolkit on laser scans: ε_b 0.05, ε_n 0.0006, λ 200, α 0.5, β 0.0005,
+    /// max age 100 (DESIGN §5, NOTES). Max units 100: the paper's features go past 65.
+    pub fn soda_laser() -> Self {
+        Self {
+            epsilon_b: 0.05,
+            epsilon_n: 0.0006,
+            lambda: 200,
+            alpha: 0.5,
+            a_max: 100,
+            decay: Decay::Subtract { beta: 0.0005 },
+            max_units: 100,
+            ..Self::default()
+        }
+    }
+
+    /// A named preset: `fritzke` or `soda-laser`.
+    pub fn preset(name: &str) -> Option<Self> {
+        match name {
+            "fritzke" => Some(Self::default()),
+            "soda-laser" | "soda_laser" => Some(Self::soda_laser()),
+            _ => None,
+        }
+    }
+
+    /// The per-signal error decay factor.
+    pub fn decay_factor(&self) -> f64 {
+        match self.decay {
+            Decay::Multiply { d } => d,
+            Decay::Subtract { beta } => 1.0 - beta,
+        }
+    }
+}
+
+impl Validate for GngParams {
+    fn validate(&self) -> Result<(), Invalid> {
+        within("epsilon_b", self.epsilon_b, 0.0, 1.0)?;
+        within("epsilon_n", self.epsilon_n, 0.0, 1.0)?;
+        within("alpha", self.alpha, 0.0, 1.0)?;
+        if self.lambda == 0 {
+            return Err(Invalid::new("lambda", "is 0", "use a whole number of signals ≥ 1"));
+        }
+        if self.a_max == 0 {
+            return Err(Invalid::new("a_max", "is 0", "use a whole number ≥ 1"));
+        }
+        match self.decay {
+            Decay::Multiply { d } => within("decay.multiply.d", d, 0.0, 1.0)?,
+            Decay::Subtract { beta } => within("decay.subtract.beta", beta, 0.0, 1.0)?,
+        }
+        if self.max_units < 2 || self.max_units > crate::msg::MAX_UNITS {
+            return Err(Invalid::new(
+                "max_units",
+                format!("is {}", self.max_units),
+                format!("use 2 to {} (the feature frame's capacity)", crate::msg::MAX_UNITS),
+            ));
+        }
+        if let Some(t) = self.error_threshold {
+            positive("error_threshold", t)?;
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,133 @@
+//! The robot and its world (paper §4.1, DESIGN §4).
+
+use super::{Invalid, Validate, non_negative, positive};
+use serde::{Deserialize, Serialize};
+
+/// Everything the simulator needs besides the map.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct SimConfig {
+    /// Radius of the robot's disc footprint, m. A Pioneer 2DX (0.44 × 0.38 m, Stage's
+    /// `pioneer.inc`) fits a 0.2 m disc closely enough (DESIGN §4).
+    pub robot_radius: f64,
+    /// u¹, the forward motor basis, m/s: 250 mm/s in the T-maze, 500 mm/s in ACES (§4.1, §4.4).
+    pub forward_speed: f64,
+    /// u², the turning motor basis, degrees per second: 20°/s (§4.1).
+    pub turn_rate_deg: f64,
+    /// Duration of one tick, s: the robot takes commands 10 times a second (§4.1).
+    pub tick_seconds: f64,
+    pub motor_noise: MotorNoise,
+    pub laser: LaserConfig,
+    /// Side of the square position tiles given to the agent, m (ACES: 10 m, §4.4); none by default.
+    pub tile_size: Option<f64>,
+}
+
+impl Default for SimConfig {
+    fn default() -> Self {
+        Self {
+            robot_radius: 0.2,
+            forward_speed: 0.25,
+            turn_rate_deg: 20.0,
+            tick_seconds: 0.1,
+            motor_noise: MotorNoise::default(),
+            laser: LaserConfig::default(),
+            tile_size: None,
+        }
+    }
+}
+
+impl SimConfig {
+    /// u², rad/s.
+    pub fn turn_rate(&self) -> f64 {
+        self.turn_rate_deg.to_radians()
+    }
+}
+
+impl Validate for SimConfig {
+    fn validate(&self) -> Result<(), Invalid> {
+        positive("robot_radius", self.robot_radius)?;
+        positive("forward_speed", self.forward_speed)?;
+        positive("turn_rate_deg", self.turn_rate_deg)?;
+        positive("tick_seconds", self.tick_seconds)?;
+        if let Some(t) = self.tile_size {
+            positive("tile_size", t)?;
+        }
+        self.motor_noise.validate()?;
+        self.laser.validate()
+    }
+}
+
+/// Eq. 6: `v̂ ~ N(v, k_vv|v| + k_vω|ω|)`, `ω̂ ~ N(ω, k_ωv|v| + k_ωω|ω|)`, the second argument a
+/// standard deviation, in SI units (m/s, rad/s). The paper's constants are (0.1, 0.1, 0.2, 0.1).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct MotorNoise {
+    /// Off gives exact motion (for tests).
+    pub enabled: bool,
+    pub k_vv: f64,
+    pub k_vw: f64,
+    pub k_wv: f64,
+    pub k_ww: f64,
+}
+
+impl Default for MotorNoise {
+    fn default() -> Self {
+        Self { enabled: true, k_vv: 0.1, k_vw: 0.1, k_wv: 0.2, k_ww: 0.1 }
+    }
+}
+
+impl Validate for MotorNoise {
+    fn validate(&self) -> Result<(), Invalid> {
+        non_negative("motor_noise.k_vv", self.k_vv)?;
+        non_negative("motor_noise.k_vw", self.k_vw)?;
+        non_negative("motor_noise.k_wv", self.k_wv)?;
+        non_negative("motor_noise.k_ww", self.k_ww)
+    }
+}
+
+/// The laser rangefinder: 180 beams (fixed by the message layout) over `fov_deg`, spaced as
+/// Stage spaces them, `fov / (n − 1)`, end beams at ±fov/2 (§4.1; Stage `model_ranger.cc`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct LaserConfig {
+    /// Field of view, degrees: the forward semicircle.
+    pub fov_deg: f64,
+    /// Maximum range, m: 8000 mm; a miss reads this (§4.1).
+    pub max_range: f64,
+    /// "Alternately adding Gaussian error and rounding", applied per beam, in order (§4.1).
+    pub noise: Vec<NoiseStage>,
+}
+
+impl Default for LaserConfig {
+    fn default() -> Self {
+        Self {
+            fov_deg: 180.0,
+            max_range: 8.0,
+            noise: vec![NoiseStage { sigma: 0.005, round_to: 0.001 }, NoiseStage { sigma: 0.01, round_to: 0.01 }],
+        }
+    }
+}
+
+impl Validate for LaserConfig {
+    fn validate(&self) -> Result<(), Invalid> {
+        positive("laser.fov_deg", self.fov_deg)?;
+        if self.fov_deg > 360.0 {
+            return Err(Invalid::new("laser.fov_deg", format!("is {}", self.fov_deg), "use at most 360"));
+        }
+        positive("laser.max_range", self.max_range)?;
+        for (i, s) in self.noise.iter().enumerate() {
+            non_negative(&format!("laser.noise[{i}].sigma"), s.sigma)?;
+            non_negative(&format!("laser.noise[{i}].round_to"), s.round_to)?;
+        }
+        Ok(())
+    }
+}
+
+/// One stage of laser noise: add `N(0, sigma)`, then round to a multiple of `round_to`
+/// (0 means no rounding). Metres.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NoiseStage {
+    pub sigma: f64,
+    pub round_to: f64,
+}
