@@ -1,0 +1,1 @@
+//! SODA's learning agents, as a pure, deterministic library (DESIGN §6).

@@ -1,0 +1,3 @@
+//! One module per `soda` subcommand: its clap arguments and its `run`.
+
+pub mod config;

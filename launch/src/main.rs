@@ -1,0 +1,25 @@
+//! `soda`: the one command users type.
+
+use anyhow::Result;
+use clap::{Parser, Subcommand};
+use soda_launch::cmd;
+
+/// SODA: Self-Organizing Distinctive-state Abstraction, after Provost, Kuipers and Miikkulainen.
+#[derive(Debug, Parser)]
+#[command(name = "soda", version, about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Config files: print the paper's defaults.
+    Config(cmd::config::Args),
+}
+
+fn main() -> Result<()> {
+    match Cli::parse().command {
+        Command::Config(a) => cmd::config::run(a),
+    }
+}

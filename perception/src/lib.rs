@@ -1,0 +1,1 @@
+//! SODA's perception, as a pure, deterministic library (DESIGN §5).
