@@ -4,3 +4,5 @@
 //! (`soda-sim`, `soda-perception`, `soda-agent`) are pure and deterministic.
 
 pub mod cmd;
+pub mod plot;
+pub mod stats;
