@@ -5,6 +5,7 @@
 //! - [`bar_chart`]: grouped bars with ±1 s.e. error bars, one panel per measure (Figs. 3, 5);
 //! - [`polar_prototypes`]: laser prototypes in polar form, robot at the origin facing up, the
 //!   8 m semicircle of the laser's range (Fig. 2);
+//! - [`map_overlay`]: end points and routes over a map's walls (Figs. 4, 7).
 //!
 //! A figure is described once by a [`Figure`] and drawn on any plotters backend, so the SVG
 //! and the PNG are the same picture.
@@ -449,6 +450,157 @@ impl Figure for PolarPrototypes {
     }
 }
 
+// ---------------------------------------------------------------------------------------------
+// Map overlays (Figs. 4, 7)
+// ---------------------------------------------------------------------------------------------
+
+/// A set of points drawn in one colour with one label.
+#[derive(Debug, Clone)]
+pub struct PointSet {
+    pub label: String,
+    pub points: Vec<(f64, f64)>,
+}
+
+/// A route: the robot's path, with a triangle pointing along the heading at the start of each
+/// high-level action (Fig. 7).
+#[derive(Debug, Clone)]
+pub struct Route {
+    pub label: String,
+    pub path: Vec<(f64, f64)>,
+    /// `(x, y, θ)` where each action started.
+    pub decisions: Vec<(f64, f64, f64)>,
+}
+
+/// One map with what is drawn over it.
+#[derive(Debug, Clone)]
+pub struct MapPanel {
+    pub title: String,
+    /// Wall segments, m.
+    pub walls: Vec<[(f64, f64); 2]>,
+    /// `(min_x, min_y, max_x, max_y)` of the map, m.
+    pub bounds: (f64, f64, f64, f64),
+    /// Start places, drawn as open circles.
+    pub places: Vec<(f64, f64)>,
+    /// Goal regions, drawn as shaded rectangles `(min_x, min_y, max_x, max_y)`.
+    pub goals: Vec<(f64, f64, f64, f64)>,
+    pub point_sets: Vec<PointSet>,
+    pub routes: Vec<Route>,
+}
+
+/// Map panels stacked top to bottom, each drawn to scale (1 m is as long across as up).
+#[derive(Debug, Clone)]
+pub struct MapOverlay {
+    pub title: String,
+    pub panels: Vec<MapPanel>,
+}
+
+/// Writes a [`MapOverlay`].
+pub fn map_overlay(stem: &Path, fig: &MapOverlay) -> Result<Written, PlotError> {
+    write_figure(stem, fig)
+}
+
+/// Pixels per metre of a map panel so the larger side of the map is about 860 px.
+fn map_scale(b: (f64, f64, f64, f64)) -> f64 {
+    let w = (b.2 - b.0).max(1e-3);
+    let h = (b.3 - b.1).max(1e-3);
+    (860.0 / w).min(700.0 / h)
+}
+
+impl MapOverlay {
+    fn panel_height(&self) -> u32 {
+        self.panels
+            .iter()
+            .map(|p| {
+                let b = p.bounds;
+                ((b.3 - b.1) * map_scale(b)) as u32 + 110
+            })
+            .max()
+            .unwrap_or(300)
+    }
+}
+
+impl Figure for MapOverlay {
+    fn size(&self) -> (u32, u32) {
+        (960, 50 + self.panel_height() * self.panels.len().max(1) as u32)
+    }
+    fn check(&self) -> Result<(), String> {
+        if self.panels.is_empty() {
+            return Err("no panels".into());
+        }
+        if let Some(p) = self.panels.iter().find(|p| p.walls.is_empty()) {
+            return Err(format!("panel `{}` has no walls", p.title));
+        }
+        Ok(())
+    }
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), DrawError>
+    where
+        DB::ErrorType: 'static,
+    {
+        root.fill(&WHITE)?;
+        let root = root.titled(&self.title, (FONT, 24))?;
+        for (p, area) in self.panels.iter().zip(root.split_evenly((self.panels.len(), 1))) {
+            let b = p.bounds;
+            let k = map_scale(b);
+            // Margins that keep the axes to scale: the plot is exactly k px per metre.
+            let (aw, ah) = area.dim_in_pixel();
+            let pw = ((b.2 - b.0) * k) as u32;
+            let ph = ((b.3 - b.1) * k) as u32;
+            let side = aw.saturating_sub(pw + 60) / 2;
+            let extra = ah.saturating_sub(ph + 80);
+            let area = area.margin(extra / 2, extra - extra / 2, side, side);
+            let pad = 0.02 * (b.2 - b.0).max(b.3 - b.1);
+            let mut chart = ChartBuilder::on(&area)
+                .caption(&p.title, (FONT, 18))
+                .x_label_area_size(30)
+                .y_label_area_size(30)
+                .build_cartesian_2d(b.0 - pad..b.2 + pad, b.1 - pad..b.3 + pad)?;
+            chart
+                .configure_mesh()
+                .disable_mesh()
+                .label_style((FONT, 13))
+                .x_label_formatter(&|v| tick(*v))
+                .y_label_formatter(&|v| tick(*v))
+                .draw()?;
+            chart.draw_series(
+                p.goals.iter().map(|g| Rectangle::new([(g.0, g.1), (g.2, g.3)], RGBColor(44, 160, 44).mix(0.2).filled())),
+            )?;
+            chart.draw_series(p.walls.iter().map(|w| PathElement::new(vec![w[0], w[1]], BLACK.stroke_width(2))))?;
+            for (i, set) in p.point_sets.iter().enumerate() {
+                let col = colour(i);
+                chart
+                    .draw_series(set.points.iter().map(|&q| Cross::new(q, 4, col.stroke_width(2))))?
+                    .label(&set.label)
+                    .legend(move |(x, y)| Cross::new((x + 6, y), 4, col.stroke_width(2)));
+            }
+            for (i, r) in p.routes.iter().enumerate() {
+                let col = colour(p.point_sets.len() + i);
+                chart
+                    .draw_series(std::iter::once(PathElement::new(r.path.clone(), col.stroke_width(2))))?
+                    .label(&r.label)
+                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], col.stroke_width(2)));
+                // A triangle per decision, its tip along the heading; sized in metres so it
+                // scales with the map.
+                let s = 0.18 * (b.2 - b.0).max(b.3 - b.1) / 10.0;
+                chart.draw_series(r.decisions.iter().map(|&(x, y, th)| {
+                    let pt = |a: f64, d: f64| (x + d * (th + a).cos(), y + d * (th + a).sin());
+                    Polygon::new(vec![pt(0.0, 1.3 * s), pt(2.4, 0.9 * s), pt(-2.4, 0.9 * s)], BLACK.filled())
+                }))?;
+            }
+            chart.draw_series(p.places.iter().map(|&q| Circle::new(q, 7, BLACK.stroke_width(2))))?;
+            if !p.point_sets.is_empty() || !p.routes.is_empty() {
+                chart
+                    .configure_series_labels()
+                    .position(SeriesLabelPosition::LowerRight)
+                    .background_style(WHITE.mix(0.85))
+                    .border_style(BLACK)
+                    .label_font((FONT, 14))
+                    .draw()?;
+            }
+        }
+        Ok(())
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -544,6 +696,41 @@ mod tests {
             ],
         };
         let w = bar_chart(&dir.path().join("sub/bars"), &fig).unwrap();
+        check_written(&w, fig.size());
+    }
+
+    fn tmaze_walls() -> Vec<[(f64, f64); 2]> {
+        let poly = [(0.0, 6.0), (10.0, 6.0), (10.0, 4.0), (6.0, 4.0), (6.0, 0.0), (4.0, 0.0), (4.0, 4.0), (0.0, 4.0)];
+        (0..poly.len()).map(|i| [poly[i], poly[(i + 1) % poly.len()]]).collect()
+    }
+
+    #[test]
+    fn map_overlay_writes_svg_and_png() {
+        let dir = tempfile::tempdir().unwrap();
+        let base = MapPanel {
+            title: "end points".into(),
+            walls: tmaze_walls(),
+            bounds: (0.0, 0.0, 10.0, 6.0),
+            places: vec![(0.6, 5.0), (9.4, 5.0), (5.0, 3.4)],
+            goals: vec![(4.0, 0.0, 6.0, 1.0)],
+            point_sets: vec![
+                PointSet { label: "from top left".into(), points: (0..20).map(|i| (3.0 + 0.1 * i as f64, 5.0 + 0.02 * i as f64)).collect() },
+                PointSet { label: "from stem".into(), points: vec![(5.0, 1.0), (5.2, 1.1)] },
+            ],
+            routes: vec![],
+        };
+        let route = MapPanel {
+            title: "route".into(),
+            point_sets: vec![],
+            routes: vec![Route {
+                label: "options agent".into(),
+                path: vec![(1.0, 5.0), (3.0, 5.0), (5.0, 5.0), (5.0, 3.0), (5.0, 0.5)],
+                decisions: vec![(1.0, 5.0, 0.0), (5.0, 5.0, -std::f64::consts::FRAC_PI_2)],
+            }],
+            ..base.clone()
+        };
+        let fig = MapOverlay { title: "Overlay".into(), panels: vec![base, route] };
+        let w = map_overlay(&dir.path().join("overlay"), &fig).unwrap();
         check_written(&w, fig.size());
     }
 
