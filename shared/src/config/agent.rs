@@ -21,6 +21,21 @@ pub struct SarsaParams {
     pub q0: f64,
     /// Traces below this are dropped, so a long episode stays cheap.
     pub trace_threshold: f64,
+    /// How traces decay after a decision that lasted k primitive steps (SMDP updates).
+    pub trace_decay: TraceDecay,
+}
+
+/// The decay of eligibility traces after a temporally extended decision of k steps.
+/// Both reduce to the flat `λγ` when k = 1; they differ for options (with γ = 1, the
+/// navigation setting, `PerStep` gives λ^k and `PerDecision` gives λ).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum TraceDecay {
+    /// `(λγ)^k`: as if λγ applied at every primitive step the option took.
+    #[default]
+    PerStep,
+    /// `λ·γ^k`: λ once per decision, γ per step (BURLAP's `SarsaLam`).
+    PerDecision,
 }
 
 impl Default for SarsaParams {
@@ -42,6 +57,7 @@ impl SarsaParams {
             half_life: 100_000.0,
             q0: 0.0,
             trace_threshold: 1e-4,
+            trace_decay: TraceDecay::PerStep,
         }
     }
     /// §4.2: λ 0.9, α 0.1, γ 1.0, ε 1.0 → 0.001 with half-life 400 steps, Q₀ 0.
@@ -82,11 +98,15 @@ pub struct TfConfig {
     pub top_n: usize,
     /// c_TF, the weight of the corrective component of Eq. 3: 0.1 (§4.2).
     pub c_tf: f64,
+    /// Also terminate (β = 1) on a stalled step. Not in Eq. 1: our reading. A robot that
+    /// drives into a wall sees the same scan every tick, so under Eq. 1 alone its TF option
+    /// (and the open-loop macro) would never end and the episode would run to its timeout.
+    pub stall_terminates: bool,
 }
 
 impl Default for TfConfig {
     fn default() -> Self {
-        Self { sarsa: SarsaParams::trajectory_following(), top_n: 3, c_tf: 0.1 }
+        Self { sarsa: SarsaParams::trajectory_following(), top_n: 3, c_tf: 0.1, stall_terminates: true }
     }
 }
 
@@ -150,6 +170,24 @@ pub struct AgentConfig {
     pub nav: NavConfig,
     pub tf: TfConfig,
     pub hc: HcConfig,
+    pub babble: BabbleConfig,
+}
+
+/// The random walk over A⁰ that trains the GNG (§2.1): hold a uniformly random primitive
+/// for a uniformly random number of ticks in `min_hold..=max_hold`, and draw a new one at
+/// once on a stalled step. Not given in the paper: our choice.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct BabbleConfig {
+    pub min_hold: u32,
+    /// 30 ticks: 0.75 m forward or 60° of turn at the T-maze's motor basis.
+    pub max_hold: u32,
+}
+
+impl Default for BabbleConfig {
+    fn default() -> Self {
+        Self { min_hold: 1, max_hold: 30 }
+    }
 }
 
 impl Validate for AgentConfig {
@@ -171,7 +209,15 @@ impl Validate for AgentConfig {
         }
         positive("hc.c_stop", self.hc.c_stop)?;
         non_negative("hc.c_r1", self.hc.c_r1)?;
-        non_negative("hc.c_r2", self.hc.c_r2)
+        non_negative("hc.c_r2", self.hc.c_r2)?;
+        if self.babble.min_hold == 0 || self.babble.max_hold < self.babble.min_hold {
+            return Err(Invalid::new(
+                "babble.min_hold",
+                format!("is {} with max_hold {}", self.babble.min_hold, self.babble.max_hold),
+                "use 1 ≤ min_hold ≤ max_hold (defaults 1 and 30)",
+            ));
+        }
+        Ok(())
     }
 }
 
