@@ -26,6 +26,14 @@ pub struct GngParams {
     pub error: ErrorMeasure,
     /// Order of ageing the winner's edges and refreshing the s1–s2 edge.
     pub edge_order: EdgeOrder,
+    /// Update the edges (age, refresh or create s1–s2) before moving s1's neighbours, so a
+    /// newly linked s2 also moves by ε_n. Fritzke: no (step 5 moves, step 6 links).
+    pub move_new_s2: bool,
+    /// Which edge ages count as too old.
+    pub edge_removal: EdgeRemoval,
+    /// Link the two initial units with an edge of age 0. Fritzke: no (C starts empty; the
+    /// first signal links them).
+    pub link_initial: bool,
     /// The error a newly inserted unit starts with.
     pub new_unit_error: NewUnitError,
     /// What counts signals toward the next insertion.
@@ -66,6 +74,16 @@ pub enum EdgeOrder {
     RefreshThenAge,
 }
 
+/// When an edge is removed for its age.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum EdgeRemoval {
+    /// `age > a_max` (Fritzke: "edges with an age larger than a_max").
+    OlderThan,
+    /// `age ≥ a_max`.
+    AtLeast,
+}
+
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum NewUnitError {
@@ -98,6 +116,9 @@ impl Default for GngParams {
             decay: Decay::Multiply { d: 0.995 },
             error: ErrorMeasure::Squared,
             edge_order: EdgeOrder::AgeThenRefresh,
+            move_new_s2: false,
+            edge_removal: EdgeRemoval::OlderThan,
+            link_initial: false,
             new_unit_error: NewUnitError::AlphaEq,
             insertion_counter: InsertionCounter::Global,
             remove_isolated: true,
@@ -152,6 +173,15 @@ impl Validate for GngParams {
         if self.a_max == 0 {
             return Err(Invalid::new("a_max", "is 0", "use a whole number ≥ 1"));
         }
+        // Refresh-then-age leaves s1–s2 at age 1: removing at ≥ 1 would cut the edge just
+        // made and could empty the network.
+        if self.a_max == 1 && self.edge_order == EdgeOrder::RefreshThenAge && self.edge_removal == EdgeRemoval::AtLeast {
+            return Err(Invalid::new(
+                "a_max",
+                "is 1 with edge_order = refresh_then_age and edge_removal = at_least (every s1–s2 edge would be removed as it is made)",
+                "use a_max ≥ 2, or edge_removal = older_than",
+            ));
+        }
         match self.decay {
             Decay::Multiply { d } => within("decay.multiply.d", d, 0.0, 1.0)?,
             Decay::Subtract { beta } => within("decay.subtract.beta", beta, 0.0, 1.0)?,
@@ -167,5 +197,39 @@ impl Validate for GngParams {
             positive("error_threshold", t)?;
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn presets_validate_and_differ() {
+        assert!(GngParams::default().validate().is_ok());
+        assert!(GngParams::soda_laser().validate().is_ok());
+        assert_ne!(GngParams::default(), GngParams::soda_laser());
+        assert_eq!(GngParams::preset("soda-laser"), Some(GngParams::soda_laser()));
+        assert_eq!(GngParams::preset("nope"), None);
+    }
+
+    #[test]
+    fn an_edge_removed_as_it_is_made_is_refused() {
+        let p = GngParams {
+            a_max: 1,
+            edge_order: EdgeOrder::RefreshThenAge,
+            edge_removal: EdgeRemoval::AtLeast,
+            ..GngParams::default()
+        };
+        assert_eq!(p.validate().unwrap_err().field, "a_max");
+        assert!(GngParams { edge_removal: EdgeRemoval::OlderThan, ..p.clone() }.validate().is_ok());
+        assert!(GngParams { a_max: 2, ..p }.validate().is_ok());
+    }
+
+    #[test]
+    fn files_written_before_the_new_fields_still_load() {
+        let p: GngParams = toml::from_str("lambda = 50\n").unwrap();
+        assert_eq!(p, GngParams { lambda: 50, ..GngParams::default() });
+        assert!(!p.move_new_s2 && !p.link_initial && p.edge_removal == EdgeRemoval::OlderThan);
     }
 }

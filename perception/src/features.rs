@@ -1,0 +1,250 @@
+//! Gaussian features, the winner and Top-N (paper §3.1, §3.2).
+//!
+//! `f_i(y) = exp(−‖y − w_i‖² / 2σ²)`, σ = the mean edge length of the GNG graph.
+//! The winner is `argmax_i f_i(y)`, the nearest prototype; `Topⁿ(y)` lists the indices of
+//! the n largest features, largest first. Both are ranked by the squared distance, which
+//! `f` decreases strictly with: the order is the order of `f`, and it stays informative
+//! where far units' `f` underflow to the same 0. Equal distances rank the lower index first.
+//! A map whose σ is 0 (no edges) gives `f = 1` at a prototype and 0 elsewhere.
+
+use crate::gng::Gng;
+use crate::kernel::sq_dist;
+use soda_shared::msg::{FeatureFrame, MAX_TOP_N, MAX_UNITS, NO_UNIT};
+
+/// A frozen network: contiguous prototypes and the kernel width σ.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FeatureMap {
+    /// Row-major `units × dim`.
+    prototypes: Vec<f32>,
+    dim: usize,
+    sigma: f32,
+}
+
+/// Why a [`FeatureMap`] cannot be built from the given parts.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum FeatureMapError {
+    #[error("{len} prototype numbers are not a whole number of rows of dimension {dim}")]
+    Ragged { len: usize, dim: usize },
+    #[error("{units} units exceed the feature frame's {max}; train with max_units ≤ {max}")]
+    TooManyUnits { units: usize, max: usize },
+    #[error("sigma {sigma} is not a finite number ≥ 0")]
+    BadSigma { sigma: f32 },
+    #[error("dimension 0: prototypes need at least one number")]
+    ZeroDim,
+}
+
+impl FeatureMap {
+    /// Freezes `g`: its prototypes and σ = its mean edge length.
+    pub fn from_gng(g: &Gng) -> FeatureMap {
+        FeatureMap { prototypes: g.prototypes().to_vec(), dim: g.dim(), sigma: g.mean_edge_length() as f32 }
+    }
+
+    /// A map from row-major prototypes and a σ of your choosing.
+    pub fn new(prototypes: Vec<f32>, dim: usize, sigma: f32) -> Result<FeatureMap, FeatureMapError> {
+        if dim == 0 {
+            return Err(FeatureMapError::ZeroDim);
+        }
+        if !prototypes.len().is_multiple_of(dim) {
+            return Err(FeatureMapError::Ragged { len: prototypes.len(), dim });
+        }
+        if prototypes.len() / dim > MAX_UNITS {
+            return Err(FeatureMapError::TooManyUnits { units: prototypes.len() / dim, max: MAX_UNITS });
+        }
+        if !(sigma.is_finite() && sigma >= 0.0) {
+            return Err(FeatureMapError::BadSigma { sigma });
+        }
+        Ok(FeatureMap { prototypes, dim, sigma })
+    }
+
+    pub fn units(&self) -> usize {
+        self.prototypes.len() / self.dim
+    }
+    pub fn dim(&self) -> usize {
+        self.dim
+    }
+    pub fn sigma(&self) -> f32 {
+        self.sigma
+    }
+    pub fn prototype(&self, i: usize) -> &[f32] {
+        &self.prototypes[i * self.dim..(i + 1) * self.dim]
+    }
+
+    /// Fills `out.units`, `winner`, `top_n`, `top_n_len` and `activations` for input `y`.
+    /// Leaves the header fields alone. Allocation-free.
+    ///
+    /// # Panics
+    /// If `y.len() != self.dim()`.
+    pub fn compute(&self, y: &[f32], out: &mut FeatureFrame) {
+        compute_features(&self.prototypes, self.dim, self.sigma, y, out);
+    }
+}
+
+/// The features of `y` against row-major `prototypes` (at most [`MAX_UNITS`] of them).
+pub(crate) fn compute_features(prototypes: &[f32], dim: usize, sigma: f32, y: &[f32], out: &mut FeatureFrame) {
+    assert_eq!(y.len(), dim, "feature input of {} numbers, prototypes of dimension {dim}", y.len());
+    let units = prototypes.len() / dim;
+    debug_assert!(units <= MAX_UNITS);
+    out.units = units as u16;
+    let n = units.min(MAX_TOP_N);
+    out.top_n_len = n as u8;
+    out.top_n = [NO_UNIT; MAX_TOP_N];
+    out.activations[units..].fill(0.0);
+    if units == 0 {
+        out.winner = NO_UNIT;
+        return;
+    }
+    // The n nearest so far, nearest first: a sorted insertion into a tiny array.
+    let mut best_d = [f32::INFINITY; MAX_TOP_N];
+    let mut best_i = [NO_UNIT; MAX_TOP_N];
+    let d2 = &mut out.activations[..units];
+    for (i, w) in prototypes.chunks_exact(dim).enumerate() {
+        let d = sq_dist(y, w);
+        d2[i] = d;
+        if d < best_d[n - 1] || best_i[n - 1] == NO_UNIT {
+            // Strict `<` against kept entries: an equal distance ranks after the lower index.
+            let mut k = n - 1;
+            while k > 0 && (d < best_d[k - 1] || best_i[k - 1] == NO_UNIT) {
+                best_d[k] = best_d[k - 1];
+                best_i[k] = best_i[k - 1];
+                k -= 1;
+            }
+            best_d[k] = d;
+            best_i[k] = i as u16;
+        }
+    }
+    if sigma > 0.0 {
+        let neg_inv = -1.0 / (2.0 * sigma * sigma);
+        for a in d2.iter_mut() {
+            *a = (*a * neg_inv).exp();
+        }
+    } else {
+        for a in d2.iter_mut() {
+            *a = if *a == 0.0 { 1.0 } else { 0.0 };
+        }
+    }
+    out.winner = best_i[0];
+    out.top_n[..n].copy_from_slice(&best_i[..n]);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use soda_shared::config::GngParams;
+
+    fn frame() -> FeatureFrame {
+        FeatureFrame::default()
+    }
+
+    #[test]
+    fn features_match_a_direct_f64_computation() {
+        let dim = 13;
+        let protos: Vec<f32> = (0..20 * dim).map(|k| ((k * 7919) % 101) as f32 / 50.0).collect();
+        let sigma = 0.9f32;
+        let map = FeatureMap::new(protos.clone(), dim, sigma).unwrap();
+        let y: Vec<f32> = (0..dim).map(|k| (k as f32 * 0.3).sin()).collect();
+        let mut out = frame();
+        map.compute(&y, &mut out);
+        assert_eq!(out.units, 20);
+        for i in 0..20 {
+            let d2: f64 = (0..dim).map(|k| (y[k] as f64 - protos[i * dim + k] as f64).powi(2)).sum();
+            let f = (-d2 / (2.0 * (sigma as f64).powi(2))).exp();
+            assert!((out.activations[i] as f64 - f).abs() < 1e-5, "unit {i}: {} vs {f}", out.activations[i]);
+        }
+        assert!(out.activations[20..].iter().all(|&a| a == 0.0));
+    }
+
+    #[test]
+    fn winner_is_largest_and_top_n_is_sorted() {
+        let dim = 3;
+        let protos: Vec<f32> = (0..30 * dim).map(|k| ((k * 31) % 17) as f32 / 4.0).collect();
+        let map = FeatureMap::new(protos, dim, 1.5).unwrap();
+        let mut out = frame();
+        for t in 0..50 {
+            let y = [t as f32 / 10.0, (t % 7) as f32 / 2.0, 1.0];
+            map.compute(&y, &mut out);
+            let acts = out.activations();
+            let max = acts.iter().cloned().fold(f32::MIN, f32::max);
+            assert_eq!(acts[out.winner as usize], max);
+            assert_eq!(out.top_n_len as usize, MAX_TOP_N);
+            assert_eq!(out.top_n()[0], out.winner);
+            for w in out.top_n().windows(2) {
+                assert!(acts[w[0] as usize] >= acts[w[1] as usize]);
+            }
+            // No unit outside the tuple beats the last one inside it.
+            let last = acts[*out.top_n().last().unwrap() as usize];
+            for (i, &a) in acts.iter().enumerate() {
+                if !out.top_n().contains(&(i as u16)) {
+                    assert!(a <= last, "unit {i} with {a} left out of {:?}", out.top_n());
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn ties_rank_the_lower_index_first() {
+        // Units 3, 1 and 4 coincide: equal distances from any input.
+        let protos = vec![9.0, 9.0, 0.0, 0.0, 5.0, 5.0, 0.0, 0.0, 0.0, 0.0];
+        let map = FeatureMap::new(protos, 2, 1.0).unwrap();
+        let mut out = frame();
+        map.compute(&[0.5, 0.0], &mut out);
+        assert_eq!(out.top_n(), &[1, 3, 4, 2, 0]);
+        assert_eq!(out.winner, 1);
+    }
+
+    #[test]
+    fn top_n_is_as_long_as_the_network_when_small() {
+        let map = FeatureMap::new(vec![0.0, 1.0, 2.0], 1, 1.0).unwrap();
+        let mut out = frame();
+        out.activations.fill(7.0);
+        map.compute(&[1.9], &mut out);
+        assert_eq!(out.top_n(), &[2, 1, 0]);
+        assert_eq!(out.top_n[3..], [NO_UNIT; MAX_TOP_N - 3]);
+        assert!(out.activations[3..].iter().all(|&a| a == 0.0), "stale activations kept");
+    }
+
+    #[test]
+    fn zero_sigma_is_a_nearest_indicator() {
+        let map = FeatureMap::new(vec![0.0, 1.0], 1, 0.0).unwrap();
+        let mut out = frame();
+        map.compute(&[1.0], &mut out);
+        assert_eq!(out.activations(), &[0.0, 1.0]);
+        map.compute(&[0.4], &mut out);
+        assert_eq!(out.activations(), &[0.0, 0.0]);
+        assert_eq!(out.winner, 0);
+    }
+
+    #[test]
+    fn sigma_is_the_mean_edge_length() {
+        let mut g = Gng::new(GngParams { link_initial: true, ..GngParams::default() }, 2);
+        g.train_one(&[0.0, 0.0]);
+        g.train_one(&[3.0, 4.0]);
+        assert_eq!(FeatureMap::from_gng(&g).sigma(), 5.0);
+        // Train a while, then compare with the edges' lengths summed by hand.
+        for t in 0..2000u32 {
+            let x = [(t * 37 % 101) as f32 / 10.0, (t * 53 % 97) as f32 / 10.0];
+            g.train_one(&x);
+        }
+        let edges: Vec<_> = g.edges().collect();
+        assert!(edges.len() > 10);
+        let mean = edges
+            .iter()
+            .map(|&(i, j, _)| {
+                let (a, b) = (g.prototype(i), g.prototype(j));
+                ((a[0] as f64 - b[0] as f64).powi(2) + (a[1] as f64 - b[1] as f64).powi(2)).sqrt()
+            })
+            .sum::<f64>()
+            / edges.len() as f64;
+        let map = FeatureMap::from_gng(&g);
+        assert!((map.sigma() as f64 - mean).abs() < 1e-6 * mean);
+        assert_eq!(map.units(), g.units());
+        assert_eq!(map.prototype(3), g.prototype(3));
+    }
+
+    #[test]
+    fn bad_parts_are_refused() {
+        assert_eq!(FeatureMap::new(vec![0.0; 5], 2, 1.0), Err(FeatureMapError::Ragged { len: 5, dim: 2 }));
+        assert!(matches!(FeatureMap::new(vec![0.0; 257], 1, 1.0), Err(FeatureMapError::TooManyUnits { .. })));
+        assert!(matches!(FeatureMap::new(vec![0.0; 2], 1, f32::NAN), Err(FeatureMapError::BadSigma { .. })));
+        assert_eq!(FeatureMap::new(vec![], 0, 1.0), Err(FeatureMapError::ZeroDim));
+    }
+}

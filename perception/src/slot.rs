@@ -1,0 +1,150 @@
+//! One slot of the perception stage: a scan in, a feature frame out.
+
+use crate::features::{FeatureMap, compute_features};
+use crate::gng::Gng;
+use soda_shared::config::GngParams;
+use soda_shared::msg::{BEAMS, FeatureFrame, MAX_TOP_N, NO_UNIT, ScanFrame};
+
+/// What one slot of the pipeline does with its scans.
+#[derive(Debug, Clone)]
+pub enum PerceptionSlot {
+    /// Babbling: every scan trains the slot's own GNG, then is featurised by it.
+    Train {
+        gng: Gng,
+    },
+    /// A trained network: features only.
+    Serve(FeatureMap),
+}
+
+impl PerceptionSlot {
+    /// A slot training a fresh network on its scans ([`BEAMS`] wide).
+    ///
+    /// # Panics
+    /// If `params` are invalid (see [`Gng::new`]).
+    pub fn train(params: GngParams) -> Self {
+        Self::Train { gng: Gng::new(params, BEAMS) }
+    }
+
+    /// A slot serving features from a frozen network.
+    pub fn serve(map: FeatureMap) -> Self {
+        Self::Serve(map)
+    }
+
+    /// Answers one scan.
+    ///
+    /// Copies `run_id, tick, slot, episode, stall, compass, in_goal, tile` from the scan. In
+    /// `Train` the GNG first trains on `scan.ranges`, then the features are computed straight
+    /// from the live network's storage (no copy into a [`FeatureMap`]: it changes every
+    /// signal). A network of fewer than two units gives `units = 0`, `winner = NO_UNIT`.
+    /// `Serve` only computes, and allocates nothing.
+    ///
+    /// # Panics
+    /// In `Serve`, if the map's dimension is not [`BEAMS`].
+    pub fn process(&mut self, scan: &ScanFrame, out: &mut FeatureFrame) {
+        out.run_id = scan.run_id;
+        out.tick = scan.tick;
+        out.slot = scan.slot;
+        out.episode = scan.episode;
+        out.stall = scan.stall;
+        out.compass = scan.compass;
+        out.in_goal = scan.in_goal;
+        out.tile = scan.tile;
+        match self {
+            Self::Train { gng } => {
+                gng.train_one(&scan.ranges);
+                if gng.units() < 2 {
+                    out.units = 0;
+                    out.winner = NO_UNIT;
+                    out.top_n = [NO_UNIT; MAX_TOP_N];
+                    out.top_n_len = 0;
+                    out.activations.fill(0.0);
+                } else {
+                    let sigma = gng.mean_edge_length() as f32;
+                    compute_features(gng.prototypes(), gng.dim(), sigma, &scan.ranges, out);
+                }
+            }
+            Self::Serve(map) => map.compute(&scan.ranges, out),
+        }
+    }
+
+    /// The network being trained (`None` when serving).
+    pub fn gng(&self) -> Option<&Gng> {
+        match self {
+            Self::Train { gng } => Some(gng),
+            Self::Serve(_) => None,
+        }
+    }
+
+    /// The map features come from when serving (`None` when training).
+    pub fn map(&self) -> Option<&FeatureMap> {
+        match self {
+            Self::Train { .. } => None,
+            Self::Serve(m) => Some(m),
+        }
+    }
+
+    /// Freezes a training slot's network into a serving slot (a serving slot stays as it is).
+    pub fn freeze(self) -> Self {
+        match self {
+            Self::Train { gng } => Self::Serve(FeatureMap::from_gng(&gng)),
+            s => s,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use soda_shared::msg::Tile;
+
+    fn scan(tick: u64, v: f32) -> ScanFrame {
+        let mut s = ScanFrame {
+            run_id: 0xabc,
+            tick,
+            slot: 3,
+            episode: 9,
+            stall: 1,
+            compass: 5,
+            in_goal: 1,
+            tile: Tile { present: 1, _pad: 0, x: 4, y: 7 },
+            ..Default::default()
+        };
+        for (k, r) in s.ranges.iter_mut().enumerate() {
+            *r = v + (k as f32 * 0.05 + tick as f32).sin();
+        }
+        s
+    }
+
+    #[test]
+    fn process_copies_the_header_fields() {
+        for mut slot in [PerceptionSlot::train(GngParams::soda_laser()), PerceptionSlot::serve(FeatureMap::new(vec![0.5; 2 * BEAMS], BEAMS, 1.0).unwrap())] {
+            let mut out = FeatureFrame::default();
+            let s = scan(42, 2.0);
+            slot.process(&s, &mut out);
+            assert_eq!((out.run_id, out.tick, out.slot, out.episode), (0xabc, 42, 3, 9));
+            assert_eq!((out.stall, out.compass, out.in_goal), (1, 5, 1));
+            assert_eq!(out.tile, s.tile);
+        }
+    }
+
+    #[test]
+    fn training_gives_no_features_until_two_units_then_matches_a_frozen_copy() {
+        let mut slot = PerceptionSlot::train(GngParams { link_initial: true, ..GngParams::soda_laser() });
+        let mut out = FeatureFrame::default();
+        slot.process(&scan(0, 1.0), &mut out);
+        assert_eq!((out.units, out.winner, out.top_n_len), (0, NO_UNIT, 0));
+        for t in 1..500 {
+            slot.process(&scan(t, 1.0 + (t % 3) as f32), &mut out);
+        }
+        assert_eq!(slot.gng().unwrap().signals(), 500);
+        // The features of the last scan came from the network as trained on it.
+        let frozen = FeatureMap::from_gng(slot.gng().unwrap());
+        let mut again = FeatureFrame::default();
+        frozen.compute(&scan(499, 1.0 + (499 % 3) as f32).ranges, &mut again);
+        assert_eq!(again.activations, out.activations);
+        assert_eq!(again.top_n(), out.top_n());
+        assert!(out.units >= 2);
+        let served = slot.freeze();
+        assert!(served.gng().is_none() && served.map().is_some());
+    }
+}
