@@ -1,0 +1,57 @@
+//! FeatureMap::compute and one online GNG step, both at the paper's scale: 100 units of
+//! 180 beams.
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use rand::{RngExt, SeedableRng};
+use soda_perception::{FeatureMap, Gng};
+use soda_shared::config::GngParams;
+use soda_shared::msg::{BEAMS, FeatureFrame};
+use soda_shared::seed::SodaRng;
+use std::hint::black_box;
+
+/// Scan-like vectors: a smooth range profile with noise, 0.1–8 m.
+fn scans(n: usize, seed: u64) -> Vec<Vec<f32>> {
+    let mut rng = SodaRng::seed_from_u64(seed);
+    (0..n)
+        .map(|_| {
+            let (a, b) = (rng.random_range(0.5f32..4.0), rng.random_range(0.0f32..6.28));
+            (0..BEAMS).map(|k| (a + 2.0 * ((k as f32) * 0.035 + b).sin() + rng.random_range(-0.05f32..0.05)).clamp(0.1, 8.0)).collect()
+        })
+        .collect()
+}
+
+/// A network grown to exactly 100 units (λ small so it gets there quickly).
+fn network() -> Gng {
+    let mut g = Gng::new(GngParams { lambda: 20, max_units: 100, ..GngParams::soda_laser() }, BEAMS);
+    for s in scans(4000, 1).iter().cycle().take(6000) {
+        g.train_one(s);
+    }
+    assert_eq!(g.units(), 100);
+    g
+}
+
+fn bench(c: &mut Criterion) {
+    let g = network();
+    let map = FeatureMap::from_gng(&g);
+    let inputs = scans(64, 2);
+    let mut out = FeatureFrame::default();
+    let mut i = 0;
+    c.bench_function("feature_map_compute_100x180", |b| {
+        b.iter(|| {
+            i = (i + 1) % inputs.len();
+            map.compute(black_box(&inputs[i]), &mut out);
+            black_box(out.winner)
+        })
+    });
+    let mut g = g;
+    c.bench_function("gng_train_one_100x180", |b| {
+        b.iter(|| {
+            i = (i + 1) % inputs.len();
+            g.train_one(black_box(&inputs[i]));
+        })
+    });
+    assert_eq!(g.units(), 100);
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);
