@@ -3,6 +3,13 @@
 //! Only this crate knows about processes and shared memory; the libraries it drives
 //! (`soda-sim`, `soda-perception`, `soda-agent`) are pure and deterministic.
 
+pub mod cleanup;
+pub mod clock;
 pub mod cmd;
+pub mod ipc;
 pub mod plot;
+pub mod registry;
+pub mod results;
+pub mod run;
+pub mod spec;
 pub mod stats;

@@ -1,0 +1,371 @@
+//! Running a spec through the multi-process pipeline: the launcher's core.
+//!
+//! [`run_pipeline`] writes the spec into the run folder, removes what dead earlier runs left
+//! in shared memory, starts three workers per pipeline (each pipeline in its own iceoryx2
+//! domain), waits until every port is connected, starts the clocks, writes each finished
+//! episode to `episodes.csv` (flushed at once) and hands it to the caller, supervises the
+//! workers, and stops them all when one fails or a signal arrives.
+
+use crate::ipc::{self, Ipc, Receiver, signals};
+use crate::results::CsvWriter;
+use crate::spec::{ClockStart, EPISODES_FILE, RunSpec, SPEC_FILE};
+use crate::{clock, cleanup, registry};
+use anyhow::{Context, Result, anyhow, bail};
+use iceoryx2::port::publisher::Publisher;
+use iceoryx2::prelude::*;
+use soda_shared::msg::{ClockControl, EpisodeRecord, FeatureFrame, MotorCommand, PoseFrame, ScanFrame};
+use soda_shared::names::{PipelineNames, RunId};
+use std::io::{Read, Seek, SeekFrom};
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, ExitStatus, Stdio};
+use std::time::{Duration, Instant};
+
+/// What a finished run reports.
+#[derive(Debug, Clone)]
+pub struct RunOutcome {
+    pub run_id: RunId,
+    /// The run folder (holds `spec.json`, `episodes.csv`, `logs/`).
+    pub out: PathBuf,
+    /// Episode records received (and written to `episodes.csv`).
+    pub episodes: u64,
+    pub wall: Duration,
+}
+
+/// The three worker binaries, in chain order.
+pub const WORKERS: [&str; 3] = ["soda-sim", "soda-perception", "soda-agent"];
+
+/// How long workers may take to connect before the run is given up.
+const CONNECT_TIMEOUT: Duration = Duration::from_secs(30);
+/// How long a stopping worker may take before it is killed.
+const STOP_GRACE: Duration = Duration::from_millis(1500);
+
+/// A fresh run id: time and pid mixed, never 0.
+pub fn fresh_run_id() -> RunId {
+    let t = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).unwrap_or_default().as_nanos() as u64;
+    let x = soda_shared::seed::stream_seed(t, std::process::id() as u64, soda_shared::seed::Purpose::Experiment);
+    RunId(x.max(1))
+}
+
+/// The folder holding the worker binaries: `$SODA_BIN_DIR`, else the folder of the running
+/// executable (or its parent, for test binaries in `target/*/deps`).
+pub fn bin_dir() -> Result<PathBuf> {
+    if let Some(d) = std::env::var_os("SODA_BIN_DIR") {
+        return Ok(PathBuf::from(d));
+    }
+    let exe = std::env::current_exe().context("cannot locate the running executable")?;
+    let dir = exe.parent().ok_or_else(|| anyhow!("executable {} has no folder", exe.display()))?;
+    for d in [Some(dir), dir.parent()].into_iter().flatten() {
+        if d.join(WORKERS[0]).exists() {
+            return Ok(d.to_owned());
+        }
+    }
+    bail!(
+        "cannot find the worker binary `{}` next to {}: build them with `cargo build -p soda-launch` (or set SODA_BIN_DIR)",
+        WORKERS[0],
+        exe.display()
+    )
+}
+
+/// One supervised worker process.
+struct Worker {
+    name: String,
+    child: Child,
+    log: PathBuf,
+    status: Option<ExitStatus>,
+}
+
+impl Worker {
+    /// Reaps the child if it exited (a zombie still counts as alive until reaped).
+    fn poll(&mut self) -> Option<ExitStatus> {
+        if self.status.is_none() {
+            if let Ok(Some(s)) = self.child.try_wait() {
+                self.status = Some(s);
+            }
+        }
+        self.status
+    }
+
+    fn signal(&self, sig: libc::c_int) {
+        if self.status.is_none() {
+            // SAFETY: sending a signal to our own child.
+            unsafe { libc::kill(self.child.id() as libc::pid_t, sig) };
+        }
+    }
+
+    /// The last lines the worker wrote to stderr.
+    fn tail(&self) -> String {
+        log_tail(&self.log, 12)
+    }
+}
+
+/// The last `n` lines of a log file.
+pub fn log_tail(path: &Path, n: usize) -> String {
+    let Ok(mut f) = std::fs::File::open(path) else { return String::new() };
+    let len = f.metadata().map(|m| m.len()).unwrap_or(0);
+    let _ = f.seek(SeekFrom::Start(len.saturating_sub(8192)));
+    let mut s = String::new();
+    let _ = f.read_to_string(&mut s);
+    let lines: Vec<&str> = s.lines().collect();
+    lines[lines.len().saturating_sub(n)..].join("\n")
+}
+
+fn describe(s: ExitStatus) -> String {
+    use std::os::unix::process::ExitStatusExt;
+    match (s.code(), s.signal()) {
+        (Some(c), _) => format!("exited with code {c}"),
+        (_, Some(sig)) => format!("was killed by signal {sig}"),
+        _ => "ended".into(),
+    }
+}
+
+/// The launcher's side of one pipeline: its node, the episode stream, the clock control.
+struct PipelineEnd {
+    names: PipelineNames,
+    node: Node<Ipc>,
+    episodes: Receiver<EpisodeRecord>,
+    control: Publisher<Ipc, ClockControl, ()>,
+    control_wake: iceoryx2::port::notifier::Notifier<Ipc>,
+}
+
+impl PipelineEnd {
+    fn open(names: PipelineNames) -> Result<Self> {
+        let node = ipc::node(&names, "soda-launcher")?;
+        let episodes = Receiver::<EpisodeRecord>::episodes(&node, &names.episodes())?;
+        let control = ipc::value_service::<ClockControl>(&node, &names.clock_control(), 8)?
+            .publisher_builder()
+            .create()
+            .map_err(|e| anyhow!("clock control publisher: {e:?}"))?;
+        let control_wake = ipc::event_service(&node, &names.clock_control())?
+            .notifier_builder()
+            .create()
+            .map_err(|e| anyhow!("clock control notifier: {e:?}"))?;
+        Ok(Self { names, node, episodes, control, control_wake })
+    }
+
+    fn send(&self, c: ClockControl) -> Result<()> {
+        self.control.send_copy(c).map_err(|e| anyhow!("clock control: {e:?}"))?;
+        self.control_wake.notify().map_err(|e| anyhow!("clock control notify: {e:?}"))?;
+        Ok(())
+    }
+
+    /// True when every worker of this pipeline has opened its ports.
+    fn connected(&self) -> Result<bool> {
+        fn counts<T: std::fmt::Debug + ZeroCopySend + 'static>(node: &Node<Ipc>, name: &str) -> Result<(usize, usize), ipc::IpcError> {
+            let f = ipc::batch_service::<T>(node, name)?;
+            Ok((f.dynamic_config().number_of_publishers(), f.dynamic_config().number_of_subscribers()))
+        }
+        let n = &self.names;
+        let streams = [
+            counts::<ScanFrame>(&self.node, &n.scan())?,
+            counts::<FeatureFrame>(&self.node, &n.features())?,
+            counts::<MotorCommand>(&self.node, &n.command())?,
+            counts::<PoseFrame>(&self.node, &n.pose())?,
+        ];
+        let ctl = ipc::value_service::<ClockControl>(&self.node, &n.clock_control(), 8)?.dynamic_config().number_of_subscribers();
+        let eps = ipc::episode_service::<EpisodeRecord>(&self.node, &n.episodes())?.dynamic_config().number_of_publishers();
+        Ok(streams.iter().all(|&(p, s)| p >= 1 && s >= 1) && ctl >= 1 && eps >= 1)
+    }
+}
+
+/// Runs `spec` through the pipeline: one call starts every process, streams each finished
+/// episode to `on_record` (after writing it to `<out>/episodes.csv`) and returns when the run
+/// is over. Any worker failure, or SIGINT/SIGTERM, stops the whole run and is an error naming
+/// the process and its last words.
+///
+/// `spec.run_id == 0` gets a fresh id; the spec actually run is saved as `<out>/spec.json`.
+pub fn run_pipeline(spec: &RunSpec, mut on_record: impl FnMut(&EpisodeRecord)) -> Result<RunOutcome> {
+    let started = Instant::now();
+    let mut spec = spec.clone();
+    if spec.run_id == 0 {
+        spec.run_id = fresh_run_id().0;
+    }
+    spec.validate()?;
+    let run_id = RunId(spec.run_id);
+    std::fs::create_dir_all(spec.out.join("logs")).with_context(|| format!("cannot create run folder {}", spec.out.display()))?;
+    let spec_path = spec.out.join(SPEC_FILE);
+    spec.save(&spec_path)?;
+    let quit = signals::install();
+    let bins = bin_dir()?;
+
+    cleanup::remove_dead_runs();
+    let entry = registry::RunEntry {
+        run_id: run_id.to_string(),
+        pid: std::process::id(),
+        pipelines: spec.pipelines.len() as u32,
+        slots: spec.pipelines.iter().map(|p| p.len() as u32).collect(),
+        out: spec.out.clone(),
+        map: spec.map.clone(),
+        started: std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).unwrap_or_default().as_secs(),
+    };
+    registry::register(&entry).context("cannot register the run (see `soda runs`)")?;
+    let result = launch_and_supervise(&spec, &spec_path, &bins, quit, &mut on_record);
+    registry::remove(&entry.run_id);
+    let episodes = result?;
+    Ok(RunOutcome { run_id, out: spec.out.clone(), episodes, wall: started.elapsed() })
+}
+
+fn launch_and_supervise(
+    spec: &RunSpec,
+    spec_path: &Path,
+    bins: &Path,
+    quit: &std::sync::atomic::AtomicBool,
+    on_record: &mut dyn FnMut(&EpisodeRecord),
+) -> Result<u64> {
+    let run_id = RunId(spec.run_id);
+    let ends: Vec<PipelineEnd> = (0..spec.pipelines.len() as u32)
+        .map(|p| PipelineEnd::open(PipelineNames::new(run_id, p)))
+        .collect::<Result<_>>()?;
+    let mut csv = CsvWriter::append_rows::<EpisodeRecord>(&spec.out.join(EPISODES_FILE))?;
+    let mut workers = Vec::new();
+    let spawned = spawn_all(spec, spec_path, bins, &mut workers);
+    let outcome = spawned.and_then(|_| supervise(spec, &ends, &mut workers, &mut csv, quit, on_record));
+    // Whatever happened, no worker outlives the launcher.
+    stop_all(&mut workers);
+    outcome
+}
+
+fn spawn_all(spec: &RunSpec, spec_path: &Path, bins: &Path, workers: &mut Vec<Worker>) -> Result<()> {
+    use std::os::unix::process::CommandExt;
+    for p in 0..spec.pipelines.len() {
+        for w in WORKERS {
+            let log = spec.out.join("logs").join(format!("p{p}-{w}.log"));
+            let file = std::fs::File::create(&log).with_context(|| format!("cannot create {}", log.display()))?;
+            let mut cmd = Command::new(bins.join(w));
+            cmd.arg("--spec").arg(spec_path).arg("--pipeline").arg(p.to_string());
+            cmd.stdin(Stdio::null()).stdout(Stdio::null()).stderr(Stdio::from(file));
+            // SAFETY: only async-signal-safe calls between fork and exec.
+            unsafe {
+                cmd.pre_exec(|| {
+                    // Own process group: a terminal's Ctrl-C reaches the launcher only, which
+                    // stops the workers in order. If the launcher dies, the kernel stops them.
+                    libc::setpgid(0, 0);
+                    libc::prctl(libc::PR_SET_PDEATHSIG, libc::SIGTERM);
+                    Ok(())
+                });
+            }
+            let child = cmd.spawn().with_context(|| format!("cannot start {}", bins.join(w).display()))?;
+            workers.push(Worker { name: format!("{w} (pipeline {p})"), child, log, status: None });
+        }
+    }
+    Ok(())
+}
+
+/// Checks every worker: an error names the first one that failed and its last stderr lines.
+fn check_workers(workers: &mut [Worker]) -> Result<bool> {
+    let mut all_done = true;
+    for w in workers.iter_mut() {
+        match w.poll() {
+            Some(s) if !s.success() => {
+                bail!("{} {}; its last words:\n{}\n(full log: {})", w.name, describe(s), w.tail(), w.log.display())
+            }
+            Some(_) => {}
+            None => all_done = false,
+        }
+    }
+    Ok(all_done)
+}
+
+fn supervise(
+    spec: &RunSpec,
+    ends: &[PipelineEnd],
+    workers: &mut [Worker],
+    csv: &mut CsvWriter,
+    quit: &std::sync::atomic::AtomicBool,
+    on_record: &mut dyn FnMut(&EpisodeRecord),
+) -> Result<u64> {
+    use std::sync::atomic::Ordering;
+    // 1. Wait until every port of every pipeline is connected, then start the clocks.
+    let t0 = Instant::now();
+    loop {
+        check_workers(workers)?;
+        if quit.load(Ordering::Relaxed) {
+            bail!("stopped by a signal before the run started");
+        }
+        let mut ready = true;
+        for e in ends {
+            ready &= e.connected()?;
+        }
+        if ready {
+            break;
+        }
+        if t0.elapsed() > CONNECT_TIMEOUT {
+            bail!("the workers did not connect within {CONNECT_TIMEOUT:?}; see the logs in {}", spec.out.join("logs").display());
+        }
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    for e in ends {
+        let id = spec.run_id;
+        match spec.clock {
+            ClockStart::Headless => e.send(clock::control(id, clock::op::RESUME, 0, 0.0))?,
+            ClockStart::Paced { rtf } => {
+                e.send(clock::control(id, clock::op::RTF, 0, rtf))?;
+                e.send(clock::control(id, clock::op::RESUME, 0, 0.0))?;
+            }
+            ClockStart::Paused => {}
+        }
+    }
+    // 2. Collect episodes until every worker has finished.
+    let mut received = 0u64;
+    let mut stopping = false;
+    loop {
+        let mut got = false;
+        for e in ends {
+            while let Some(s) = e.episodes.try_receive()? {
+                for r in s.payload() {
+                    csv.write(r)?;
+                    received += 1;
+                    on_record(r);
+                }
+                got = true;
+            }
+        }
+        if got {
+            continue;
+        }
+        let done = match check_workers(workers) {
+            Ok(d) => d,
+            Err(e) if stopping => return Err(e.context("while stopping after a signal")),
+            Err(e) => return Err(e),
+        };
+        if done {
+            break;
+        }
+        if quit.load(Ordering::Relaxed) && !stopping {
+            stopping = true;
+            for e in ends {
+                let _ = e.send(clock::control(spec.run_id, clock::op::STOP, 0, 0.0));
+            }
+        }
+        // Sleep on the first pipeline's episode events; others are drained on every wake-up.
+        let _ = ends[0].episodes.listener.timed_wait(|_| (), Duration::from_millis(10));
+    }
+    if stopping {
+        bail!("stopped by a signal after {received} episodes; the rows so far are in {}", csv.path().display());
+    }
+    let expected = spec.expected_episodes();
+    if received < expected && spec.max_ticks.is_none() {
+        bail!("the workers finished but only {received} of {expected} episodes arrived");
+    }
+    Ok(received)
+}
+
+/// Stops every worker still running: SIGTERM, then SIGKILL after a grace period; reaps all.
+fn stop_all(workers: &mut [Worker]) {
+    for w in workers.iter_mut() {
+        if w.poll().is_none() {
+            w.signal(libc::SIGTERM);
+        }
+    }
+    let t0 = Instant::now();
+    while workers.iter_mut().any(|w| w.poll().is_none()) && t0.elapsed() < STOP_GRACE {
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    for w in workers.iter_mut() {
+        if w.poll().is_none() {
+            w.signal(libc::SIGKILL);
+            let _ = w.child.wait();
+        }
+    }
+    // Killed workers leave their ports behind; remove them now that they are dead.
+    cleanup::remove_dead_runs();
+}

@@ -1,0 +1,287 @@
+//! The run spec: everything a run's processes need, written once by the launcher into the run
+//! folder (`spec.json`) and read by every worker (`--spec FILE --pipeline P`).
+//!
+//! A spec is complete: from it (and the map and model files it names) a run can be repeated
+//! exactly. Trials are laid out over pipelines and slots by [`RunSpec::layout`]; results depend
+//! only on the run seed and the trial ids, never on the layout (`soda_shared::seed`).
+
+use serde::{Deserialize, Serialize};
+use soda_shared::config::{AgentConfig, GngParams, SimConfig};
+use std::path::{Path, PathBuf};
+
+/// The file name of the spec inside a run folder.
+pub const SPEC_FILE: &str = "spec.json";
+/// The file name of the per-episode results inside a run folder.
+pub const EPISODES_FILE: &str = "episodes.csv";
+
+/// What one slot's agent does. It mirrors `soda_agent::AgentKind` in a serialisable form.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
+pub enum AgentSpec {
+    /// Navigation over the primitive actions A⁰ (§4.4).
+    Primitive,
+    /// Navigation over the hard-coded macros of the earlier SODA (§4.4).
+    Macros,
+    /// Navigation over learned TF+HC pair options (§4.4).
+    Options,
+    /// A random walk over A⁰ while the GNG learns (babbling, §2.1).
+    BabblePrimitive,
+    /// A random walk over TF options of the current winner, learning them (the ACES variant, §4.4).
+    BabbleOptions,
+    /// §4.2: each episode resets to `place` (x, y m; θ rad) and runs the follow-forward TF option
+    /// of the winner there (learned, or the open-loop macro), recording steps and end pose.
+    TfExperiment { place: [f32; 3], learned: bool, progress: u16 },
+    /// §4.3: each episode resets to a random free pose where `feature` wins and runs HC_feature
+    /// (learned on Top-`top_n`, or the macro), recording steps and the highest feature value.
+    HcExperiment { feature: u16, learned: bool, top_n: usize },
+}
+
+impl AgentSpec {
+    /// The navigation agent named on the command line (`--agent`).
+    pub fn navigation(name: &str) -> Option<Self> {
+        match name {
+            "primitive" => Some(Self::Primitive),
+            "macros" => Some(Self::Macros),
+            "options" => Some(Self::Options),
+            _ => None,
+        }
+    }
+}
+
+/// What one slot's perception does.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
+pub enum PerceptionSpec {
+    /// Learn a GNG online with the spec's `gng` parameters; save it here (atomically) at the end.
+    Train { save_to: PathBuf },
+    /// Compute features with the frozen network in this model file (several slots may share one).
+    Serve { model: PathBuf },
+}
+
+/// One robot of a pipeline: the trial it serves and what its perception and agent do.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SlotSpec {
+    /// The global trial id: the key of every random stream of this robot.
+    pub trial: u64,
+    pub agent: AgentSpec,
+    pub perception: PerceptionSpec,
+}
+
+/// How the clock starts once every worker is connected.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
+pub enum ClockStart {
+    /// Grant ticks as fast as the chain goes.
+    #[default]
+    Headless,
+    /// Grant at 10 Hz × `rtf`.
+    Paced { rtf: f32 },
+    /// Grant nothing until `soda ctl RUN resume` or `step N`.
+    Paused,
+}
+
+/// A whole run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RunSpec {
+    /// The run id (`RunId`); 0 asks the launcher to make a fresh one.
+    pub run_id: u64,
+    /// The run seed: with the trial ids it fixes every random number of the run.
+    pub seed: u64,
+    /// A built-in map name (`tmaze`, `aces`) or a map file path.
+    pub map: String,
+    pub sim: SimConfig,
+    pub agent: AgentConfig,
+    /// GNG parameters for slots whose perception trains.
+    pub gng: GngParams,
+    /// Episodes each trial runs (navigation and experiment agents; babbling ignores it).
+    pub episodes: u32,
+    /// Stop after this many ticks even if agents are not done (babbling's `--steps`).
+    pub max_ticks: Option<u64>,
+    /// Slots of each pipeline, in slot order. Every pipeline runs in its own processes.
+    pub pipelines: Vec<Vec<SlotSpec>>,
+    /// The run folder: `spec.json`, `episodes.csv`, workers' logs.
+    pub out: PathBuf,
+    /// Write Chrome trace JSON per process into this folder.
+    pub trace: Option<PathBuf>,
+    pub clock: ClockStart,
+}
+
+/// A spec that cannot run; says what and how to fix it.
+#[derive(Debug, thiserror::Error)]
+pub enum SpecError {
+    #[error("cannot read run spec {path}: {source}")]
+    Read { path: PathBuf, source: std::io::Error },
+    #[error("cannot write run spec {path}: {source}")]
+    Write { path: PathBuf, source: std::io::Error },
+    #[error("run spec {path}: {message}")]
+    Parse { path: PathBuf, message: String },
+    #[error("run spec: {problem}; fix: {fix}")]
+    Invalid { problem: String, fix: String },
+}
+
+fn invalid(problem: impl Into<String>, fix: impl Into<String>) -> SpecError {
+    SpecError::Invalid { problem: problem.into(), fix: fix.into() }
+}
+
+impl RunSpec {
+    /// Spreads `slots` over at most `pipelines` pipelines of at most `max_slots` slots each,
+    /// round-robin, so that the pipelines carry equal loads. Returns the layout, or an error if
+    /// the slots do not fit.
+    pub fn layout(slots: Vec<SlotSpec>, pipelines: usize, max_slots: Option<usize>) -> Result<Vec<Vec<SlotSpec>>, SpecError> {
+        if slots.is_empty() {
+            return Err(invalid("no trials to run", "ask for at least one trial"));
+        }
+        if pipelines == 0 {
+            return Err(invalid("0 pipelines", "use --pipelines 1 or more"));
+        }
+        let needed = match max_slots {
+            Some(0) => return Err(invalid("0 slots per pipeline", "use --slots 1 or more")),
+            Some(s) => slots.len().div_ceil(s),
+            None => 1,
+        };
+        let p = pipelines.min(slots.len()).max(needed);
+        if p > pipelines {
+            return Err(invalid(
+                format!("{} trials do not fit in {pipelines} pipelines of {} slots", slots.len(), max_slots.unwrap_or(0)),
+                "raise --slots or --pipelines",
+            ));
+        }
+        let mut out: Vec<Vec<SlotSpec>> = (0..p).map(|_| Vec::new()).collect();
+        for (i, s) in slots.into_iter().enumerate() {
+            out[i % p].push(s);
+        }
+        Ok(out)
+    }
+
+    /// Every slot of the run, with its pipeline and slot index.
+    pub fn slots(&self) -> impl Iterator<Item = (u32, u32, &SlotSpec)> {
+        self.pipelines
+            .iter()
+            .enumerate()
+            .flat_map(|(p, v)| v.iter().enumerate().map(move |(k, s)| (p as u32, k as u32, s)))
+    }
+
+    /// The number of slots (trials) in the run.
+    pub fn trials(&self) -> usize {
+        self.pipelines.iter().map(Vec::len).sum()
+    }
+
+    /// Episodes the whole run will record (0 for babbling runs).
+    pub fn expected_episodes(&self) -> u64 {
+        self.slots()
+            .filter(|(_, _, s)| !matches!(s.agent, AgentSpec::BabblePrimitive | AgentSpec::BabbleOptions))
+            .count() as u64
+            * self.episodes as u64
+    }
+
+    /// Checks what the types cannot: unique trials, slot counts, message capacities.
+    pub fn validate(&self) -> Result<(), SpecError> {
+        use soda_shared::config::Validate;
+        let bad = |i: soda_shared::config::Invalid, part: &str| invalid(format!("{part}.{} {}", i.field, i.problem), i.fix);
+        self.sim.validate().map_err(|i| bad(i, "sim"))?;
+        self.agent.validate().map_err(|i| bad(i, "agent"))?;
+        self.gng.validate().map_err(|i| bad(i, "gng"))?;
+        if self.pipelines.is_empty() || self.pipelines.iter().any(Vec::is_empty) {
+            return Err(invalid("a pipeline without slots", "give every pipeline at least one slot"));
+        }
+        let mut seen = std::collections::BTreeSet::new();
+        for (p, k, s) in self.slots() {
+            if !seen.insert(s.trial) {
+                return Err(invalid(
+                    format!("trial {} appears twice (again at pipeline {p}, slot {k})", s.trial),
+                    "give every slot its own trial id: trials key the random streams",
+                ));
+            }
+            if s.trial > u32::MAX as u64 {
+                return Err(invalid(format!("trial {} does not fit an episode record", s.trial), "use trial ids below 2^32"));
+            }
+        }
+        let babbling = self.slots().any(|(_, _, s)| matches!(s.agent, AgentSpec::BabblePrimitive | AgentSpec::BabbleOptions));
+        if babbling && self.max_ticks.is_none() {
+            return Err(invalid("babbling slots with no `max_ticks`", "set how many steps to babble (--steps)"));
+        }
+        Ok(())
+    }
+
+    /// Writes the spec as pretty JSON, atomically (temporary file, then rename).
+    pub fn save(&self, path: &Path) -> Result<(), SpecError> {
+        let text = serde_json::to_string_pretty(self).map_err(|e| SpecError::Parse { path: path.to_owned(), message: e.to_string() })?;
+        let tmp = path.with_extension("json.tmp");
+        std::fs::write(&tmp, text).map_err(|source| SpecError::Write { path: tmp.clone(), source })?;
+        std::fs::rename(&tmp, path).map_err(|source| SpecError::Write { path: path.to_owned(), source })
+    }
+
+    /// Reads and validates a spec file.
+    pub fn load(path: &Path) -> Result<Self, SpecError> {
+        let text = std::fs::read_to_string(path).map_err(|source| SpecError::Read { path: path.to_owned(), source })?;
+        let spec: Self = serde_json::from_str(&text).map_err(|e| SpecError::Parse { path: path.to_owned(), message: e.to_string() })?;
+        spec.validate()?;
+        Ok(spec)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn slot(trial: u64) -> SlotSpec {
+        SlotSpec { trial, agent: AgentSpec::Options, perception: PerceptionSpec::Serve { model: "g.gng".into() } }
+    }
+
+    fn spec(pipelines: Vec<Vec<SlotSpec>>) -> RunSpec {
+        RunSpec {
+            run_id: 7,
+            seed: 1,
+            map: "tmaze".into(),
+            sim: SimConfig::default(),
+            agent: AgentConfig::default(),
+            gng: GngParams::soda_laser(),
+            episodes: 3,
+            max_ticks: None,
+            pipelines,
+            out: "out".into(),
+            trace: None,
+            clock: ClockStart::Headless,
+        }
+    }
+
+    #[test]
+    fn layout_spreads_round_robin_and_respects_capacity() {
+        let l = RunSpec::layout((0..5).map(slot).collect(), 2, None).unwrap();
+        let trials: Vec<Vec<u64>> = l.iter().map(|p| p.iter().map(|s| s.trial).collect()).collect();
+        assert_eq!(trials, vec![vec![0, 2, 4], vec![1, 3]]);
+        // More pipelines than trials: one trial each.
+        assert_eq!(RunSpec::layout((0..2).map(slot).collect(), 8, None).unwrap().len(), 2);
+        // Capacity: 5 trials of at most 2 slots need 3 pipelines.
+        assert!(RunSpec::layout((0..5).map(slot).collect(), 2, Some(2)).is_err());
+        assert_eq!(RunSpec::layout((0..5).map(slot).collect(), 3, Some(2)).unwrap().len(), 3);
+    }
+
+    #[test]
+    fn duplicate_trials_are_refused() {
+        let err = spec(vec![vec![slot(1)], vec![slot(1)]]).validate().unwrap_err().to_string();
+        assert!(err.contains("trial 1 appears twice"), "{err}");
+        spec(vec![vec![slot(1)], vec![slot(2)]]).validate().unwrap();
+    }
+
+    #[test]
+    fn babbling_needs_a_step_count() {
+        let mut s = spec(vec![vec![SlotSpec { trial: 0, agent: AgentSpec::BabblePrimitive, perception: PerceptionSpec::Train { save_to: "g".into() } }]]);
+        assert!(s.validate().unwrap_err().to_string().contains("max_ticks"));
+        s.max_ticks = Some(10);
+        s.validate().unwrap();
+        assert_eq!(s.expected_episodes(), 0);
+    }
+
+    #[test]
+    fn spec_round_trips_through_its_file() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join(SPEC_FILE);
+        let s = spec(RunSpec::layout((0..4).map(slot).collect(), 2, None).unwrap());
+        s.save(&p).unwrap();
+        assert_eq!(RunSpec::load(&p).unwrap(), s);
+        assert_eq!(s.expected_episodes(), 12);
+    }
+}
