@@ -16,10 +16,13 @@ struct Cli {
 enum Command {
     /// Config files: print the paper's defaults.
     Config(cmd::config::Args),
+    /// The paper's experiments (tf, hc, tmaze, aces): episodes.csv, figures, summary.md.
+    Experiment(cmd::experiment::Args),
 }
 
 fn main() -> Result<()> {
     match Cli::parse().command {
         Command::Config(a) => cmd::config::run(a),
+        Command::Experiment(a) => cmd::experiment::run(a),
     }
 }

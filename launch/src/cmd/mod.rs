@@ -1,3 +1,4 @@
 //! One module per `soda` subcommand: its clap arguments and its `run`.
 
 pub mod config;
+pub mod experiment;

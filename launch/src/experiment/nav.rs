@@ -1,0 +1,211 @@
+//! The navigation experiments (§4.4): the T-maze (Figs. 6–7) and ACES (Figs. 8–9).
+//!
+//! Each agent runs T trials on each of G babbled networks; the learning curve is steps per
+//! episode, each point the mean over trials (± 1 s.e. over trials) of a window of episodes.
+
+use super::rows::ExpRow;
+use super::{Context, ExperimentError, Kind, RunConfig, Unit, rows_by_unit};
+use crate::plot::{self, Curve, LearningCurves, Written};
+use crate::spec::AgentSpec;
+use crate::stats::{Summary, learning_curve, summarize, tail_summary};
+use std::fmt::Write as _;
+use std::path::PathBuf;
+
+/// Every (agent, network, trial), agent-major so each agent's units are contiguous.
+pub fn plan(config: &RunConfig, networks: &[PathBuf]) -> Vec<Unit> {
+    let p = &config.protocol;
+    let g_count = networks.len() as u32;
+    let mut units = Vec::new();
+    for agent in &p.agents {
+        let spec = AgentSpec::navigation(agent).unwrap_or(AgentSpec::Primitive);
+        for g in 0..g_count {
+            for t in 0..p.trials {
+                units.push(Unit {
+                    trial_id: u64::from(g_count) + units.len() as u64,
+                    agent: agent.clone(),
+                    condition: "-".into(),
+                    gng: g,
+                    trial: t,
+                    episodes: p.episodes,
+                    spec: spec.clone(),
+                });
+            }
+        }
+    }
+    units
+}
+
+/// Steps per episode of each trial of `agent`, in plan order.
+fn series(ctx: &Context, rows: &[ExpRow], agent: &str) -> Vec<Vec<f64>> {
+    ctx.units
+        .iter()
+        .zip(rows_by_unit(rows, ctx.units))
+        .filter(|(u, _)| u.agent == agent)
+        .map(|(_, rs)| rs.iter().map(|r| r.steps as f64).collect())
+        .collect()
+}
+
+/// Per agent: the mean over its first and last 10 % of episodes, and over all, across trials.
+struct AgentResult {
+    agent: String,
+    trials: usize,
+    first: Option<Summary>,
+    last: Option<Summary>,
+    all: Option<Summary>,
+    /// Fraction of episodes in the last 10 % that reached the goal, pooled.
+    goal_rate_last: f64,
+    mean_decisions_last: Option<f64>,
+}
+
+fn results(ctx: &Context, rows: &[ExpRow]) -> Vec<AgentResult> {
+    let p = &ctx.config.protocol;
+    p.agents
+        .iter()
+        .map(|a| {
+            let s = series(ctx, rows, a);
+            let per_trial_all: Vec<f64> = s.iter().filter_map(|t| crate::stats::mean(t)).collect();
+            let first: Vec<Vec<f64>> = s.iter().map(|t| t[..(t.len() / 10).max(1).min(t.len())].to_vec()).collect();
+            let units: Vec<&[ExpRow]> =
+                ctx.units.iter().zip(rows_by_unit(rows, ctx.units)).filter(|(u, _)| &u.agent == a).map(|(_, r)| r).collect();
+            let tail = |rs: &'_ [ExpRow]| -> Vec<ExpRow> {
+                let k = ((rs.len() as f64 * 0.1).round() as usize).clamp(1, rs.len().max(1));
+                rs[rs.len().saturating_sub(k)..].to_vec()
+            };
+            let tails: Vec<ExpRow> = units.iter().flat_map(|rs| tail(rs)).collect();
+            let goals = tails.iter().filter(|r| r.outcome == soda_shared::msg::Outcome::Goal as u8).count();
+            let dec: Vec<f64> = tails.iter().map(|r| r.decisions as f64).collect();
+            AgentResult {
+                agent: a.clone(),
+                trials: s.len(),
+                first: tail_summary(&first, 1.0),
+                last: tail_summary(&s, 0.1),
+                all: summarize(&per_trial_all),
+                goal_rate_last: if tails.is_empty() { 0.0 } else { goals as f64 / tails.len() as f64 },
+                mean_decisions_last: crate::stats::mean(&dec),
+            }
+        })
+        .collect()
+}
+
+fn fmt(s: &Option<Summary>) -> String {
+    s.map_or_else(|| "–".into(), |s| s.to_string())
+}
+
+pub fn report(ctx: &Context, rows: &[ExpRow]) -> Result<(Vec<Written>, String), ExperimentError> {
+    let cfg = ctx.config;
+    let p = &cfg.protocol;
+    let curves: Vec<Curve> =
+        p.agents.iter().map(|a| Curve { label: a.clone(), points: learning_curve(&series(ctx, rows, a), p.curve_window) }).collect();
+    let (title, fig_name) = match cfg.experiment {
+        Kind::Aces => ("ACES navigation (cf. Fig. 9)", "fig9_learning_curves"),
+        _ => ("T-maze navigation (cf. Fig. 6)", "fig6_learning_curves"),
+    };
+    let figures = vec![plot::learning_curves(
+        &ctx.out.join(fig_name),
+        &LearningCurves {
+            title: title.into(),
+            x_label: format!("episode (mean of {} per point)", p.curve_window),
+            y_label: "steps per episode (± 1 s.e. over trials)".into(),
+            log_y: true,
+            curves,
+        },
+    )?];
+
+    let res = results(ctx, rows);
+    let mut s = String::new();
+    let (name, section) = match cfg.experiment {
+        Kind::Aces => ("ACES office-floor navigation", "§4.4, Figs. 8–9"),
+        _ => ("T-maze navigation", "§4.4, Figs. 6–7"),
+    };
+    let _ = writeln!(s, "# {name} ({section})\n");
+    let _ = writeln!(
+        s,
+        "Protocol: {} network(s) babbled for {} steps each{}; {} trial(s) per agent per network; {} episodes per trial; \
+         timeout {} steps; forward speed {} m/s. Each curve point is the mean over trials of {} episode(s); ± is one \
+         standard error over the {} trials of an agent.\n",
+        p.networks,
+        p.babble_steps,
+        if p.babble_options { " (random walk over TF options, the GNG learning concurrently)" } else { " (random walk over primitive actions)" },
+        p.trials,
+        p.episodes,
+        cfg.agent.nav.timeout,
+        cfg.sim.forward_speed,
+        p.curve_window,
+        p.networks * p.trials,
+    );
+    let _ = writeln!(s, "| agent | trials | steps, first 10 % | steps, last 10 % | steps, all episodes | goals in last 10 % | decisions per episode, last 10 % |");
+    let _ = writeln!(s, "|---|---|---|---|---|---|---|");
+    for r in &res {
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} | {} | {} | {:.0} % | {} |",
+            r.agent,
+            r.trials,
+            fmt(&r.first),
+            fmt(&r.last),
+            fmt(&r.all),
+            100.0 * r.goal_rate_last,
+            r.mean_decisions_last.map_or("–".into(), |d| format!("{d:.1}"))
+        );
+    }
+    let _ = writeln!(s);
+    let get = |a: &str| res.iter().find(|r| r.agent == a).and_then(|r| r.last);
+    let compare = |s: &mut String, a: &str, b: &str| {
+        if let (Some(x), Some(y)) = (get(a), get(b)) {
+            let verdict = if x.mean < y.mean { "fewer" } else { "more" };
+            let sep = if x.separated_from(&y) { "the ±1 s.e. intervals do not overlap" } else { "the ±1 s.e. intervals overlap" };
+            let _ = writeln!(
+                s,
+                "- Last 10 %: {a} {:.1} vs {b} {:.1} steps per episode: {a} takes {verdict} steps ({:.2}×); {sep}.",
+                x.mean,
+                y.mean,
+                x.mean / y.mean
+            );
+        }
+    };
+    let _ = writeln!(s, "## The paper's claims beside ours\n");
+    match cfg.experiment {
+        Kind::Aces => {
+            let _ = writeln!(
+                s,
+                "Paper: \"the SODA agents are able to learn the navigation task within the allotted time-out period, \
+                 while the agents using primitive actions are not.\"\n"
+            );
+            compare(&mut s, "options", "primitive");
+            for r in &res {
+                let _ = writeln!(s, "- {}: {:.0} % of the last 10 % of episodes reached the goal before the timeout.", r.agent, 100.0 * r.goal_rate_last);
+            }
+        }
+        _ => {
+            let _ = writeln!(
+                s,
+                "Paper: \"Both the agents using macros and the agents using options learn dramatically faster than the agents \
+                 using primitive actions. In addition, the behavior of the agents using the learned options converges faster \
+                 than that of the agents using macros, and to a lower asymptote.\" A learned route of hundreds of primitive \
+                 steps takes about ten high-level actions (Fig. 7).\n"
+            );
+            compare(&mut s, "options", "macros");
+            compare(&mut s, "macros", "primitive");
+            compare(&mut s, "options", "primitive");
+            let ordered = match (get("options"), get("macros"), get("primitive")) {
+                (Some(o), Some(m), Some(p)) => Some(o.mean < m.mean && m.mean < p.mean),
+                _ => None,
+            };
+            match ordered {
+                Some(true) => {
+                    let _ = writeln!(s, "- The ordering options < macros < primitive of the paper holds in our last 10 %.");
+                }
+                Some(false) => {
+                    let _ = writeln!(s, "- The paper's ordering options < macros < primitive does NOT hold in our last 10 %.");
+                }
+                None => {}
+            }
+            if let Some(r) = res.iter().find(|r| r.agent == "options") {
+                if let Some(d) = r.mean_decisions_last {
+                    let _ = writeln!(s, "- Options agent, last 10 %: {d:.1} high-level decisions per episode (the paper: about ten).");
+                }
+            }
+        }
+    }
+    Ok((figures, s))
+}

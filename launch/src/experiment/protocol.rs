@@ -1,0 +1,133 @@
+//! How big each experiment is: the paper's protocol, a quick one, and a tiny one for tests.
+
+use super::Kind;
+use serde::{Deserialize, Serialize};
+
+/// The size of a run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "snake_case")]
+pub enum Scale {
+    /// Seconds: checks the files and the machinery, not the science.
+    #[value(hide = true)]
+    Test,
+    /// Minutes on a 2-core machine, still showing the effect with meaningful error bars.
+    Quick,
+    /// The paper's protocol (§4.2–4.4).
+    Paper,
+}
+
+impl Scale {
+    pub fn name(self) -> &'static str {
+        match self {
+            Scale::Test => "test",
+            Scale::Quick => "quick",
+            Scale::Paper => "paper",
+        }
+    }
+}
+
+/// The sizes and choices of one experiment at one scale.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Protocol {
+    /// G: networks babbled; each unit uses one.
+    pub networks: u32,
+    /// Primitive steps of babbling per network. The paper does not give its babbling length;
+    /// ours is long enough for the GNG to reach its unit cap (λ = 200 signals per insertion).
+    pub babble_steps: u64,
+    /// Babble over TF options (ACES) instead of primitive actions.
+    pub babble_options: bool,
+    /// Navigation: the agents compared, in plot order.
+    pub agents: Vec<String>,
+    /// Navigation: T, trials of each agent on each network.
+    pub trials: u32,
+    /// Episodes of each navigation trial, or of each learned TF / HC option.
+    pub episodes: u32,
+    /// TF / HC: runs of the hard-coded macro per condition.
+    pub macro_runs: u32,
+    /// TF / HC: the learned option's last episodes compared with the macro's runs.
+    pub compare_last: u32,
+    /// HC: the N of the Top-N states tried (the paper: 3, 4, 5).
+    pub top_ns: Vec<usize>,
+    /// Navigation: episodes averaged into one point of a learning curve.
+    pub curve_window: usize,
+    /// Navigation: the step limit of an episode, when the scale shortens the paper's.
+    pub timeout_override: Option<u64>,
+}
+
+impl Protocol {
+    pub fn new(kind: Kind, scale: Scale) -> Self {
+        let nav_agents = |k: Kind| -> Vec<String> {
+            match k {
+                Kind::Aces => vec!["primitive".into(), "options".into()],
+                _ => vec!["primitive".into(), "macros".into(), "options".into()],
+            }
+        };
+        let base = Protocol {
+            networks: 1,
+            babble_steps: 50_000,
+            babble_options: kind == Kind::Aces,
+            agents: Vec::new(),
+            trials: 1,
+            episodes: 0,
+            macro_runs: 0,
+            compare_last: 0,
+            top_ns: Vec::new(),
+            curve_window: 1,
+            timeout_override: None,
+        };
+        match (kind, scale) {
+            // §4.2: 2000 episodes from each place, 100 open-loop runs, the last 100 compared.
+            (Kind::Tf, Scale::Paper) => Protocol { episodes: 2000, macro_runs: 100, compare_last: 100, ..base },
+            (Kind::Tf, Scale::Quick) => Protocol { episodes: 500, macro_runs: 100, compare_last: 100, ..base },
+            (Kind::Tf, Scale::Test) => Protocol { babble_steps: 3000, episodes: 6, macro_runs: 4, compare_last: 3, ..base },
+            // §4.3: 2000 episodes per feature and Top-N; 100 hard-coded runs; last 100 compared.
+            (Kind::Hc, Scale::Paper) => {
+                Protocol { episodes: 2000, macro_runs: 100, compare_last: 100, top_ns: vec![3, 4, 5], ..base }
+            }
+            (Kind::Hc, Scale::Quick) => {
+                Protocol { episodes: 500, macro_runs: 100, compare_last: 100, top_ns: vec![3, 4, 5], ..base }
+            }
+            (Kind::Hc, Scale::Test) => {
+                Protocol { babble_steps: 3000, episodes: 4, macro_runs: 3, compare_last: 2, top_ns: vec![3, 4], ..base }
+            }
+            // §4.4: 10 networks × 5 trials × 1000 episodes for each agent.
+            (Kind::Tmaze | Kind::Aces, Scale::Paper) => Protocol {
+                networks: 10,
+                babble_steps: if kind == Kind::Aces { 200_000 } else { 50_000 },
+                agents: nav_agents(kind),
+                trials: 5,
+                episodes: 1000,
+                curve_window: 10,
+                ..base
+            },
+            (Kind::Tmaze, Scale::Quick) => Protocol {
+                networks: 2,
+                babble_steps: 30_000,
+                agents: nav_agents(kind),
+                trials: 3,
+                episodes: 150,
+                curve_window: 5,
+                ..base
+            },
+            (Kind::Aces, Scale::Quick) => Protocol {
+                networks: 1,
+                babble_steps: 100_000,
+                agents: nav_agents(kind),
+                trials: 3,
+                episodes: 30,
+                curve_window: 2,
+                ..base
+            },
+            (Kind::Tmaze | Kind::Aces, Scale::Test) => Protocol {
+                networks: 1,
+                babble_steps: 3000,
+                agents: nav_agents(kind),
+                trials: 1,
+                episodes: 3,
+                curve_window: 1,
+                timeout_override: Some(400),
+                ..base
+            },
+        }
+    }
+}

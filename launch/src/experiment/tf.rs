@@ -1,0 +1,184 @@
+//! The trajectory-following experiment (§4.2, Figs. 3–4): the learned "follow forward" TF
+//! option from each of the T-maze's three named places against the open-loop TF macro.
+
+use super::rows::ExpRow;
+use super::{Context, ExperimentError, Kind, RunConfig, Unit, rows_by_unit};
+use crate::plot::{self, BarChart, BarPanel, BarSeries, MapOverlay, MapPanel, PointSet, Written};
+use crate::spec::AgentSpec;
+use crate::stats::{Summary, pairwise_distance_summary, summarize};
+use soda_sim::Map;
+use std::fmt::Write as _;
+use std::path::PathBuf;
+
+/// The three start places (named in the map) and how the figures call them.
+pub const PLACES: [(&str, &str); 3] = [("tf_top_left", "top left"), ("tf_top_right", "top right"), ("tf_stem", "stem")];
+
+/// The index of "forward" (+u¹) in the primitive actions A⁰ = {+u¹, −u¹, +u², −u²}: the
+/// progress action of "follow forward" (§4.2).
+pub const FORWARD: u16 = 0;
+
+pub(super) fn open_map(config: &RunConfig) -> Result<Map, ExperimentError> {
+    Ok(Map::open(&config.map)?)
+}
+
+/// Per place: the learned option (`episodes` episodes) and the macro (`macro_runs` runs),
+/// both on network 0.
+pub fn plan(config: &RunConfig, networks: &[PathBuf]) -> Result<Vec<Unit>, ExperimentError> {
+    let map = open_map(config)?;
+    let p = &config.protocol;
+    let base = networks.len() as u64;
+    let mut units = Vec::new();
+    for (name, _) in PLACES {
+        let pose = map.places.get(name).ok_or_else(|| ExperimentError::Invalid {
+            experiment: Kind::Tf,
+            problem: format!("map `{}` has no place `{name}`", config.map),
+            fix: format!("add `{name} = {{ x = …, y = …, theta_deg = … }}` to the map's [places]"),
+        })?;
+        let place = [pose.x as f32, pose.y as f32, pose.theta as f32];
+        for (agent, learned, episodes) in [("learned", true, p.episodes), ("macro", false, p.macro_runs)] {
+            units.push(Unit {
+                trial_id: base + units.len() as u64,
+                agent: agent.into(),
+                condition: name.into(),
+                gng: 0,
+                trial: 0,
+                episodes,
+                spec: AgentSpec::TfExperiment { place, learned, progress: FORWARD },
+            });
+        }
+    }
+    Ok(units)
+}
+
+/// The rows compared for `agent` at `place`: all the macro's runs, the learned option's last
+/// `compare_last`.
+fn compared<'r>(ctx: &Context, rows: &'r [ExpRow], agent: &str, place: &str) -> &'r [ExpRow] {
+    let last = ctx.config.protocol.compare_last as usize;
+    ctx.units
+        .iter()
+        .zip(rows_by_unit(rows, ctx.units))
+        .find(|(u, _)| u.agent == agent && u.condition == place)
+        .map_or(&[][..], |(_, rs)| if agent == "learned" { &rs[rs.len().saturating_sub(last)..] } else { rs })
+}
+
+fn lengths(rs: &[ExpRow]) -> Option<Summary> {
+    summarize(&rs.iter().map(|r| r.steps as f64).collect::<Vec<_>>())
+}
+
+fn ends(rs: &[ExpRow]) -> Vec<[f64; 2]> {
+    rs.iter().map(|r| [f64::from(r.end_pose[0]), f64::from(r.end_pose[1])]).collect()
+}
+
+/// The map as a panel with nothing over it yet.
+pub(super) fn map_panel(map: &Map, title: String) -> MapPanel {
+    let walls = map.walls().iter().map(|(a, b)| [(a.x, a.y), (b.x, b.y)]).collect();
+    let goals = map
+        .goals
+        .iter()
+        .map(|g| match *g {
+            soda_sim::Region::Rect { min_x, min_y, max_x, max_y } => (min_x, min_y, max_x, max_y),
+            soda_sim::Region::Circle { x, y, r } => (x - r, y - r, x + r, y + r),
+        })
+        .collect();
+    MapPanel { title, walls, bounds: map.bounds(), places: Vec::new(), goals, point_sets: Vec::new(), routes: Vec::new() }
+}
+
+pub fn report(ctx: &Context, rows: &[ExpRow]) -> Result<(Vec<Written>, String), ExperimentError> {
+    let p = &ctx.config.protocol;
+    let map = open_map(ctx.config)?;
+    let places: Vec<(f64, f64)> = PLACES.iter().filter_map(|(n, _)| map.places.get(*n)).map(|q| (q.x, q.y)).collect();
+    let agents = [("macro", "open-loop TF macro"), ("learned", "learned TF option")];
+
+    // Fig. 4: end points, macro on top, learned below.
+    let mut panels = Vec::new();
+    for (agent, label) in agents {
+        let mut panel = map_panel(
+            &map,
+            if agent == "learned" { format!("{label}: end points of the last {} runs", p.compare_last) } else { format!("{label}: end points of {} runs", p.macro_runs) },
+        );
+        panel.goals.clear();
+        panel.places = places.clone();
+        panel.point_sets = PLACES
+            .iter()
+            .map(|(n, nice)| PointSet {
+                label: format!("from {nice}"),
+                points: ends(compared(ctx, rows, agent, n)).into_iter().map(|[x, y]| (x, y)).collect(),
+            })
+            .collect();
+        panels.push(panel);
+    }
+    let mut figures =
+        vec![plot::map_overlay(&ctx.out.join("fig4_end_points"), &MapOverlay { title: "Trajectory-following end points (cf. Fig. 4)".into(), panels })?];
+
+    // Fig. 3: run lengths and end-point spread.
+    let categories: Vec<String> = PLACES.iter().map(|(_, nice)| (*nice).to_owned()).collect();
+    let length = |agent: &str| PLACES.iter().map(|(n, _)| lengths(compared(ctx, rows, agent, n))).collect::<Vec<_>>();
+    let spread = |agent: &str| PLACES.iter().map(|(n, _)| pairwise_distance_summary(&ends(compared(ctx, rows, agent, n)))).collect::<Vec<_>>();
+    let bars = BarChart {
+        title: "Trajectory lengths and end-point clustering (cf. Fig. 3)".into(),
+        panels: vec![
+            BarPanel {
+                title: "Run length".into(),
+                y_label: "steps per run (± 1 s.e.)".into(),
+                categories: categories.clone(),
+                series: agents.iter().map(|(a, l)| BarSeries { label: (*l).into(), values: length(a) }).collect(),
+            },
+            BarPanel {
+                title: "Mean distance between end points".into(),
+                y_label: "m (± 1 s.e. over points)".into(),
+                categories,
+                series: agents.iter().map(|(a, l)| BarSeries { label: (*l).into(), values: spread(a) }).collect(),
+            },
+        ],
+    };
+    figures.push(plot::bar_chart(&ctx.out.join("fig3_lengths_and_spread"), &bars)?);
+
+    let mut s = String::new();
+    let _ = writeln!(s, "# Trajectory following (§4.2, Figs. 3–4)\n");
+    let _ = writeln!(
+        s,
+        "Protocol: the \"follow forward\" TF option of the winner at each place, learned for {} episodes (the last {} compared), \
+         against {} runs of the open-loop macro (repeat forward until the winner changes), from each of three places of the \
+         T-maze; one network babbled for {} steps. Length ± is one s.e. over runs; spread is the mean distance between end \
+         points, ± one s.e. over points of each point's mean distance to the others.\n",
+        p.episodes, p.compare_last, p.macro_runs, p.babble_steps
+    );
+    let _ = writeln!(s, "| place | macro length (steps) | learned length (steps) | macro spread (m) | learned spread (m) |");
+    let _ = writeln!(s, "|---|---|---|---|---|");
+    let f = |x: &Option<Summary>| x.map_or_else(|| "–".into(), |x| x.to_string());
+    let (lm, ll, sm, sl) = (length("macro"), length("learned"), spread("macro"), spread("learned"));
+    for (i, (_, nice)) in PLACES.iter().enumerate() {
+        let _ = writeln!(s, "| {nice} | {} | {} | {} | {} |", f(&lm[i]), f(&ll[i]), f(&sm[i]), f(&sl[i]));
+    }
+    let _ = writeln!(s, "\n## The paper's claims beside ours\n");
+    let _ = writeln!(
+        s,
+        "Paper: \"From all three starting points, the learned option produces longer runs; from the two starting points in the \
+         top corridor, the average is dramatically longer. [...] in all cases the trajectory endpoints are significantly \
+         closer together.\"\n"
+    );
+    for (i, (_, nice)) in PLACES.iter().enumerate() {
+        if let (Some(m), Some(l)) = (lm[i], ll[i]) {
+            let sep = if l.separated_from(&m) { "±1 s.e. apart" } else { "±1 s.e. intervals overlap" };
+            let _ = writeln!(
+                s,
+                "- {nice}: learned runs are {} than the macro's ({:.1} vs {:.1} steps, {:.2}×; {sep}).",
+                if l.mean > m.mean { "longer" } else { "NOT longer" },
+                l.mean,
+                m.mean,
+                l.mean / m.mean
+            );
+        }
+        if let (Some(m), Some(l)) = (sm[i], sl[i]) {
+            let sep = if l.separated_from(&m) { "±1 s.e. apart" } else { "±1 s.e. intervals overlap" };
+            let _ = writeln!(
+                s,
+                "- {nice}: learned end points are {} ({:.2} vs {:.2} m mean distance; {sep}).",
+                if l.mean < m.mean { "closer together" } else { "NOT closer together" },
+                l.mean,
+                m.mean
+            );
+        }
+    }
+    Ok((figures, s))
+}
