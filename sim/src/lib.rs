@@ -1,1 +1,23 @@
-//! The SODA robot's world, as a pure, deterministic library (DESIGN §4).
+//! The SODA robot's world, as a pure, deterministic library (paper §4.1, DESIGN §4).
+//!
+//! A [`Map`] (native TOML or a ROS map_server occupancy grid, both turned into wall
+//! segments) and a [`World`] of `S` independent robots in it: differential drive with the
+//! paper's motor noise (Eq. 6), a 180-beam laser with two-stage sensor noise, stall on
+//! collision, an eight-point compass, goal regions and resets. Same seed, same trials:
+//! bit-identical scans. The per-tick path ([`World::step`]) allocates nothing.
+//!
+//! Geometry lives in [`geom`] (one home per query); the laser's segment sweep in [`laser`];
+//! the drive in [`motion`].
+
+pub mod error;
+pub mod geom;
+mod index;
+pub mod laser;
+pub mod map;
+pub mod motion;
+pub mod world;
+
+pub use error::{At, MapError, SimError};
+pub use geom::Pose2;
+pub use map::{Map, Region, parse_goal, parse_pose};
+pub use world::World;

@@ -1,0 +1,74 @@
+//! Laser scans and world steps (DESIGN §9). `cargo bench -p soda-sim`.
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use soda_shared::config::SimConfig;
+use soda_shared::msg::{BEAMS, MotorCommand, ResetKind, ScanFrame};
+use soda_shared::seed::{Purpose, stream};
+use soda_sim::laser::{Laser, LaserScratch};
+use soda_sim::{Map, Pose2, World};
+use std::hint::black_box;
+use std::sync::Arc;
+
+/// 64 free poses of the map, the same every run.
+fn poses(map: &Map) -> Vec<Pose2> {
+    let mut rng = stream(1, 0, Purpose::Experiment);
+    (0..64).map(|_| map.random_free_pose(&mut rng, 0.2)).collect()
+}
+
+fn scans(c: &mut Criterion) {
+    let cfg = SimConfig::default();
+    let laser = Laser::new(&cfg.laser);
+    for name in ["tmaze", "aces"] {
+        let map = Map::builtin(name).unwrap();
+        let ps = poses(&map);
+        let mut scratch = LaserScratch::new(&map);
+        let mut out = [0.0; BEAMS];
+        let mut i = 0;
+        c.bench_function(&format!("scan_exact/{name}"), |b| {
+            b.iter(|| {
+                i = (i + 1) % ps.len();
+                laser.cast(&map, black_box(ps[i]), &mut scratch, &mut out);
+                black_box(&out);
+            })
+        });
+        let mut rng = stream(1, 0, Purpose::Laser);
+        let mut noisy = [0.0f32; BEAMS];
+        c.bench_function(&format!("scan_noisy/{name}"), |b| {
+            b.iter(|| {
+                i = (i + 1) % ps.len();
+                laser.cast(&map, black_box(ps[i]), &mut scratch, &mut out);
+                laser.add_noise(&out, &mut rng, &mut noisy);
+                black_box(&noisy);
+            })
+        });
+    }
+}
+
+fn step(c: &mut Criterion) {
+    let map = Arc::new(Map::builtin("tmaze").unwrap());
+    let trials: Vec<u64> = (0..64).collect();
+    let mut w = World::new(map, &SimConfig::default(), 1, 1, &trials).unwrap();
+    let mut s = vec![ScanFrame::default(); 64];
+    w.observe(&mut s);
+    let mut t = 0u64;
+    // Mostly driving and turning, with a random reset every 200 ticks per slot.
+    let mut cmds = vec![MotorCommand::default(); 64];
+    c.bench_function("world_step/tmaze/64_slots", |b| {
+        b.iter(|| {
+            t += 1;
+            for (k, m) in cmds.iter_mut().enumerate() {
+                let phase = (t + k as u64 * 3) % 200;
+                *m = match phase {
+                    0 => MotorCommand { reset: ResetKind::RandomFree as u8, ..MotorCommand::default() },
+                    1..=20 => MotorCommand { omega: 0.35, ..MotorCommand::default() },
+                    _ => MotorCommand { v: 0.25, ..MotorCommand::default() },
+                };
+            }
+            w.step(&cmds, &mut s);
+            black_box(&s);
+        })
+    });
+}
+
+criterion_group!(benches, scans, step);
+criterion_main!(benches);

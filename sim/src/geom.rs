@@ -1,0 +1,226 @@
+//! Planar geometry: poses and the three segment queries everything else is built on.
+//!
+//! Every geometric question the simulator asks has its one home here:
+//! [`point_segment_dist_sq`] (is a disc clear of a wall?), [`segment_segment_dist_sq`]
+//! (is a swept disc, a capsule, clear of a wall?), [`segments_intersect`] (does a straight
+//! path cross a wall?) and [`ray_segment`] (where does a laser beam meet a wall?).
+//! Everything is `f64`; walls are closed segments with no thickness.
+
+use nalgebra::{Point2, Vector2};
+use serde::{Deserialize, Serialize};
+
+/// A point of the world, metres.
+pub type P2 = Point2<f64>;
+/// A displacement, metres.
+pub type V2 = Vector2<f64>;
+
+/// A robot pose: position in metres, heading `theta` in radians counter-clockwise from +x (east).
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct Pose2 {
+    pub x: f64,
+    pub y: f64,
+    pub theta: f64,
+}
+
+impl Pose2 {
+    pub const fn new(x: f64, y: f64, theta: f64) -> Self {
+        Self { x, y, theta }
+    }
+
+    /// A pose whose heading is given in degrees (the unit maps are written in).
+    pub fn from_degrees(x: f64, y: f64, theta_deg: f64) -> Self {
+        Self { x, y, theta: wrap_angle(theta_deg.to_radians()) }
+    }
+
+    pub fn position(&self) -> P2 {
+        P2::new(self.x, self.y)
+    }
+}
+
+/// Wraps an angle into `(−π, π]`.
+pub fn wrap_angle(a: f64) -> f64 {
+    use std::f64::consts::{PI, TAU};
+    if a > -PI && a <= PI {
+        return a;
+    }
+    let w = a - TAU * ((a + PI) / TAU).floor(); // in [−π, π)
+    if w <= -PI { w + TAU } else { w }
+}
+
+/// The scalar cross product `a × b = a.x b.y − a.y b.x` (twice the signed area of the triangle 0, a, b).
+#[inline(always)]
+pub fn cross(a: V2, b: V2) -> f64 {
+    a.x * b.y - a.y * b.x
+}
+
+/// Squared distance from `p` to the closed segment `[a, b]`.
+///
+/// With `e = b − a`, the closest point is `a + t*·e`, `t* = clamp((p − a)·e / |e|², 0, 1)`;
+/// a degenerate segment (`|e| = 0`) is the point `a`.
+#[inline]
+pub fn point_segment_dist_sq(p: P2, a: P2, b: P2) -> f64 {
+    let e = b - a;
+    let ap = p - a;
+    let ee = e.norm_squared();
+    let t = if ee > 0.0 { (ap.dot(&e) / ee).clamp(0.0, 1.0) } else { 0.0 };
+    (ap - e * t).norm_squared()
+}
+
+/// Whether the closed segments `[p, q]` and `[a, b]` share a point.
+///
+/// Orientation test: with `o(u, v, w) = sign((v − u) × (w − u))`, proper crossings have
+/// `o(p,q,a) ≠ o(p,q,b)` and `o(a,b,p) ≠ o(a,b,q)`; a zero orientation means a collinear
+/// endpoint, which touches iff it lies within the other segment's bounding box.
+pub fn segments_intersect(p: P2, q: P2, a: P2, b: P2) -> bool {
+    let d1 = cross(q - p, a - p);
+    let d2 = cross(q - p, b - p);
+    let d3 = cross(b - a, p - a);
+    let d4 = cross(b - a, q - a);
+    if ((d1 > 0.0 && d2 < 0.0) || (d1 < 0.0 && d2 > 0.0)) && ((d3 > 0.0 && d4 < 0.0) || (d3 < 0.0 && d4 > 0.0)) {
+        return true;
+    }
+    let within = |u: P2, v: P2, w: P2| {
+        w.x >= u.x.min(v.x) && w.x <= u.x.max(v.x) && w.y >= u.y.min(v.y) && w.y <= u.y.max(v.y)
+    };
+    (d1 == 0.0 && within(p, q, a))
+        || (d2 == 0.0 && within(p, q, b))
+        || (d3 == 0.0 && within(a, b, p))
+        || (d4 == 0.0 && within(a, b, q))
+}
+
+/// Squared distance between the closed segments `[p, q]` and `[a, b]`.
+///
+/// Zero if they intersect; otherwise the minimum is attained at an endpoint of one of them,
+/// so it is the least of the four endpoint-to-segment distances. A disc of radius `r` swept
+/// from `p` to `q` (a capsule) touches the wall `[a, b]` iff this is `≤ r²`.
+pub fn segment_segment_dist_sq(p: P2, q: P2, a: P2, b: P2) -> f64 {
+    if segments_intersect(p, q, a, b) {
+        return 0.0;
+    }
+    point_segment_dist_sq(p, a, b)
+        .min(point_segment_dist_sq(q, a, b))
+        .min(point_segment_dist_sq(a, p, q))
+        .min(point_segment_dist_sq(b, p, q))
+}
+
+/// Where the ray `o + t·d` (`t ≥ 0`) meets the segment `a + s·e`, `e = b − a`, `s ∈ [0, 1]`.
+///
+/// Solving `t·d = w + s·e` with `w = a − o` by crossing with `e` and with `d`:
+/// `t = (w × e) / (d × e)`, `s = (w × d) / (d × e)`. Returns `t` (the distance if `d` is a unit
+/// vector), or `None` for a miss or a ray parallel to the segment (`d × e = 0`: a beam grazing
+/// along a wall meets the walls at its ends instead).
+#[inline(always)]
+pub fn ray_segment(w: V2, e: V2, d: V2) -> Option<f64> {
+    let den = cross(d, e);
+    if den == 0.0 {
+        return None;
+    }
+    let t = cross(w, e) / den;
+    let s = cross(w, d) / den;
+    if t >= 0.0 && (0.0..=1.0).contains(&s) { Some(t) } else { None }
+}
+
+/// `atan2(y, x)` to within 0.0016 rad, in `[−π, π]`, on the same side of the branch cut as
+/// the exact value (the sign of the result is the sign of `y`).
+///
+/// Used only to choose which laser beams a wall can meet, with a one-beam margin (beams are
+/// 0.0175 rad apart), so it never decides a range. atan z ≈ π/4·z − z(|z| − 1)(0.2447 + 0.0663|z|)
+/// on `|z| ≤ 1` (Rajan et al., IEEE Signal Processing Magazine 2006), extended by octant symmetry.
+#[inline(always)]
+pub fn fast_atan2(y: f64, x: f64) -> f64 {
+    use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI};
+    let ax = x.abs();
+    let ay = y.abs();
+    if ax == 0.0 && ay == 0.0 {
+        return 0.0;
+    }
+    let (z, swap) = if ay <= ax { (ay / ax, false) } else { (ax / ay, true) };
+    let mut a = FRAC_PI_4 * z - z * (z - 1.0) * (0.2447 + 0.0663 * z);
+    if swap {
+        a = FRAC_PI_2 - a;
+    }
+    if x < 0.0 {
+        a = PI - a;
+    }
+    if y < 0.0 { -a } else { a }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+    use std::f64::consts::PI;
+
+    #[test]
+    fn wrap_angle_lands_in_half_open_interval() {
+        assert_eq!(wrap_angle(PI), PI);
+        assert!((wrap_angle(-PI) - PI).abs() < 1e-12);
+        assert!((wrap_angle(3.0 * PI) - PI).abs() < 1e-12);
+        assert!((wrap_angle(2.5 * PI) - 0.5 * PI).abs() < 1e-12);
+        assert!((wrap_angle(-2.5 * PI) + 0.5 * PI).abs() < 1e-12);
+    }
+
+    #[test]
+    fn point_segment_distance_at_interior_end_and_degenerate() {
+        let a = P2::new(0.0, 0.0);
+        let b = P2::new(2.0, 0.0);
+        assert_eq!(point_segment_dist_sq(P2::new(1.0, 3.0), a, b), 9.0);
+        assert_eq!(point_segment_dist_sq(P2::new(5.0, 4.0), a, b), 9.0 + 16.0);
+        assert_eq!(point_segment_dist_sq(P2::new(-1.0, 0.0), a, a), 1.0);
+    }
+
+    #[test]
+    fn intersection_cases() {
+        let o = P2::new(0.0, 0.0);
+        assert!(segments_intersect(o, P2::new(2.0, 2.0), P2::new(0.0, 2.0), P2::new(2.0, 0.0)));
+        assert!(!segments_intersect(o, P2::new(1.0, 0.0), P2::new(0.0, 1.0), P2::new(1.0, 1.0)));
+        // Touching at an endpoint, and collinear overlap, count.
+        assert!(segments_intersect(o, P2::new(1.0, 0.0), P2::new(1.0, 0.0), P2::new(1.0, 5.0)));
+        assert!(segments_intersect(o, P2::new(2.0, 0.0), P2::new(1.0, 0.0), P2::new(3.0, 0.0)));
+        assert!(!segments_intersect(o, P2::new(1.0, 0.0), P2::new(2.0, 0.0), P2::new(3.0, 0.0)));
+    }
+
+    #[test]
+    fn capsule_distance_of_parallel_and_crossing_segments() {
+        let d = segment_segment_dist_sq(P2::new(0.0, 0.0), P2::new(4.0, 0.0), P2::new(1.0, 0.5), P2::new(3.0, 0.5));
+        assert!((d - 0.25).abs() < 1e-15);
+        let d = segment_segment_dist_sq(P2::new(0.0, -1.0), P2::new(0.0, 1.0), P2::new(-1.0, 0.0), P2::new(1.0, 0.0));
+        assert_eq!(d, 0.0);
+    }
+
+    #[test]
+    fn ray_hits_perpendicular_wall_at_its_distance() {
+        let t = ray_segment(V2::new(3.0, -1.0), V2::new(0.0, 2.0), V2::new(1.0, 0.0)).unwrap();
+        assert_eq!(t, 3.0);
+        assert_eq!(ray_segment(V2::new(-3.0, -1.0), V2::new(0.0, 2.0), V2::new(1.0, 0.0)), None);
+        assert_eq!(ray_segment(V2::new(3.0, 1.0), V2::new(0.0, 2.0), V2::new(1.0, 0.0)), None);
+        assert_eq!(ray_segment(V2::new(3.0, 0.0), V2::new(2.0, 0.0), V2::new(1.0, 0.0)), None);
+    }
+
+    proptest! {
+        #[test]
+        fn fast_atan2_is_close_and_keeps_its_side(y in -10.0f64..10.0, x in -10.0f64..10.0) {
+            let exact = y.atan2(x);
+            let approx = fast_atan2(y, x);
+            prop_assert!((exact - approx).abs() < 0.0016, "{y} {x}: {exact} vs {approx}");
+            prop_assert!(y == 0.0 || approx.signum() == y.signum());
+        }
+
+        #[test]
+        fn capsule_distance_matches_dense_sampling(
+            px in -2.0f64..2.0, py in -2.0f64..2.0, qx in -2.0f64..2.0, qy in -2.0f64..2.0,
+            ax in -2.0f64..2.0, ay in -2.0f64..2.0, bx in -2.0f64..2.0, by in -2.0f64..2.0,
+        ) {
+            let (p, q, a, b) = (P2::new(px, py), P2::new(qx, qy), P2::new(ax, ay), P2::new(bx, by));
+            let d = segment_segment_dist_sq(p, q, a, b).sqrt();
+            // Sampling [p, q] densely can only overestimate the true minimum, by at most half a step.
+            let n = 2000;
+            let step = (q - p).norm() / n as f64;
+            let sampled = (0..=n)
+                .map(|i| point_segment_dist_sq(p + (q - p) * (i as f64 / n as f64), a, b).sqrt())
+                .fold(f64::INFINITY, f64::min);
+            prop_assert!(d <= sampled + 1e-12);
+            prop_assert!(sampled - d <= step / 2.0 + 1e-9, "exact {d} sampled {sampled}");
+        }
+    }
+}

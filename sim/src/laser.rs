@@ -1,0 +1,161 @@
+//! The laser rangefinder: 180 beams over the forward semicircle, and its noise (§4.1).
+//!
+//! Beam `k` points at `β_k = −fov/2 + k·fov/(n − 1)` from the heading (Stage's spacing: beam 0
+//! at −90°, the robot's right; beam 179 at +90°, its left), from the robot's centre. Its
+//! exact range is the least `t` over the walls of [`ray_segment`], or `max_range` if no wall is
+//! nearer (a miss).
+//!
+//! **Segment sweep.** Rather than cast each beam against each wall, each wall within
+//! `max_range` (found through the map's wall grid) is moved into the robot's frame; the
+//! angles of its two ends bound the beams it can meet (the shorter arc between them, split
+//! in two if it crosses the robot's back), and only those beams, the interval widened by
+//! the error bound of [`fast_atan2`], are intersected with it. Each wall costs two
+//! approximate `atan2` and one ray–segment solve per beam it subtends, so a scan costs about
+//! `walls nearby + beams × walls per beam`, all on fixed-size arrays.
+//!
+//! **Noise** (§4.1, "alternately adding Gaussian error and rounding"): for each stage in
+//! order, `r ← round(r + σ·z, q)` with `z ~ N(0, 1)` and `round(x, q) = q·⌊x/q⌉` (no rounding if
+//! `q = 0`), then `r` is clamped to `[0, max_range]`. Misses are exact: a miss reads
+//! `max_range`, as Stage's does, and draws no noise.
+
+use crate::geom::{P2, Pose2, V2, fast_atan2, point_segment_dist_sq, ray_segment};
+use crate::map::Map;
+use rand::Rng;
+use rand_distr::{Distribution, StandardNormal};
+use soda_shared::config::{LaserConfig, NoiseStage};
+use soda_shared::msg::BEAMS;
+use std::f64::consts::PI;
+
+/// Bound on [`fast_atan2`]'s error (0.0016), with a margin, rad.
+const ATAN_ERR: f64 = 0.0025;
+
+/// A laser with its beam directions precomputed in the robot's frame.
+#[derive(Debug, Clone)]
+pub struct Laser {
+    /// `(cos β_k, sin β_k)`.
+    dirs: [V2; BEAMS],
+    first: f64,
+    step: f64,
+    max_range: f64,
+    noise: Vec<NoiseStage>,
+}
+
+/// Per-world scratch for the sweep: which walls this scan has already swept.
+#[derive(Debug, Clone)]
+pub struct LaserScratch {
+    stamp: Vec<u32>,
+    generation: u32,
+}
+
+impl LaserScratch {
+    pub fn new(map: &Map) -> Self {
+        Self { stamp: vec![0; map.walls().len()], generation: 0 }
+    }
+}
+
+impl Laser {
+    pub fn new(cfg: &LaserConfig) -> Self {
+        let fov = cfg.fov_deg.to_radians();
+        let first = -fov / 2.0;
+        let step = fov / (BEAMS as f64 - 1.0);
+        let mut dirs = [V2::zeros(); BEAMS];
+        for (k, d) in dirs.iter_mut().enumerate() {
+            let b = first + k as f64 * step;
+            *d = V2::new(b.cos(), b.sin());
+        }
+        Self { dirs, first, step, max_range: cfg.max_range, noise: cfg.noise.clone() }
+    }
+
+    /// Angle of beam `k` from the heading, radians.
+    pub fn beam_angle(&self, k: usize) -> f64 {
+        self.first + k as f64 * self.step
+    }
+
+    pub fn max_range(&self) -> f64 {
+        self.max_range
+    }
+
+    /// The exact ranges from `pose` (no noise), by the segment sweep.
+    pub fn cast(&self, map: &Map, pose: Pose2, scratch: &mut LaserScratch, out: &mut [f64; BEAMS]) {
+        out.fill(self.max_range);
+        scratch.generation = scratch.generation.wrapping_add(1);
+        if scratch.generation == 0 {
+            // After 2³² scans the stamps wrap: clear them so no wall looks already swept.
+            scratch.stamp.fill(0);
+            scratch.generation = 1;
+        }
+        let generation = scratch.generation;
+        let p = pose.position();
+        let (s, c) = pose.theta.sin_cos();
+        let walls = map.walls();
+        let max_sq = self.max_range * self.max_range;
+        let last = BEAMS as i64 - 1;
+        map.wall_grid().for_each_near(p, self.max_range, |w| {
+            let w = w as usize;
+            if scratch.stamp[w] == generation {
+                return;
+            }
+            scratch.stamp[w] = generation;
+            let (a, b) = walls[w];
+            if point_segment_dist_sq(p, a, b) >= max_sq {
+                return;
+            }
+            // Into the robot's frame: rotate by −θ.
+            let to_local = |q: P2| {
+                let d = q - p;
+                V2::new(c * d.x + s * d.y, -s * d.x + c * d.y)
+            };
+            let (la, lb) = (to_local(a), to_local(b));
+            let e = lb - la;
+            let aa = fast_atan2(la.y, la.x);
+            let ab = fast_atan2(lb.y, lb.x);
+            let (lo, hi) = if aa <= ab { (aa, ab) } else { (ab, aa) };
+            let mut sweep = |from: f64, to: f64| {
+                // Widen by the bound on fast_atan2's error so no beam the wall meets is skipped.
+                let (from, to) = (from - ATAN_ERR - self.first, to + ATAN_ERR - self.first);
+                if to < 0.0 || from > last as f64 * self.step {
+                    return;
+                }
+                let k0 = ((from / self.step).floor() as i64).clamp(0, last);
+                let k1 = ((to / self.step).ceil() as i64).clamp(0, last);
+                let (k0, k1) = (k0 as usize, k1 as usize);
+                for (d, o) in self.dirs[k0..=k1].iter().zip(&mut out[k0..=k1]) {
+                    if let Some(t) = ray_segment(la, e, *d)
+                        && t < *o
+                    {
+                        *o = t;
+                    }
+                }
+            };
+            if hi - lo <= PI {
+                sweep(lo, hi);
+            } else {
+                // The shorter arc runs through the robot's back (±π).
+                sweep(hi, PI);
+                sweep(-PI, lo);
+            }
+        });
+    }
+
+    /// Applies the noise stages to the hits of `ranges` and writes them as `f32`.
+    pub fn add_noise(&self, ranges: &[f64; BEAMS], rng: &mut impl Rng, out: &mut [f32; BEAMS]) {
+        for (o, &r) in out.iter_mut().zip(ranges) {
+            if r >= self.max_range {
+                *o = self.max_range as f32;
+                continue;
+            }
+            let mut r = r;
+            for st in &self.noise {
+                let z: f64 = StandardNormal.sample(rng);
+                r += st.sigma * z;
+                if st.round_to > 0.0 {
+                    r = (r / st.round_to).round() * st.round_to;
+                }
+            }
+            *o = r.clamp(0.0, self.max_range) as f32;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,173 @@
+use super::*;
+use crate::map::Map;
+use soda_shared::seed::{Purpose, stream};
+use std::path::Path;
+
+fn square(side: f64) -> Map {
+    let text = format!("start = {{ x = 1, y = 1 }}\n[[walls]]\nrect = [[0, 0], [{side}, {side}]]\n");
+    Map::from_toml_str(&text, Path::new("square.toml"), None).unwrap()
+}
+
+fn exact(map: &Map, pose: Pose2) -> [f64; BEAMS] {
+    let laser = Laser::new(&LaserConfig::default());
+    let mut scratch = LaserScratch::new(map);
+    let mut out = [0.0; BEAMS];
+    laser.cast(map, pose, &mut scratch, &mut out);
+    out
+}
+
+/// Distance from `p` along `d` to the boundary of the box `[0, s]²` that contains `p`.
+fn box_range(p: Pose2, beam: f64, s: f64) -> f64 {
+    let (dy, dx) = (p.theta + beam).sin_cos();
+    let mut t = f64::INFINITY;
+    for (num, den) in [(s - p.x, dx), (-p.x, dx), (s - p.y, dy), (-p.y, dy)] {
+        if den != 0.0 && num / den > 0.0 {
+            t = t.min(num / den);
+        }
+    }
+    t
+}
+
+#[test]
+fn beams_are_spaced_as_stage_spaces_them() {
+    let laser = Laser::new(&LaserConfig::default());
+    assert!((laser.beam_angle(0) + PI / 2.0).abs() < 1e-15, "beam 0 points right");
+    assert!((laser.beam_angle(BEAMS - 1) - PI / 2.0).abs() < 1e-14, "beam 179 points left");
+    let step = laser.beam_angle(1) - laser.beam_angle(0);
+    assert!((step - PI / 179.0).abs() < 1e-15, "fov/(n − 1) = 1.0056°");
+}
+
+#[test]
+fn ranges_to_known_walls_are_exact() {
+    let m = square(4.0);
+    for pose in [Pose2::new(1.0, 2.0, 0.0), Pose2::new(3.1, 0.7, 1.0), Pose2::new(2.0, 2.0, -2.5), Pose2::new(0.5, 3.5, PI)] {
+        let r = exact(&m, pose);
+        let laser = Laser::new(&LaserConfig::default());
+        for (k, &got) in r.iter().enumerate() {
+            let want = box_range(pose, laser.beam_angle(k), 4.0).min(8.0);
+            assert!((got - want).abs() < 1e-9, "pose {pose:?} beam {k}: {got} vs {want}");
+        }
+    }
+    // Right and left beams at a wall 2 m away on each side.
+    let r = exact(&m, Pose2::new(1.0, 2.0, 0.0));
+    assert!((r[0] - 2.0).abs() < 1e-12 && (r[179] - 2.0).abs() < 1e-12);
+}
+
+#[test]
+fn a_miss_reads_max_range() {
+    let m = square(30.0);
+    let r = exact(&m, Pose2::new(15.0, 15.0, 0.3));
+    assert!(r.iter().all(|&x| x == 8.0), "{r:?}");
+    // With noise on, misses stay exact.
+    let laser = Laser::new(&LaserConfig::default());
+    let mut out = [0.0f32; BEAMS];
+    laser.add_noise(&r, &mut stream(1, 0, Purpose::Laser), &mut out);
+    assert!(out.iter().all(|&x| x == 8.0));
+    // A wall just beyond range is a miss, one just inside is a hit.
+    let r = exact(&m, Pose2::new(8.0001, 15.0, PI));
+    assert_eq!(r[89], 8.0);
+    let r = exact(&m, Pose2::new(7.99, 15.0, PI));
+    assert!(r[89] < 8.0);
+}
+
+/// The sweep against two oracles on the ACES floor from 300 random free poses: a brute-force
+/// cast of every beam at every wall solving the 2 × 2 system `[d  −e]·(t, s)ᵀ = a − o` with
+/// nalgebra (f64: every beam to 1e-6 m), and parry2d's ray cast on the polyline of all walls
+/// (f32: 99 % of beams to 1e-3 m; where a beam grazes a wall parry's f32 cast drifts, e.g. by
+/// 8 mm at 1° incidence, which the exact value confirms).
+#[test]
+fn sweep_agrees_with_brute_force_and_parry() {
+    use nalgebra::{Matrix2, Vector2};
+    use parry2d::math::{Point, Vector};
+    use parry2d::query::{Ray, RayCast};
+    use parry2d::shape::Polyline;
+    let m = Map::builtin("aces").unwrap();
+    let mut verts = Vec::new();
+    let mut idx = Vec::new();
+    for (a, b) in m.walls() {
+        idx.push([verts.len() as u32, verts.len() as u32 + 1]);
+        verts.push(Point::new(a.x as f32, a.y as f32));
+        verts.push(Point::new(b.x as f32, b.y as f32));
+    }
+    let poly = Polyline::new(verts, Some(idx));
+    let laser = Laser::new(&LaserConfig::default());
+    let mut scratch = LaserScratch::new(&m);
+    let mut rng = stream(9, 0, Purpose::Reset);
+    let mut out = [0.0; BEAMS];
+    let mut hits = 0;
+    let mut parry_far = 0;
+    for _ in 0..300 {
+        let pose = m.random_free_pose(&mut rng, 0.2);
+        laser.cast(&m, pose, &mut scratch, &mut out);
+        for (k, &got) in out.iter().enumerate() {
+            let a = pose.theta + laser.beam_angle(k);
+            let d = Vector2::new(a.cos(), a.sin());
+            let brute = m
+                .walls()
+                .iter()
+                .filter_map(|(p, q)| {
+                    let e = q - p;
+                    let ts = Matrix2::from_columns(&[d, -e]).lu().solve(&(p - pose.position()))?;
+                    (ts.x >= 0.0 && (0.0..=1.0).contains(&ts.y)).then_some(ts.x)
+                })
+                .fold(8.0f64, f64::min);
+            assert!((got - brute).abs() < 1e-6, "pose {pose:?} beam {k}: sweep {got}, brute force {brute}");
+            let ray = Ray::new(Point::new(pose.x as f32, pose.y as f32), Vector::new(d.x as f32, d.y as f32));
+            let parry = poly.cast_local_ray(&ray, 8.0, true).map_or(8.0, |t| t as f64);
+            parry_far += ((got - parry).abs() >= 1e-3) as usize;
+            hits += (brute < 8.0) as usize;
+        }
+    }
+    assert!(hits > 300 * 90, "most beams hit something ({hits})");
+    assert!(parry_far < 300 * BEAMS / 100, "{parry_far} beams differ from parry by 1 mm or more");
+}
+
+/// Two stages (σ 5 mm, round 1 mm; σ 10 mm, round 10 mm) on a true range of 2.0037 m over
+/// 360 000 beams. Rounding a variable whose sd is at least its step adds q²/12 to the
+/// variance and no measurable bias, so the sd should be √(5² + 1/12 + 10² + 100/12) mm =
+/// 11.55 mm. The standard error of the mean is 0.019 mm, of the sd 0.014 mm.
+#[test]
+fn sensor_noise_matches_the_two_stage_model() {
+    let laser = Laser::new(&LaserConfig::default());
+    let mut rng = stream(4, 2, Purpose::Laser);
+    let truth = [2.0037; BEAMS];
+    let mut out = [0.0f32; BEAMS];
+    let (mut s, mut s2, mut n) = (0.0, 0.0, 0usize);
+    for _ in 0..2000 {
+        laser.add_noise(&truth, &mut rng, &mut out);
+        for &r in &out {
+            let r = r as f64;
+            // The last stage rounds to 10 mm.
+            assert!(((r * 100.0).round() - r * 100.0).abs() < 1e-4, "{r} is not a multiple of 0.01");
+            s += r;
+            s2 += r * r;
+            n += 1;
+        }
+    }
+    let mean = s / n as f64;
+    let sd = (s2 / n as f64 - mean * mean).sqrt();
+    let want_sd = (25.0f64 + 1.0 / 12.0 + 100.0 + 100.0 / 12.0).sqrt() / 1000.0;
+    assert!((mean - 2.0037).abs() < 1e-4, "mean {mean}");
+    assert!((sd / want_sd - 1.0).abs() < 0.01, "sd {sd}, want {want_sd}");
+}
+
+#[test]
+fn noise_off_is_exact_and_noise_clamps() {
+    let quiet = Laser::new(&LaserConfig { noise: vec![], ..LaserConfig::default() });
+    let mut rng = stream(1, 1, Purpose::Laser);
+    let mut truth = [0.0; BEAMS];
+    for (k, t) in truth.iter_mut().enumerate() {
+        *t = 0.25 + k as f64 * 0.04;
+    }
+    let mut out = [0.0f32; BEAMS];
+    quiet.add_noise(&truth, &mut rng, &mut out);
+    for k in 0..BEAMS {
+        assert_eq!(out[k], truth[k].min(8.0) as f32);
+    }
+    // A huge sigma pushes readings past both ends; they are clamped to [0, 8].
+    let loud = Laser::new(&LaserConfig { noise: vec![NoiseStage { sigma: 20.0, round_to: 0.0 }], ..LaserConfig::default() });
+    let mid = [4.0; BEAMS];
+    loud.add_noise(&mid, &mut rng, &mut out);
+    assert!(out.iter().all(|&r| (0.0..=8.0).contains(&r)));
+    assert!(out.contains(&0.0) && out.contains(&8.0));
+}
