@@ -5,8 +5,14 @@
 //! - [`actions`]: the primitive actions A⁰ in the motor basis and the TF action sets (Eq. 3).
 //! - [`skill`]: the option interface ([`skill::Skill`]) and the SMDP policy over options.
 //! - [`options`]: TF and HC options (§3.3–3.4) and the hard-coded macros they replace.
+//! - [`slot`]: [`SlotAgent`], one robot's agent (navigation, babbling, experiments).
+//! - [`runner`]: the in-process runner chaining sim, perception and agents.
 
 pub mod actions;
 pub mod options;
 pub mod sarsa;
 pub mod skill;
+pub mod slot;
+
+pub use slot::{AgentError, AgentKind, BabbleKind, SlotAgent};
+pub mod runner;

@@ -1,0 +1,63 @@
+//! A short T-maze run (§4.4): babble a GNG in-process, then run the primitive, macro and
+//! options agents for a few trials each, and print the mean episode length (primitive
+//! steps) of the first and last 10% of episodes.
+//!
+//! `cargo run -p soda-agent --example tmaze_short -- [trials] [episodes] [babble_steps] [seed]`
+//! (defaults 3, 150, 30000, 1).
+
+use soda_agent::runner::{SlotSpec, babble, run};
+use soda_agent::{AgentKind, BabbleKind};
+use soda_perception::{FeatureMap, PerceptionSlot};
+use soda_shared::config::{AgentConfig, GngParams, SimConfig};
+use soda_shared::msg::Outcome;
+use soda_sim::Map;
+use std::sync::Arc;
+use std::time::Instant;
+
+fn main() {
+    let args: Vec<u64> = std::env::args().skip(1).map(|a| a.parse().expect("numeric arguments")).collect();
+    let trials = *args.first().unwrap_or(&3);
+    let episodes = *args.get(1).unwrap_or(&150) as u32;
+    let babble_steps = *args.get(2).unwrap_or(&30_000);
+    let seed = *args.get(3).unwrap_or(&1);
+
+    let map = Arc::new(Map::builtin("tmaze").expect("built-in T-maze"));
+    let sim = SimConfig::default();
+    let cfg = AgentConfig::default();
+    let t0 = Instant::now();
+    let gng = babble(map.clone(), &sim, &cfg, GngParams::soda_laser(), BabbleKind::Primitive, seed, 1_000, babble_steps)
+        .expect("babbling runs");
+    println!("babbled {babble_steps} steps: {} units, {:.1} s", gng.units(), t0.elapsed().as_secs_f64());
+    let features = FeatureMap::from_gng(&gng);
+
+    for (name, kind) in [("primitive", AgentKind::Primitive), ("macros", AgentKind::Macros), ("options", AgentKind::Options)] {
+        let t0 = Instant::now();
+        let slots = (0..trials)
+            .map(|t| SlotSpec { trial: t, kind, perception: PerceptionSlot::serve(features.clone()) })
+            .collect();
+        let mut steps: Vec<Vec<u64>> = vec![Vec::new(); trials as usize];
+        let mut decisions = 0u64;
+        let mut goals = 0u64;
+        run(map.clone(), &sim, &cfg, 0, seed, slots, episodes, |r| {
+            steps[r.trial as usize].push(r.steps);
+            decisions += r.decisions;
+            goals += (r.outcome == Outcome::Goal as u8) as u64;
+        })
+        .expect("run");
+        let tenth = (episodes as usize / 10).max(1);
+        let mean = |range: std::ops::Range<usize>| {
+            let v: Vec<u64> = steps.iter().flat_map(|s| s[range.clone()].iter().copied()).collect();
+            v.iter().sum::<u64>() as f64 / v.len() as f64
+        };
+        let n = episodes as usize;
+        let total: u64 = steps.iter().flatten().sum();
+        println!(
+            "{name:>9}: first 10% {:8.1} steps, last 10% {:8.1} steps; goals {goals}/{}; {:.2} steps/decision; {:.1} s",
+            mean(0..tenth),
+            mean(n - tenth..n),
+            trials * episodes as u64,
+            total as f64 / decisions as f64,
+            t0.elapsed().as_secs_f64()
+        );
+    }
+}
