@@ -18,11 +18,14 @@ enum Command {
     Config(cmd::config::Args),
     /// The paper's experiments (tf, hc, tmaze, aces): episodes.csv, figures, summary.md.
     Experiment(cmd::experiment::Args),
+    /// Growing Neural Gas on any CSV of vectors: fit, eval, show.
+    Gng(cmd::gng::Args),
 }
 
 fn main() -> Result<()> {
     match Cli::parse().command {
         Command::Config(a) => cmd::config::run(a),
         Command::Experiment(a) => cmd::experiment::run(a),
+        Command::Gng(a) => cmd::gng::run(a),
     }
 }

@@ -1,0 +1,349 @@
+//! `soda gng fit | eval | show`: train a GNG on any CSV of vectors, measure it, look at it.
+
+use anyhow::{Context, Result, bail};
+use indicatif::{ProgressBar, ProgressStyle};
+use serde::Serialize;
+use soda_perception::{Dataset, Gng, epoch_order, load_model, read_csv, save_model};
+use soda_shared::config::{self, GngParams, Validate};
+use soda_shared::seed::{self, Purpose};
+use std::path::{Path, PathBuf};
+
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    #[command(subcommand)]
+    pub what: What,
+}
+
+#[derive(Debug, clap::Subcommand)]
+pub enum What {
+    /// Train a network on the rows of a CSV file and save it.
+    Fit(FitArgs),
+    /// Units, edges, components, sigma and quantization error of a model on a CSV file.
+    Eval(EvalArgs),
+    /// A model's parameters and statistics; `--svg` draws a 2-D network.
+    Show(ShowArgs),
+}
+
+#[derive(Debug, clap::Args)]
+pub struct FitArgs {
+    /// CSV file of numbers, one vector per row.
+    #[arg(long)]
+    pub input: PathBuf,
+    /// Where to write the model.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Starting parameters: fritzke (Fritzke 1995) or soda-laser (Provost's laser values).
+    #[arg(long, default_value = "fritzke", value_parser = ["fritzke", "soda-laser"], conflicts_with = "config")]
+    pub preset: String,
+    /// A GNG config file (TOML, as printed by `soda config defaults gng`) instead of a preset.
+    #[arg(long)]
+    pub config: Option<PathBuf>,
+    /// Override one parameter, `name=value`; repeatable. Nested: `decay.subtract.beta=0.0005`;
+    /// `error_threshold=none` clears the threshold.
+    #[arg(long = "param", value_name = "NAME=VALUE")]
+    pub params: Vec<String>,
+    /// Seed of the shuffle (stream `Gng` of trial 0).
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Passes over the data.
+    #[arg(long, default_value_t = 1)]
+    pub epochs: usize,
+    /// Shuffle the rows before every pass (else file order).
+    #[arg(long)]
+    pub shuffle: bool,
+    /// The first line of the CSV names the columns.
+    #[arg(long)]
+    pub header: bool,
+}
+
+#[derive(Debug, clap::Args)]
+pub struct EvalArgs {
+    #[arg(long)]
+    pub model: PathBuf,
+    #[arg(long)]
+    pub input: PathBuf,
+    /// The first line of the CSV names the columns.
+    #[arg(long)]
+    pub header: bool,
+    /// Print one JSON object instead of text.
+    #[arg(long)]
+    pub json: bool,
+}
+
+#[derive(Debug, clap::Args)]
+pub struct ShowArgs {
+    pub model: PathBuf,
+    /// Draw units and edges of a 2-D network to this SVG file.
+    #[arg(long)]
+    pub svg: Option<PathBuf>,
+    /// Data points to draw under the network (with `--svg`).
+    #[arg(long, requires = "svg")]
+    pub input: Option<PathBuf>,
+    /// The first line of `--input` names the columns.
+    #[arg(long)]
+    pub header: bool,
+}
+
+pub fn run(args: Args) -> Result<()> {
+    match args.what {
+        What::Fit(a) => fit(a),
+        What::Eval(a) => eval(a),
+        What::Show(a) => show(a),
+    }
+}
+
+/// Draw the progress bar only for fits long enough to watch.
+const PROGRESS_FROM: u64 = 200_000;
+
+fn fit(a: FitArgs) -> Result<()> {
+    let mut params = match &a.config {
+        Some(path) => config::load::<GngParams>(path)?,
+        None => GngParams::preset(&a.preset).expect("clap restricts the preset names"),
+    };
+    for spec in &a.params {
+        params = apply_param(&params, spec)?;
+    }
+    let data = read_csv(&a.input, a.header)?;
+    let mut g = Gng::try_new(params, data.dim)
+        .map_err(|i| anyhow::anyhow!("parameter `{}` {}; fix: {}", i.field, i.problem, i.fix))?;
+    let total = data.rows() as u64 * a.epochs as u64;
+    let bar = if total >= PROGRESS_FROM { ProgressBar::new(total) } else { ProgressBar::hidden() };
+    bar.set_style(ProgressStyle::with_template("{bar:40} {pos}/{len} signals, {per_sec}, eta {eta}")?);
+    let mut rng = a.shuffle.then(|| seed::stream(a.seed, 0, Purpose::Gng));
+    let mut order = Vec::with_capacity(data.rows());
+    for _ in 0..a.epochs {
+        epoch_order(data.rows(), rng.as_mut(), &mut order);
+        for (k, &r) in order.iter().enumerate() {
+            g.train_one(data.row(r));
+            if k % 4096 == 4095 {
+                bar.inc(4096);
+            }
+        }
+        bar.set_position(g.signals());
+    }
+    bar.finish_and_clear();
+    save_model(&a.out, &g)?;
+    println!(
+        "{}: {} units, {} edges, {} components, sigma {:.6} after {} signals ({} rows x {} epochs{})",
+        a.out.display(),
+        g.units(),
+        g.edge_count(),
+        g.components(),
+        g.mean_edge_length(),
+        g.signals(),
+        data.rows(),
+        a.epochs,
+        if a.shuffle { format!(", shuffled with seed {}", a.seed) } else { String::new() },
+    );
+    Ok(())
+}
+
+/// Returns `params` with one `name=value` override applied (see [`FitArgs::params`]).
+pub fn apply_param(params: &GngParams, spec: &str) -> Result<GngParams> {
+    let (name, value) = spec
+        .split_once('=')
+        .with_context(|| format!("--param `{spec}`: expected NAME=VALUE, e.g. lambda=50"))?;
+    let (name, value) = (name.trim(), value.trim());
+    let path: Vec<&str> = name.split('.').collect();
+    let valid = param_names();
+    if !valid.iter().any(|v| v == path[0]) || path.iter().any(|p| p.is_empty()) {
+        bail!(
+            "--param `{spec}`: no GNG parameter `{name}`; valid names: {} (decay takes decay.multiply.d=… or decay.subtract.beta=…)",
+            valid.join(", ")
+        );
+    }
+    let mut table = toml::Table::try_from(params).context("GNG parameters as TOML")?;
+    if value == "none" {
+        table.remove(path[0]);
+    } else {
+        // A TOML literal if it parses as one (numbers, booleans), else a bare word (enum names).
+        let parsed = toml::from_str::<toml::Table>(&format!("v = {value}")).ok().and_then(|mut t| t.remove("v"));
+        let mut v = parsed.unwrap_or_else(|| toml::Value::String(value.to_owned()));
+        for key in path[1..].iter().rev() {
+            v = toml::Value::Table(toml::Table::from_iter([(key.to_string(), v)]));
+        }
+        table.insert(path[0].to_owned(), v);
+    }
+    let p: GngParams = toml::Value::Table(table).try_into().with_context(|| format!("--param `{spec}`"))?;
+    p.validate()
+        .map_err(|i| anyhow::anyhow!("--param `{spec}`: `{}` {}; fix: {}", i.field, i.problem, i.fix))?;
+    Ok(p)
+}
+
+/// Every top-level field name of [`GngParams`], as TOML spells them.
+fn param_names() -> Vec<String> {
+    // `error_threshold` is an Option, omitted from TOML when None: set it to list it.
+    let all = GngParams { error_threshold: Some(1.0), ..GngParams::default() };
+    toml::Table::try_from(&all).map(|t| t.keys().cloned().collect()).unwrap_or_default()
+}
+
+#[derive(Debug, Serialize)]
+struct Stats {
+    model: PathBuf,
+    dim: usize,
+    units: usize,
+    edges: usize,
+    components: usize,
+    sigma: f64,
+    signals: u64,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    rows: Option<usize>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    mean_squared_quantization_error: Option<f64>,
+}
+
+fn stats(path: &Path, g: &Gng) -> Stats {
+    Stats {
+        model: path.to_owned(),
+        dim: g.dim(),
+        units: g.units(),
+        edges: g.edge_count(),
+        components: g.components(),
+        sigma: g.mean_edge_length(),
+        signals: g.signals(),
+        rows: None,
+        mean_squared_quantization_error: None,
+    }
+}
+
+fn load_data_for(g: &Gng, model: &Path, input: &Path, header: bool) -> Result<Dataset> {
+    let data = read_csv(input, header)?;
+    if data.dim != g.dim() {
+        bail!(
+            "{} has {} columns but model {} takes vectors of {}: evaluate a model on data like its training data",
+            input.display(),
+            data.dim,
+            model.display(),
+            g.dim()
+        );
+    }
+    Ok(data)
+}
+
+fn eval(a: EvalArgs) -> Result<()> {
+    let g = load_model(&a.model)?;
+    let data = load_data_for(&g, &a.model, &a.input, a.header)?;
+    let mut s = stats(&a.model, &g);
+    s.rows = Some(data.rows());
+    s.mean_squared_quantization_error = g.quantization_error(&data.data);
+    if a.json {
+        println!("{}", serde_json::to_string_pretty(&s)?);
+    } else {
+        println!("model       {}", s.model.display());
+        println!("units       {}", s.units);
+        println!("edges       {}", s.edges);
+        println!("components  {}", s.components);
+        println!("sigma       {:.6}", s.sigma);
+        match s.mean_squared_quantization_error {
+            Some(q) => println!("msqe        {q:.6e}  (mean over {} rows of the squared distance to the nearest unit)", data.rows()),
+            None => println!("msqe        none (the model has no units)"),
+        }
+    }
+    Ok(())
+}
+
+fn show(a: ShowArgs) -> Result<()> {
+    let g = load_model(&a.model)?;
+    let s = stats(&a.model, &g);
+    let c = g.counters();
+    println!("# {}", s.model.display());
+    println!("# dim {}, {} units, {} edges, {} components, sigma {:.6}", s.dim, s.units, s.edges, s.components, s.sigma);
+    println!("# {} signals ({} adaptation steps), {} units removed", c.signals, c.steps, c.removed);
+    if g.units() > 0 {
+        let errs: Vec<f64> = (0..g.units()).map(|i| g.error(i)).collect();
+        let mean = errs.iter().sum::<f64>() / errs.len() as f64;
+        let max = errs.iter().cloned().fold(f64::MIN, f64::max);
+        println!("# unit error: mean {mean:.6e}, max {max:.6e}");
+        let ages: Vec<u32> = g.edges().map(|e| e.2).collect();
+        if let Some(&oldest) = ages.iter().max() {
+            println!("# edge age: mean {:.2}, max {oldest}", ages.iter().map(|&x| x as f64).sum::<f64>() / ages.len() as f64);
+        }
+    }
+    print!("{}", toml::to_string_pretty(g.params())?);
+    if let Some(svg) = &a.svg {
+        if g.dim() != 2 {
+            bail!("--svg draws 2-D networks; {} has inputs of dimension {}", a.model.display(), g.dim());
+        }
+        let data = match &a.input {
+            Some(input) => Some(load_data_for(&g, &a.model, input, a.header)?),
+            None => None,
+        };
+        draw_svg(svg, &g, data.as_ref(), &a.model)?;
+        println!("# drew {}", svg.display());
+    }
+    Ok(())
+}
+
+fn draw_svg(path: &Path, g: &Gng, data: Option<&Dataset>, model: &Path) -> Result<()> {
+    use plotters::prelude::*;
+    let mut pts: Vec<(f64, f64)> = (0..g.units()).map(|i| (g.prototype(i)[0] as f64, g.prototype(i)[1] as f64)).collect();
+    let data_pts: Vec<(f64, f64)> = data.map(|d| d.data.chunks_exact(2).map(|r| (r[0] as f64, r[1] as f64)).collect()).unwrap_or_default();
+    pts.extend(&data_pts);
+    if pts.is_empty() {
+        bail!("{} has no units to draw", model.display());
+    }
+    let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
+    for &(x, y) in &pts {
+        (x0, x1, y0, y1) = (x0.min(x), x1.max(x), y0.min(y), y1.max(y));
+    }
+    let pad = 0.05 * (x1 - x0).max(y1 - y0).max(1e-9);
+    let draw = || -> std::result::Result<(), Box<dyn std::error::Error + Send + Sync>> {
+        let root = SVGBackend::new(path, (800, 800)).into_drawing_area();
+        root.fill(&WHITE)?;
+        let caption = format!("{}: {} units, {} edges", model.display(), g.units(), g.edge_count());
+        let mut chart = ChartBuilder::on(&root)
+            .caption(caption, ("sans-serif", 18))
+            .margin(16)
+            .x_label_area_size(32)
+            .y_label_area_size(48)
+            .build_cartesian_2d((x0 - pad)..(x1 + pad), (y0 - pad)..(y1 + pad))?;
+        chart.configure_mesh().disable_mesh().draw()?;
+        chart.draw_series(data_pts.iter().map(|&p| Circle::new(p, 1, RGBColor(170, 170, 170).filled())))?;
+        let unit = |i: usize| (g.prototype(i)[0] as f64, g.prototype(i)[1] as f64);
+        chart.draw_series(g.edges().map(|(i, j, _)| PathElement::new(vec![unit(i), unit(j)], BLUE.stroke_width(1))))?;
+        chart.draw_series((0..g.units()).map(|i| Circle::new(unit(i), 3, RED.filled())))?;
+        root.present()?;
+        Ok(())
+    };
+    draw().map_err(|e| anyhow::anyhow!("cannot draw {}: {e}", path.display()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use soda_shared::config::{Decay, ErrorMeasure};
+
+    #[test]
+    fn params_are_overridden_by_name() {
+        let p = GngParams::default();
+        let p = apply_param(&p, "lambda=50").unwrap();
+        let p = apply_param(&p, "error=plain").unwrap();
+        let p = apply_param(&p, "epsilon_b = 0.1").unwrap();
+        let p = apply_param(&p, "decay.subtract.beta=0.0005").unwrap();
+        let p = apply_param(&p, "error_threshold=0.5").unwrap();
+        let p = apply_param(&p, "move_new_s2=true").unwrap();
+        assert_eq!(p.lambda, 50);
+        assert_eq!(p.error, ErrorMeasure::Plain);
+        assert_eq!(p.epsilon_b, 0.1);
+        assert_eq!(p.decay, Decay::Subtract { beta: 0.0005 });
+        assert_eq!(p.error_threshold, Some(0.5));
+        assert!(p.move_new_s2);
+        let p = apply_param(&p, "error_threshold=none").unwrap();
+        assert_eq!(p.error_threshold, None);
+        // An integer where a float is expected is fine.
+        assert_eq!(apply_param(&p, "alpha=1").unwrap().alpha, 1.0);
+    }
+
+    #[test]
+    fn bad_overrides_say_what_is_valid() {
+        let p = GngParams::default();
+        let e = apply_param(&p, "lamda=5").unwrap_err().to_string();
+        assert!(e.contains("lamda") && e.contains("lambda") && e.contains("edge_order") && e.contains("error_threshold"), "{e}");
+        let e = format!("{:#}", apply_param(&p, "error=cubed").unwrap_err());
+        assert!(e.contains("cubed") && e.contains("plain"), "{e}");
+        let e = apply_param(&p, "lambda").unwrap_err().to_string();
+        assert!(e.contains("NAME=VALUE"), "{e}");
+        let e = apply_param(&p, "lambda=0").unwrap_err().to_string();
+        assert!(e.contains("lambda") && e.contains("fix"), "{e}");
+    }
+}
