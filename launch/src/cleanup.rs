@@ -15,7 +15,7 @@ use std::path::{Path, PathBuf};
 
 /// The two places iceoryx2 keeps files.
 pub fn roots() -> [PathBuf; 2] {
-    [PathBuf::from("/dev/shm"), PathBuf::from(Config::global_config().global.root_path().to_string())]
+    [PathBuf::from("/dev/shm"), PathBuf::from(Config::default().global.root_path().to_string())]
 }
 
 fn walk(dir: &Path, out: &mut Vec<PathBuf>) {
@@ -76,6 +76,26 @@ pub fn clean_domain(names: &PipelineNames) -> usize {
     dead.into_iter().filter(|v| v.clone().try_remove_stale_resources().is_ok()).count()
 }
 
+/// Retires a domain nobody uses any more: removes its dead nodes' resources and, once no
+/// node is left at all, the domain's node-counter segment (iceoryx2 keeps it otherwise).
+/// Returns true if the domain is gone.
+pub fn retire_domain(names: &PipelineNames) -> bool {
+    clean_domain(names);
+    let config = crate::ipc::domain_config(names);
+    let mut nodes = 0;
+    let _ = Node::<Ipc>::list(&config, |_| {
+        nodes += 1;
+        CallbackProgression::Continue
+    });
+    if nodes > 0 {
+        return false;
+    }
+    // SAFETY: no node of this domain is left, and run ids are never reused, so no process
+    // uses the domain.
+    let _ = unsafe { iceoryx2::testing::remove_global_mgmt_segment::<Ipc>(&config) };
+    true
+}
+
 /// Cleans the domains of every run whose launcher is no longer alive. Returns the number of
 /// dead nodes removed.
 pub fn remove_dead_runs() -> usize {
@@ -84,7 +104,12 @@ pub fn remove_dead_runs() -> usize {
     domains
         .into_iter()
         .filter(|(r, _)| !alive.contains(&r.to_string()))
-        .map(|(r, p)| clean_domain(&PipelineNames::new(r, p)))
+        .map(|(r, p)| {
+            let names = PipelineNames::new(r, p);
+            let n = clean_domain(&names);
+            retire_domain(&names);
+            n
+        })
         .sum()
 }
 

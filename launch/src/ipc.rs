@@ -29,6 +29,9 @@ pub mod event {
     /// No more samples will follow: the run is over (sent downstream by the sim and
     /// perception; by the agent to the sim when every slot is done).
     pub const STOP: EventId = EventId::new(1);
+    /// The run was stopped before it finished (a signal or `soda ctl stop`): no more samples,
+    /// and nothing is to be saved as if the run were complete.
+    pub const ABORT: EventId = EventId::new(2);
 }
 
 /// Most observers that can attach to one pipeline at a time.
@@ -55,7 +58,8 @@ pub enum IpcError {
 
 /// The iceoryx2 config of one pipeline's domain.
 pub fn domain_config(names: &PipelineNames) -> Config {
-    let mut c = Config::global_config().clone();
+    // The built-in defaults, not a config file: every process of a run must agree.
+    let mut c = Config::default();
     c.global.prefix = FileName::new(names.domain_prefix().as_bytes()).expect("domain prefixes are valid file names");
     c
 }
@@ -218,8 +222,8 @@ impl<T: Debug + ZeroCopySend + Copy + Default + 'static> Sender<T> {
 /// What a wait ended with.
 pub enum Received<S> {
     Sample(S),
-    /// The upstream said no more samples will come.
-    Stop,
+    /// The upstream said no more samples will come; `complete` unless the run was aborted.
+    Stop { complete: bool },
 }
 
 /// How long receivers spin before they block: long enough to cover a fast peer's turn, short
@@ -235,6 +239,7 @@ pub struct Receiver<T: Debug + ZeroCopySend + 'static> {
     pub listener: Listener<Ipc>,
     spin: Duration,
     stopped: bool,
+    aborted: bool,
 }
 
 impl<T: Debug + ZeroCopySend + 'static> Receiver<T> {
@@ -259,7 +264,7 @@ impl<T: Debug + ZeroCopySend + 'static> Receiver<T> {
         let port = |what: String| IpcError::Port { service: name.to_owned(), what };
         let subscriber = svc.subscriber_builder().buffer_size(buffer).create().map_err(|e| port(format!("{e:?}")))?;
         let listener = event_service(node, name)?.listener_builder().create().map_err(|e| port(format!("{e:?}")))?;
-        Ok(Self { service: name.to_owned(), subscriber, listener, spin: DEFAULT_SPIN, stopped: false })
+        Ok(Self { service: name.to_owned(), subscriber, listener, spin: DEFAULT_SPIN, stopped: false, aborted: false })
     }
 
     /// Sets how long [`Self::wait`] spins before blocking (0: always block at once).
@@ -276,14 +281,18 @@ impl<T: Debug + ZeroCopySend + 'static> Receiver<T> {
     }
 
     fn drain_events(&mut self, blocking: Option<Duration>) -> Result<(), IpcError> {
-        let mut stop = false;
-        let cb = |a: EventActivation| stop |= a.id == event::STOP;
+        let (mut stop, mut abort) = (false, false);
+        let cb = |a: EventActivation| {
+            stop |= a.id == event::STOP;
+            abort |= a.id == event::ABORT;
+        };
         let r = match blocking {
             None => self.listener.try_wait(cb),
             Some(t) => self.listener.timed_wait(cb, t),
         };
         r.map_err(|e| IpcError::Port { service: self.service.clone(), what: format!("wait: {e:?}") })?;
-        self.stopped |= stop;
+        self.stopped |= stop | abort;
+        self.aborted |= abort;
         Ok(())
     }
 
@@ -296,7 +305,7 @@ impl<T: Debug + ZeroCopySend + 'static> Receiver<T> {
                 return Ok(Received::Sample(s));
             }
             if self.stopped {
-                return Ok(Received::Stop);
+                return Ok(Received::Stop { complete: !self.aborted });
             }
             if quit.load(Ordering::Relaxed) {
                 return Err(IpcError::Terminated { stage });
@@ -311,7 +320,7 @@ impl<T: Debug + ZeroCopySend + 'static> Receiver<T> {
                 return Ok(Received::Sample(s));
             }
             if self.stopped {
-                return Ok(Received::Stop);
+                return Ok(Received::Stop { complete: !self.aborted });
             }
             self.drain_events(Some(BLOCK_SLICE))?;
         }

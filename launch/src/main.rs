@@ -20,6 +20,10 @@ enum Command {
     Experiment(cmd::experiment::Args),
     /// Growing Neural Gas on any CSV of vectors: fit, eval, show.
     Gng(cmd::gng::Args),
+    /// Babble: a random walk through the pipeline while GNGs learn the scans; saves them.
+    Babble(cmd::pipeline::BabbleArgs),
+    /// Train navigation agents through the pipeline; one CSV row per episode.
+    Train(cmd::pipeline::TrainArgs),
 }
 
 fn main() -> Result<()> {
@@ -27,5 +31,7 @@ fn main() -> Result<()> {
         Command::Config(a) => cmd::config::run(a),
         Command::Experiment(a) => cmd::experiment::run(a),
         Command::Gng(a) => cmd::gng::run(a),
+        Command::Babble(a) => cmd::pipeline::babble(a),
+        Command::Train(a) => cmd::pipeline::train(a),
     }
 }

@@ -219,8 +219,14 @@ fn launch_and_supervise(
     let mut workers = Vec::new();
     let spawned = spawn_all(spec, spec_path, bins, &mut workers);
     let outcome = spawned.and_then(|_| supervise(spec, &ends, &mut workers, &mut csv, quit, on_record));
-    // Whatever happened, no worker outlives the launcher.
+    // Whatever happened, no worker outlives the launcher, and nothing of the run stays in
+    // shared memory.
     stop_all(&mut workers);
+    let names: Vec<PipelineNames> = ends.iter().map(|e| e.names.clone()).collect();
+    drop(ends);
+    for n in &names {
+        cleanup::retire_domain(n);
+    }
     outcome
 }
 
@@ -366,6 +372,4 @@ fn stop_all(workers: &mut [Worker]) {
             let _ = w.child.wait();
         }
     }
-    // Killed workers leave their ports behind; remove them now that they are dead.
-    cleanup::remove_dead_runs();
 }

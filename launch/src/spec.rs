@@ -46,6 +46,30 @@ impl AgentSpec {
             _ => None,
         }
     }
+
+    /// The agent library's kind; an index too large for it is an error.
+    pub fn kind(&self) -> Result<soda_agent::AgentKind, SpecError> {
+        use soda_agent::{AgentKind as K, BabbleKind as B};
+        let small = |what: &str, v: usize| {
+            u8::try_from(v).map_err(|_| invalid(format!("{what} {v} is out of range"), format!("use a {what} below 256")))
+        };
+        Ok(match *self {
+            Self::Primitive => K::Primitive,
+            Self::Macros => K::Macros,
+            Self::Options => K::Options,
+            Self::BabblePrimitive => K::Babble(B::Primitive),
+            Self::BabbleOptions => K::Babble(B::TfOptions),
+            Self::TfExperiment { place, learned, progress } => {
+                K::TfExperiment { place, learned, progress: small("progress action", progress as usize)? }
+            }
+            Self::HcExperiment { feature, learned, top_n } => K::HcExperiment { feature, learned, top_n: small("top_n", top_n)? },
+        })
+    }
+
+    /// True for the babbling walks.
+    pub fn babbles(&self) -> bool {
+        matches!(self, Self::BabblePrimitive | Self::BabbleOptions)
+    }
 }
 
 /// What one slot's perception does.
@@ -95,9 +119,9 @@ pub struct RunSpec {
     pub agent: AgentConfig,
     /// GNG parameters for slots whose perception trains.
     pub gng: GngParams,
-    /// Episodes each trial runs (navigation and experiment agents; babbling ignores it).
+    /// Episodes each trial runs (a babbling walk is one episode of `agent.nav.timeout` steps).
     pub episodes: u32,
-    /// Stop after this many ticks even if agents are not done (babbling's `--steps`).
+    /// Stop after this many ticks even if the agents are not done (a safety bound; none by default).
     pub max_ticks: Option<u64>,
     /// Slots of each pipeline, in slot order. Every pipeline runs in its own processes.
     pub pipelines: Vec<Vec<SlotSpec>>,
@@ -168,12 +192,9 @@ impl RunSpec {
         self.pipelines.iter().map(Vec::len).sum()
     }
 
-    /// Episodes the whole run will record (0 for babbling runs).
+    /// Episodes the whole run will record.
     pub fn expected_episodes(&self) -> u64 {
-        self.slots()
-            .filter(|(_, _, s)| !matches!(s.agent, AgentSpec::BabblePrimitive | AgentSpec::BabbleOptions))
-            .count() as u64
-            * self.episodes as u64
+        self.trials() as u64 * self.episodes as u64
     }
 
     /// Checks what the types cannot: unique trials, slot counts, message capacities.
@@ -198,9 +219,11 @@ impl RunSpec {
                 return Err(invalid(format!("trial {} does not fit an episode record", s.trial), "use trial ids below 2^32"));
             }
         }
-        let babbling = self.slots().any(|(_, _, s)| matches!(s.agent, AgentSpec::BabblePrimitive | AgentSpec::BabbleOptions));
-        if babbling && self.max_ticks.is_none() {
-            return Err(invalid("babbling slots with no `max_ticks`", "set how many steps to babble (--steps)"));
+        for (_, _, s) in self.slots() {
+            s.agent.kind()?;
+        }
+        if self.episodes == 0 {
+            return Err(invalid("0 episodes", "run at least one episode per trial"));
         }
         Ok(())
     }
@@ -267,12 +290,10 @@ mod tests {
     }
 
     #[test]
-    fn babbling_needs_a_step_count() {
-        let mut s = spec(vec![vec![SlotSpec { trial: 0, agent: AgentSpec::BabblePrimitive, perception: PerceptionSpec::Train { save_to: "g".into() } }]]);
-        assert!(s.validate().unwrap_err().to_string().contains("max_ticks"));
-        s.max_ticks = Some(10);
-        s.validate().unwrap();
-        assert_eq!(s.expected_episodes(), 0);
+    fn zero_episodes_are_refused() {
+        let mut s = spec(vec![vec![slot(0)]]);
+        s.episodes = 0;
+        assert!(s.validate().unwrap_err().to_string().contains("0 episodes"));
     }
 
     #[test]
