@@ -11,8 +11,8 @@
 //! e(x, b) ← d_k e(x, b), dropped when < trace_threshold
 //! ```
 //!
-//! with `d_k = (λγ)^k` ([`TraceDecay::PerStep`], the default) or `λγ^k`
-//! ([`TraceDecay::PerDecision`]). With `k = 1` at every decision this is exactly flat
+//! with `d_k = λγ^k` ([`TraceDecay::PerDecision`], the default) or `(λγ)^k`
+//! ([`TraceDecay::PerStep`]). With `k = 1` at every decision this is exactly flat
 //! Sarsa(λ). A terminal state is never bootstrapped; a timeout ([`Next::Truncated`]) is
 //! not terminal: it bootstraps from `Q(s', a')`, then clears the traces.
 //!

@@ -28,13 +28,19 @@ pub struct SarsaParams {
 /// The decay of eligibility traces after a temporally extended decision of k steps.
 /// Both reduce to the flat `λγ` when k = 1; they differ for options (with γ = 1, the
 /// navigation setting, `PerStep` gives λ^k and `PerDecision` gives λ).
+///
+/// The default is `PerDecision`: λ is the SMDP learner's per-decision parameter. Measured on
+/// the T-maze options agent (1 trial, seed 1, 300 episodes): with `PerDecision` episodes fell
+/// from ~9,500 to ~900 steps after episode 200; with `PerStep` (a trace is gone after one
+/// option of ~40 steps, 0.9^40 ≈ 0.015) no block of 10 episodes reached the goal more than
+/// 4 times.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "snake_case")]
 pub enum TraceDecay {
     /// `(λγ)^k`: as if λγ applied at every primitive step the option took.
-    #[default]
     PerStep,
     /// `λ·γ^k`: λ once per decision, γ per step (BURLAP's `SarsaLam`).
+    #[default]
     PerDecision,
 }
 
@@ -57,7 +63,7 @@ impl SarsaParams {
             half_life: 100_000.0,
             q0: 0.0,
             trace_threshold: 1e-4,
-            trace_decay: TraceDecay::PerStep,
+            trace_decay: TraceDecay::PerDecision,
         }
     }
     /// §4.2: λ 0.9, α 0.1, γ 1.0, ε 1.0 → 0.001 with half-life 400 steps, Q₀ 0.
