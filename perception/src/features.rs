@@ -5,10 +5,11 @@
 //! the n largest features, largest first. Both are ranked by the squared distance, which
 //! `f` decreases strictly with: the order is the order of `f`, and it stays informative
 //! where far units' `f` underflow to the same 0. Equal distances rank the lower index first.
-//! A map whose σ is 0 (no edges) gives `f = 1` at a prototype and 0 elsewhere.
+//! A map whose σ is 0 (no edges) gives `f = 1` at a prototype and 0 elsewhere. The
+//! exponential is [`exp_neg`](crate::kernel::exp_neg): portable bits, vectorised.
 
 use crate::gng::Gng;
-use crate::kernel::sq_dist;
+use crate::kernel::{exp_neg, sq_dist};
 use soda_shared::msg::{FeatureFrame, MAX_TOP_N, MAX_UNITS, NO_UNIT};
 
 /// A frozen network: contiguous prototypes and the kernel width σ.
@@ -115,7 +116,7 @@ pub(crate) fn compute_features(prototypes: &[f32], dim: usize, sigma: f32, y: &[
     if sigma > 0.0 {
         let neg_inv = -1.0 / (2.0 * sigma * sigma);
         for a in d2.iter_mut() {
-            *a = (*a * neg_inv).exp();
+            *a = exp_neg(*a * neg_inv);
         }
     } else {
         for a in d2.iter_mut() {

@@ -38,6 +38,32 @@ pub fn sq_dist_f64(a: &[f32], b: &[f32]) -> f64 {
     a.iter().zip(b).map(|(&x, &y)| (x as f64 - y as f64).powi(2)).sum()
 }
 
+/// `e^x` for `x ≤ 0`, in plain f32 arithmetic: no libm call, so it vectorises over a slice
+/// and gives the same bits on every platform (libm `expf`s differ in the last bit).
+///
+/// Cody–Waite reduction `x = n ln2 + r`, `|r| ≤ ln2/2`, then the degree-7 Taylor polynomial
+/// of `e^r` (truncation below 1e-8 relative) and `2^n` built in the exponent bits. The
+/// round-to-nearest of `x log2 e` is the 1.5·2²³ trick, whose low mantissa bits are `n`.
+/// Below −87 (where `2^n` would leave the normal range) the result is 0; the true value is
+/// under 1.7e-38.
+#[inline]
+pub fn exp_neg(x: f32) -> f32 {
+    const SHIFT: f32 = 12_582_912.0; // 1.5 · 2^23
+    const LN2_HI: f32 = 0.693_145_75; // ln 2 to 16 bits, so n · LN2_HI is exact
+    const LN2_LO: f32 = 1.428_606_8e-6;
+    let xc = x.max(-87.0);
+    let v = xc * std::f32::consts::LOG2_E + SHIFT;
+    let n = v - SHIFT;
+    let ni = (v.to_bits() as i32).wrapping_sub(SHIFT.to_bits() as i32);
+    let r = (xc - n * LN2_HI) - n * LN2_LO;
+    let p = 1.0
+        + r * (1.0
+            + r * (1.0 / 2.0
+                + r * (1.0 / 6.0 + r * (1.0 / 24.0 + r * (1.0 / 120.0 + r * (1.0 / 720.0 + r * (1.0 / 5040.0)))))));
+    let scale = f32::from_bits(((ni + 127) << 23) as u32);
+    if x < -87.0 { 0.0 } else { p * scale }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -51,6 +77,25 @@ mod tests {
             let exact = sq_dist_f64(&a, &b);
             assert!((fast - exact).abs() <= 1e-5 * exact.max(1.0), "n {n}: {fast} vs {exact}");
         }
+    }
+
+    #[test]
+    fn exp_neg_matches_f64_exp() {
+        let mut worst = 0.0f64;
+        for k in 0..=200_000 {
+            let x = -(k as f32) * 0.000_45; // 0 to −90
+            let exact = (x as f64).exp();
+            let got = exp_neg(x) as f64;
+            if x >= -87.0 {
+                worst = worst.max((got - exact).abs() / exact);
+            } else {
+                assert_eq!(got, 0.0);
+            }
+        }
+        assert!(worst < 3e-7, "worst relative error {worst:e}");
+        assert_eq!(exp_neg(0.0), 1.0);
+        assert_eq!(exp_neg(-1000.0), 0.0);
+        assert_eq!(exp_neg(f32::NEG_INFINITY), 0.0);
     }
 
     #[test]
