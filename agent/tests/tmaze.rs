@@ -118,3 +118,13 @@ fn tf_and_hc_experiments_run_their_protocols() {
         assert!(r.max_feature > 0.0);
     }
 }
+
+#[test]
+fn babbling_over_tf_options_trains_a_network_on_every_scan() {
+    let (sim, cfg) = (SimConfig::default(), AgentConfig::default());
+    let g = babble(tmaze(), &sim, &cfg, GngParams::soda_laser(), BabbleKind::TfOptions, SEED, 7, 5_000).expect("babbling");
+    assert_eq!(g.signals(), 5_001, "one signal per scan: Scan[0] and one per step");
+    assert!(g.units() > 10, "{} units", g.units());
+    let again = babble(tmaze(), &sim, &cfg, GngParams::soda_laser(), BabbleKind::TfOptions, SEED, 7, 5_000).unwrap();
+    assert_eq!(g.prototypes(), again.prototypes(), "same seed, same network");
+}
