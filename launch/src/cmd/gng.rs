@@ -346,4 +346,75 @@ mod tests {
         let e = apply_param(&p, "lambda=0").unwrap_err().to_string();
         assert!(e.contains("lambda") && e.contains("fix"), "{e}");
     }
+
+    fn fit_args(dir: &Path, input: &Path, extra: &[&str]) -> FitArgs {
+        let mut params = vec!["max_units=8".to_owned(), "lambda=20".to_owned()];
+        params.extend(extra.iter().map(|s| s.to_string()));
+        FitArgs {
+            input: input.to_owned(),
+            out: dir.join("m.gng"),
+            preset: "fritzke".into(),
+            config: None,
+            params,
+            seed: 1,
+            epochs: 3,
+            shuffle: true,
+            header: true,
+        }
+    }
+
+    #[test]
+    fn fit_then_eval_and_show_a_small_square() {
+        let d = tempfile::tempdir().unwrap();
+        let csv = d.path().join("sq.csv");
+        let mut text = String::from("x,y\n");
+        for i in 0..200 {
+            text += &format!("{},{}\n", (i % 10) as f32 / 10.0, (i / 10) as f32 / 20.0);
+        }
+        std::fs::write(&csv, text).unwrap();
+        fit(fit_args(d.path(), &csv, &[])).unwrap();
+        let g = load_model(&d.path().join("m.gng")).unwrap();
+        assert_eq!((g.units(), g.signals(), g.dim()), (8, 600, 2));
+        assert_eq!(g.params().lambda, 20);
+        // The same seed gives the same file; another seed another network.
+        let first = std::fs::read(d.path().join("m.gng")).unwrap();
+        fit(fit_args(d.path(), &csv, &[])).unwrap();
+        assert_eq!(std::fs::read(d.path().join("m.gng")).unwrap(), first);
+        fit(FitArgs { seed: 2, ..fit_args(d.path(), &csv, &[]) }).unwrap();
+        assert_ne!(std::fs::read(d.path().join("m.gng")).unwrap(), first);
+
+        eval(EvalArgs { model: d.path().join("m.gng"), input: csv.clone(), header: true, json: true }).unwrap();
+        let svg = d.path().join("net.svg");
+        show(ShowArgs { model: d.path().join("m.gng"), svg: Some(svg.clone()), input: Some(csv.clone()), header: true }).unwrap();
+        let drawn = std::fs::read_to_string(&svg).unwrap();
+        assert!(drawn.starts_with("<svg") && drawn.matches("<circle").count() >= 208, "units and points drawn");
+    }
+
+    #[test]
+    fn command_errors_name_the_file() {
+        let d = tempfile::tempdir().unwrap();
+        let csv = d.path().join("bad.csv");
+        std::fs::write(&csv, "x,y\n1,2\n3,oops\n").unwrap();
+        let e = fit(fit_args(d.path(), &csv, &[])).unwrap_err().to_string();
+        assert!(e.contains("bad.csv:3: column 2"), "{e}");
+        let e = fit(fit_args(d.path(), &csv, &["max_units=1"])).unwrap_err().to_string();
+        assert!(e.contains("max_units"), "{e}");
+        std::fs::write(&csv, "x,y,z\n1,2,3\n").unwrap();
+        let g = d.path().join("two.gng");
+        let mut net = Gng::new(GngParams::default(), 2);
+        net.train_one(&[0.0, 0.0]);
+        save_model(&g, &net).unwrap();
+        let e = eval(EvalArgs { model: g.clone(), input: csv, header: true, json: false }).unwrap_err().to_string();
+        assert!(e.contains("bad.csv") && e.contains("3 columns"), "{e}");
+        let e = show(ShowArgs { model: csv_model_is_not_a_model(d.path()), svg: None, input: None, header: false })
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("not a SODA GNG model"), "{e}");
+    }
+
+    fn csv_model_is_not_a_model(dir: &Path) -> PathBuf {
+        let p = dir.join("fake.gng");
+        std::fs::write(&p, "1,2\n").unwrap();
+        p
+    }
 }
