@@ -2,7 +2,7 @@
 //! each experiment writes, resuming an interrupted run, and determinism. These check the
 //! machinery, not the science (the test scale is far too small to show any effect).
 
-use soda_launch::experiment::{self, EPISODES, Kind, MANIFEST, Manifest, SUMMARY, Scale, Settings};
+use soda_launch::experiment::{self, Backend, EPISODES, Kind, MANIFEST, Manifest, SUMMARY, Scale, Settings};
 use soda_launch::experiment::rows::ExpRow;
 use soda_launch::results::{Row, read_rows};
 use std::path::{Path, PathBuf};
@@ -17,6 +17,7 @@ fn settings(kind: Kind, out: &Path, pipelines: usize, resume: bool) -> Settings 
         pipelines,
         command_line: vec!["test".into()],
         progress: false,
+        backend: Backend::Pipeline,
     }
 }
 

@@ -1,6 +1,6 @@
 //! `soda experiment tf|hc|tmaze|aces`: one of the paper's experiments, its figures and summary.
 
-use crate::experiment::{self, Kind, Scale, Settings};
+use crate::experiment::{self, Backend, Kind, Scale, Settings};
 use anyhow::Result;
 use std::path::PathBuf;
 
@@ -23,6 +23,9 @@ pub struct Args {
     /// Pipelines side by side (speed only: results do not depend on it).
     #[arg(long, default_value_t = 2)]
     pub pipelines: usize,
+    /// pipeline (the multi-process pipeline) or in-process (the reference runner: same numbers).
+    #[arg(long, value_enum, default_value = "pipeline")]
+    pub backend: Backend,
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
@@ -39,6 +42,7 @@ pub fn run(args: Args) -> Result<()> {
         pipelines: args.pipelines,
         command_line: std::env::args().collect(),
         progress: !args.quiet,
+        backend: args.backend,
     };
     let outcome = experiment::run(&settings)?;
     println!("{}", outcome.summary);

@@ -23,6 +23,7 @@ mod nav;
 pub mod protocol;
 pub mod rows;
 mod tf;
+pub mod trace;
 
 use crate::plot::{PlotError, Written};
 use crate::results::{CsvWriter, ResultsError, read_rows};
@@ -34,6 +35,7 @@ use soda_shared::config::{AgentConfig, GngParams, SimConfig};
 use soda_shared::msg::EpisodeRecord;
 use std::collections::{BTreeMap, HashMap};
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 use std::time::Instant;
 
 /// The file names of an experiment folder.
@@ -116,6 +118,16 @@ pub struct Settings {
     pub command_line: Vec<String>,
     /// Show a progress bar.
     pub progress: bool,
+    pub backend: Backend,
+}
+
+/// How stages run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Backend {
+    /// The multi-process pipeline over iceoryx2 (what users run).
+    Pipeline,
+    /// The in-process reference runner, one thread per pipeline: the same numbers, for checks.
+    InProcess,
 }
 
 /// Everything that fixes an experiment's results: compared with the manifest on `--resume`.
@@ -322,7 +334,10 @@ fn babble(config: &RunConfig, settings: &Settings) -> Result<Vec<PathBuf>, Exper
         .collect();
     if !slots.is_empty() {
         let bar = spinner(settings, format!("babbling {} network(s) for {} steps", slots.len(), p.babble_steps));
-        run_stage(config, settings, "babble", slots, 1, Some(p.babble_steps), |_| {})?;
+        // A babbling walk is one episode of `nav.timeout` steps.
+        let mut agent = config.agent.clone();
+        agent.nav.timeout = p.babble_steps;
+        run_stage(config, &agent, settings, "babble", slots, 1, |_| {})?;
         bar.finish_and_clear();
         if let Some(missing) = paths.iter().find(|p| !p.exists()) {
             return Err(ExperimentError::Pipeline {
@@ -335,14 +350,14 @@ fn babble(config: &RunConfig, settings: &Settings) -> Result<Vec<PathBuf>, Exper
     Ok(paths)
 }
 
-/// Runs one spec through the pipeline. The one place that knows how a stage is executed.
+/// Runs one stage's slots. The one place that knows how a stage is executed.
 fn run_stage(
     config: &RunConfig,
+    agent: &AgentConfig,
     settings: &Settings,
     stage: &str,
     slots: Vec<SlotSpec>,
     episodes: u32,
-    max_ticks: Option<u64>,
     on_record: impl FnMut(&EpisodeRecord),
 ) -> Result<(), ExperimentError> {
     let folder = settings.out.join("runs").join(stage);
@@ -356,18 +371,69 @@ fn run_stage(
         seed: config.seed,
         map: config.map.clone(),
         sim: config.sim.clone(),
-        agent: config.agent.clone(),
+        agent: agent.clone(),
         gng: config.gng.clone(),
         episodes,
-        max_ticks,
+        max_ticks: None,
         pipelines: RunSpec::layout(slots, settings.pipelines.max(1), None)?,
         out: folder.clone(),
         trace: None,
         clock: ClockStart::Headless,
     };
-    crate::run::run_pipeline(&spec, on_record)
-        .map(|_| ())
-        .map_err(|e| ExperimentError::Pipeline { stage: stage.into(), folder, message: format!("{e:#}") })
+    let failed = |message: String| ExperimentError::Pipeline { stage: stage.into(), folder: folder.clone(), message };
+    match settings.backend {
+        Backend::Pipeline => crate::run::run_pipeline(&spec, on_record).map(|_| ()).map_err(|e| failed(format!("{e:#}"))),
+        Backend::InProcess => in_process(&spec, on_record).map_err(failed),
+    }
+}
+
+/// The in-process reference (`soda_agent::runner`), bit-identical to the pipeline by contract:
+/// every pipeline's slots run in one thread each, records are handed on as they come.
+fn in_process(spec: &RunSpec, mut on_record: impl FnMut(&EpisodeRecord)) -> Result<(), String> {
+    use soda_agent::runner;
+    let map = Arc::new(soda_sim::Map::open(&spec.map).map_err(|e| e.to_string())?);
+    let (tx, rx) = std::sync::mpsc::channel::<EpisodeRecord>();
+    std::thread::scope(|scope| {
+        let handles: Vec<_> = spec
+            .pipelines
+            .iter()
+            .map(|slots| {
+                let tx = tx.clone();
+                let map = map.clone();
+                scope.spawn(move || -> Result<(), String> {
+                    let mut rslots = Vec::with_capacity(slots.len());
+                    let mut saves = Vec::new();
+                    for (k, s) in slots.iter().enumerate() {
+                        let perception = match &s.perception {
+                            PerceptionSpec::Train { save_to } => {
+                                saves.push((k, save_to.clone()));
+                                soda_perception::PerceptionSlot::train(spec.gng.clone())
+                            }
+                            PerceptionSpec::Serve { model } => {
+                                let g = soda_perception::load_model(model).map_err(|e| e.to_string())?;
+                                soda_perception::PerceptionSlot::serve(soda_perception::FeatureMap::from_gng(&g))
+                            }
+                        };
+                        rslots.push(runner::SlotSpec { trial: s.trial, kind: s.agent.kind().map_err(|e| e.to_string())?, perception });
+                    }
+                    let end = runner::run(map, &spec.sim, &spec.agent, spec.run_id, spec.seed, rslots, spec.episodes, |r| {
+                        let _ = tx.send(*r);
+                    })
+                    .map_err(|e| e.to_string())?;
+                    for (k, path) in saves {
+                        let g = end.perception[k].gng().ok_or_else(|| format!("slot {k} trained no network"))?;
+                        soda_perception::save_model(&path, g).map_err(|e| e.to_string())?;
+                    }
+                    Ok(())
+                })
+            })
+            .collect();
+        drop(tx);
+        for r in rx {
+            on_record(&r);
+        }
+        handles.into_iter().try_for_each(|h| h.join().map_err(|_| "an in-process run panicked".to_owned())?)
+    })
 }
 
 /// Splits the rows already on disk into those of complete units (kept) and the units to
@@ -449,7 +515,7 @@ fn run_units(config: &RunConfig, settings: &Settings, units: &[Unit], csv: &Path
             .collect();
         let mut failure: Option<ExperimentError> = None;
         let stage = format!("units-{episodes}");
-        run_stage(config, settings, &stage, slots, episodes, None, |rec| {
+        run_stage(config, &config.agent, settings, &stage, slots, episodes, |rec| {
             if failure.is_some() {
                 return;
             }
@@ -607,6 +673,41 @@ mod tests {
         check_same_config(Path::new("m.json"), &a, &a).unwrap();
         let err = check_same_config(Path::new("m.json"), &a, &b).unwrap_err().to_string();
         assert!(err.contains("`seed`") && err.contains("it was 1, now 2"), "{err}");
+    }
+
+    fn settings(kind: Kind, out: &Path) -> Settings {
+        Settings {
+            kind,
+            scale: Scale::Test,
+            out: out.to_owned(),
+            seed: 3,
+            resume: false,
+            pipelines: 2,
+            command_line: vec![],
+            progress: false,
+            backend: Backend::InProcess,
+        }
+    }
+
+    #[test]
+    fn every_experiment_runs_in_process_at_test_scale() {
+        let dir = tempfile::tempdir().unwrap();
+        for kind in [Kind::Tmaze, Kind::Tf, Kind::Hc, Kind::Aces] {
+            let out = dir.path().join(kind.name());
+            let o = run(&settings(kind, &out)).unwrap_or_else(|e| panic!("{kind}: {e}"));
+            let m = read_manifest(&out.join(MANIFEST)).unwrap();
+            assert_eq!(o.rows as u32, m.units.iter().map(|u| u.episodes).sum::<u32>(), "{kind}");
+            assert!(out.join(SUMMARY).exists() && !o.figures.is_empty(), "{kind}");
+            if std::env::var_os("SODA_EXPERIMENT_KEEP").is_some() {
+                let keep = std::path::PathBuf::from("/tmp/soda-exp-keep").join(kind.name());
+                let _ = std::fs::create_dir_all(&keep);
+                for e in std::fs::read_dir(&out).unwrap().flatten() {
+                    if e.path().is_file() {
+                        std::fs::copy(e.path(), keep.join(e.file_name())).unwrap();
+                    }
+                }
+            }
+        }
     }
 
     #[test]

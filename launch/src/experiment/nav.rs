@@ -100,7 +100,7 @@ pub fn report(ctx: &Context, rows: &[ExpRow]) -> Result<(Vec<Written>, String), 
         Kind::Aces => ("ACES navigation (cf. Fig. 9)", "fig9_learning_curves"),
         _ => ("T-maze navigation (cf. Fig. 6)", "fig6_learning_curves"),
     };
-    let figures = vec![plot::learning_curves(
+    let mut figures = vec![plot::learning_curves(
         &ctx.out.join(fig_name),
         &LearningCurves {
             title: title.into(),
@@ -111,6 +111,10 @@ pub fn report(ctx: &Context, rows: &[ExpRow]) -> Result<(Vec<Written>, String), 
         },
     )?];
 
+    let trace = match cfg.experiment {
+        Kind::Tmaze => route_trace(ctx, rows, &mut figures)?,
+        _ => None,
+    };
     let res = results(ctx, rows);
     let mut s = String::new();
     let (name, section) = match cfg.experiment {
@@ -152,7 +156,13 @@ pub fn report(ctx: &Context, rows: &[ExpRow]) -> Result<(Vec<Written>, String), 
     let get = |a: &str| res.iter().find(|r| r.agent == a).and_then(|r| r.last);
     let compare = |s: &mut String, a: &str, b: &str| {
         if let (Some(x), Some(y)) = (get(a), get(b)) {
-            let verdict = if x.mean < y.mean { "fewer" } else { "more" };
+            let verdict = if x.mean < y.mean {
+                "fewer"
+            } else if x.mean > y.mean {
+                "more"
+            } else {
+                "as many"
+            };
             let sep = if x.separated_from(&y) { "the ±1 s.e. intervals do not overlap" } else { "the ±1 s.e. intervals overlap" };
             let _ = writeln!(
                 s,
@@ -205,7 +215,41 @@ pub fn report(ctx: &Context, rows: &[ExpRow]) -> Result<(Vec<Written>, String), 
                     let _ = writeln!(s, "- Options agent, last 10 %: {d:.1} high-level decisions per episode (the paper: about ten).");
                 }
             }
+            if let Some(t) = &trace {
+                let _ = writeln!(
+                    s,
+                    "- Route trace (`fig7_route`): the last episode of {} took {} primitive steps and {} high-level actions. \
+                     It is an in-process replay of that trial (same seed and trial id); {}.",
+                    t.route.label,
+                    t.steps,
+                    t.route.decisions.len(),
+                    match &t.mismatch {
+                        None => "every replayed episode matched its recorded row bit for bit".to_owned(),
+                        Some(m) => format!("the replay DIFFERS from the recorded rows ({m}), so the trace is not of the recorded run"),
+                    }
+                );
+            }
         }
     }
     Ok((figures, s))
+}
+
+/// Fig. 7: replays the first options trial in-process and draws its last episode's route.
+fn route_trace(ctx: &Context, rows: &[ExpRow], figures: &mut Vec<Written>) -> Result<Option<super::trace::Trace>, ExperimentError> {
+    let Some((unit, unit_rows)) = ctx.units.iter().zip(rows_by_unit(rows, ctx.units)).find(|(u, _)| u.agent == "options") else {
+        return Ok(None);
+    };
+    let trace = super::trace::replay(ctx.config, unit, &ctx.networks[unit.gng as usize], unit_rows)?;
+    let map = super::tf::open_map(ctx.config)?;
+    let mut panel = super::tf::map_panel(
+        &map,
+        format!("Last episode: {} primitive steps, {} high-level actions (triangles)", trace.steps, trace.route.decisions.len()),
+    );
+    panel.routes = vec![trace.route.clone()];
+    panel.places = vec![(map.start.x, map.start.y)];
+    figures.push(plot::map_overlay(
+        &ctx.out.join("fig7_route"),
+        &plot::MapOverlay { title: "Navigation using SODA (cf. Fig. 7)".into(), panels: vec![panel] },
+    )?);
+    Ok(Some(trace))
 }
