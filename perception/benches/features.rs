@@ -3,9 +3,9 @@
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use rand::{RngExt, SeedableRng};
-use soda_perception::{FeatureMap, Gng};
+use soda_perception::{FeatureMap, Gng, PerceptionSlot};
 use soda_shared::config::GngParams;
-use soda_shared::msg::{BEAMS, FeatureFrame};
+use soda_shared::msg::{BEAMS, FeatureFrame, ScanFrame};
 use soda_shared::seed::SodaRng;
 use std::hint::black_box;
 
@@ -51,6 +51,23 @@ fn bench(c: &mut Criterion) {
         })
     });
     assert_eq!(g.units(), 100);
+    // A babbling slot: train on the scan, then features from the live network (σ recomputed).
+    let mut slot = PerceptionSlot::Train { gng: g };
+    let frames: Vec<ScanFrame> = inputs
+        .iter()
+        .map(|r| {
+            let mut s = ScanFrame::default();
+            s.ranges.copy_from_slice(r);
+            s
+        })
+        .collect();
+    c.bench_function("perception_slot_train_process_100x180", |b| {
+        b.iter(|| {
+            i = (i + 1) % frames.len();
+            slot.process(black_box(&frames[i]), &mut out);
+            black_box(out.winner)
+        })
+    });
 }
 
 criterion_group!(benches, bench);

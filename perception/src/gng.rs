@@ -214,10 +214,13 @@ impl Gng {
     }
 
     /// The mean Euclidean length of the graph's edges, `σ` of the features (§3.1); 0 without edges.
+    ///
+    /// A training slot recomputes it every tick, so each squared length comes from the f32
+    /// lane kernel (relative error ~1e-7); the roots are summed in f64.
     pub fn mean_edge_length(&self) -> f64 {
         let (mut sum, mut n) = (0.0f64, 0u64);
         for (i, j, _) in self.edges() {
-            sum += sq_dist_f64(self.prototype(i), self.prototype(j)).sqrt();
+            sum += (sq_dist(self.prototype(i), self.prototype(j)) as f64).sqrt();
             n += 1;
         }
         if n == 0 { 0.0 } else { sum / n as f64 }
