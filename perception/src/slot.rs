@@ -2,7 +2,7 @@
 
 use crate::features::{FeatureMap, compute_features};
 use crate::gng::Gng;
-use soda_shared::config::GngParams;
+use soda_shared::config::{GngParams, Invalid};
 use soda_shared::msg::{BEAMS, FeatureFrame, MAX_TOP_N, NO_UNIT, ScanFrame};
 
 /// What one slot of the pipeline does with its scans.
@@ -23,6 +23,11 @@ impl PerceptionSlot {
     /// If `params` are invalid (see [`Gng::new`]).
     pub fn train(params: GngParams) -> Self {
         Self::Train { gng: Gng::new(params, BEAMS) }
+    }
+
+    /// [`PerceptionSlot::train`], returning what is wrong with the parameters.
+    pub fn try_train(params: GngParams) -> Result<Self, Invalid> {
+        Ok(Self::Train { gng: Gng::try_new(params, BEAMS)? })
     }
 
     /// A slot serving features from a frozen network.
@@ -144,6 +149,7 @@ mod tests {
         assert_eq!(again.activations, out.activations);
         assert_eq!(again.top_n(), out.top_n());
         assert!(out.units >= 2);
+        assert_eq!(PerceptionSlot::try_train(GngParams { lambda: 0, ..GngParams::default() }).unwrap_err().field, "lambda");
         let served = slot.freeze();
         assert!(served.gng().is_none() && served.map().is_some());
     }
