@@ -218,12 +218,19 @@ impl Gng {
     /// A training slot recomputes it every tick, so each squared length comes from the f32
     /// lane kernel (relative error ~1e-7); the roots are summed in f64.
     pub fn mean_edge_length(&self) -> f64 {
-        let (mut sum, mut n) = (0.0f64, 0u64);
-        for (i, j, _) in self.edges() {
-            sum += (sq_dist(self.prototype(i), self.prototype(j)) as f64).sqrt();
-            n += 1;
+        let (mut sum, mut count) = (0.0f64, 0u64);
+        let n = self.units();
+        for i in 0..n {
+            let wi = self.prototype(i);
+            let row = &self.adj[i * self.cap..i * self.cap + n];
+            for (j, &age) in row.iter().enumerate().skip(i + 1) {
+                if age != NO_EDGE {
+                    sum += (sq_dist(wi, self.prototype(j)) as f64).sqrt();
+                    count += 1;
+                }
+            }
         }
-        if n == 0 { 0.0 } else { sum / n as f64 }
+        if count == 0 { 0.0 } else { sum / count as f64 }
     }
 
     /// Connected components of the graph (an isolated unit is a component of its own).
