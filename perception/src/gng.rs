@@ -36,6 +36,9 @@ use soda_shared::config::{
 };
 use soda_shared::seed::SodaRng;
 
+/// The widest input a network takes (storage for `max_units` prototypes is reserved up front).
+pub const MAX_DIM: usize = 1 << 20;
+
 /// Marks "no edge" in the adjacency matrix.
 const NO_EDGE: u32 = u32::MAX;
 
@@ -89,6 +92,9 @@ impl Gng {
         if dim == 0 {
             return Err(Invalid::new("dim", "is 0", "give inputs of at least one number"));
         }
+        if dim > MAX_DIM {
+            return Err(Invalid::new("dim", format!("is {dim}, over {MAX_DIM}"), "reduce the inputs' dimension"));
+        }
         let cap = params.max_units;
         Ok(Gng {
             w: Vec::with_capacity(cap * dim),
@@ -115,15 +121,16 @@ impl Gng {
         edges: &[(u32, u32, u32)],
         counters: Counters,
     ) -> Result<Gng, Invalid> {
-        let mut g = Self::try_new(params, dim)?;
         let units = errors.len();
-        if prototypes.len() != units * dim {
+        // Lengths first: a file's dim must not make us reserve storage its data lacks.
+        if Some(prototypes.len()) != units.checked_mul(dim) {
             return Err(Invalid::new(
                 "prototypes",
                 format!("hold {} numbers for {units} units of dimension {dim}", prototypes.len()),
                 "write units × dim numbers",
             ));
         }
+        let mut g = Self::try_new(params, dim)?;
         if units > g.cap {
             return Err(Invalid::new("units", format!("{units} > max_units {}", g.cap), "raise max_units"));
         }

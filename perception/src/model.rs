@@ -72,6 +72,23 @@ pub(crate) struct ModelBody {
     pub removed: u64,
 }
 
+impl ModelBody {
+    pub(crate) fn from_gng(g: &Gng) -> Self {
+        let c = g.counters();
+        ModelBody {
+            params: g.params().clone(),
+            dim: g.dim() as u64,
+            prototypes: g.prototypes().to_vec(),
+            errors: (0..g.units()).map(|i| g.error(i)).collect(),
+            edges: g.edges().map(|(i, j, a)| (i as u32, j as u32, a)).collect(),
+            signals: c.signals,
+            steps: c.steps,
+            since_insert: c.since_insert,
+            removed: c.removed,
+        }
+    }
+}
+
 /// The bincode codec, kept in one place so another format can replace it.
 pub(crate) mod codec {
     use super::{MAX_BODY, ModelBody};
@@ -108,18 +125,7 @@ pub fn fnv1a64(bytes: &[u8]) -> u64 {
 
 /// Encodes a network as the bytes of a model file.
 pub fn to_bytes(g: &Gng) -> Vec<u8> {
-    let c = g.counters();
-    let body = ModelBody {
-        params: g.params().clone(),
-        dim: g.dim() as u64,
-        prototypes: g.prototypes().to_vec(),
-        errors: (0..g.units()).map(|i| g.error(i)).collect(),
-        edges: g.edges().map(|(i, j, a)| (i as u32, j as u32, a)).collect(),
-        signals: c.signals,
-        steps: c.steps,
-        since_insert: c.since_insert,
-        removed: c.removed,
-    };
+    let body = ModelBody::from_gng(g);
     // Encoding plain data into a Vec cannot fail short of the size limit, which a network of
     // at most 256 units of any sane width stays under.
     let body = codec::encode(&body).expect("GNG model body exceeds the encoder's size limit");
@@ -331,6 +337,11 @@ mod tests {
         h[16..24].copy_from_slice(&u64::MAX.to_le_bytes());
         let p = write(&d, &h);
         assert!(matches!(load_model(&p), Err(ModelError::TooLarge { .. })));
+
+        // A consistent but absurdly wide network is refused before anything is allocated.
+        let wide = ModelBody { dim: u32::MAX as u64, ..ModelBody::from_gng(&Gng::new(GngParams::default(), 3)) };
+        let e = from_bytes(&with_body(&wide), Path::new("wide.gng"), None).unwrap_err();
+        assert!(matches!(e, ModelError::Inconsistent { .. }), "{e}");
 
         // A header that disagrees with its body (the checksum covers the body only).
         let mut w = good.clone();
