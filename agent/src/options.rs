@@ -353,8 +353,7 @@ mod tests {
         assert!(tf.step(&frame(&[0.3, 0.5, 0.6], false), &mut rng).is_none(), "winner 2 ≠ 1");
         tf.start(&start, &mut rng);
         assert!(tf.step(&frame(&[0.2, 0.9, 0.1], true), &mut rng).is_none(), "stall");
-        let mut no_stall = TfConfig::default();
-        no_stall.stall_terminates = false;
+        let no_stall = TfConfig { stall_terminates: false, ..TfConfig::default() };
         let mut tf = TfOption::new(FORWARD, 1, &no_stall);
         tf.start(&start, &mut rng);
         assert!(tf.step(&frame(&[0.2, 0.9, 0.1], true), &mut rng).is_some(), "Eq. 1 alone ignores stalls");

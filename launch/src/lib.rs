@@ -6,6 +6,7 @@
 pub mod cleanup;
 pub mod clock;
 pub mod cmd;
+pub mod draw;
 pub mod experiment;
 pub mod ipc;
 pub mod plot;

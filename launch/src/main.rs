@@ -20,6 +20,8 @@ enum Command {
     Experiment(cmd::experiment::Args),
     /// Growing Neural Gas on any CSV of vectors: fit, eval, show.
     Gng(cmd::gng::Args),
+    /// Maps: check a map file and summarise it, or render it to SVG/PNG.
+    Map(cmd::map::Args),
     /// Babble: a random walk through the pipeline while GNGs learn the scans; saves them.
     Babble(cmd::pipeline::BabbleArgs),
     /// Train navigation agents through the pipeline; one CSV row per episode.
@@ -31,6 +33,7 @@ fn main() -> Result<()> {
         Command::Config(a) => cmd::config::run(a),
         Command::Experiment(a) => cmd::experiment::run(a),
         Command::Gng(a) => cmd::gng::run(a),
+        Command::Map(a) => cmd::map::run(a),
         Command::Babble(a) => cmd::pipeline::babble(a),
         Command::Train(a) => cmd::pipeline::train(a),
     }

@@ -4,3 +4,4 @@ pub mod config;
 pub mod experiment;
 pub mod gng;
 pub mod pipeline;
+pub mod map;
