@@ -814,6 +814,34 @@ mod tests {
     }
 
     #[test]
+    fn macros_run_the_open_loop_tf_then_the_probing_hc() {
+        let sim = SimConfig::default();
+        let mut a = SlotAgent::new(AgentKind::Macros, &cfg(1000), &sim, 8, 0, 1);
+        let pose = PoseFrame::default();
+        let mut cmd = MotorCommand::default();
+        let basis = MotorBasis::from_sim(&sim);
+        a.act(&frame(0, &[0.2, 0.9]), &pose, &mut cmd);
+        let i = (cmd.action % 4) as usize;
+        assert_eq!((cmd.new_decision, cmd.action / 4), (1, 1));
+        assert_eq!((cmd.v, cmd.omega), basis.command(A0[i]), "the macro repeats a pure A⁰ action");
+        a.act(&frame(1, &[0.3, 0.8]), &pose, &mut cmd);
+        assert_eq!((cmd.v, cmd.omega, cmd.new_decision), (basis.command(A0[i]).0, basis.command(A0[i]).1, 0));
+        // Prototype 0 wins: the HC macro of 0 starts probing with A⁰[0], then its inverse.
+        a.act(&frame(2, &[0.8, 0.3]), &pose, &mut cmd);
+        assert_eq!(((cmd.v, cmd.omega), cmd.new_decision), (basis.command(A0[0]), 0));
+        a.act(&frame(3, &[0.802, 0.3]), &pose, &mut cmd);
+        assert_eq!((cmd.v, cmd.omega), basis.command(A0[1]));
+        // Flat everywhere: after the 8 probe steps the macro stops and a new decision starts.
+        for t in 4..10 {
+            a.act(&frame(t, &[0.8, 0.3]), &pose, &mut cmd);
+            assert_eq!(cmd.new_decision, 0, "tick {t}");
+        }
+        a.act(&frame(10, &[0.8, 0.3]), &pose, &mut cmd);
+        assert_eq!((cmd.new_decision, cmd.action / 4), (1, 0));
+        assert_eq!(a.nav_learner().unwrap().steps(), 10);
+    }
+
+    #[test]
     fn hc_experiment_seeks_its_feature_with_uncounted_resets() {
         let sim = SimConfig::default();
         let mut c = cfg(1000);
