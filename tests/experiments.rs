@@ -74,6 +74,13 @@ fn tmaze_is_deterministic_across_layouts_and_resumes_without_loss_or_duplicates(
     experiment::run(&settings(Kind::Tmaze, &b, 1, false)).unwrap();
     assert_eq!(std::fs::read_to_string(b.join(EPISODES)).unwrap(), full);
 
+    // The in-process reference runner: the same bytes again (the pipeline's contract).
+    let r = dir.path().join("in-process");
+    let mut reference = settings(Kind::Tmaze, &r, 2, false);
+    reference.backend = Backend::InProcess;
+    experiment::run(&reference).unwrap();
+    assert_eq!(std::fs::read_to_string(r.join(EPISODES)).unwrap(), full);
+
     // A folder that already holds results is refused without --resume.
     let err = experiment::run(&settings(Kind::Tmaze, &b, 1, false)).unwrap_err().to_string();
     assert!(err.contains("--resume"), "{err}");

@@ -298,7 +298,8 @@ where
         .map(|v| v.mean + v.se)
         .filter(|v| v.is_finite())
         .fold(0.0, f64::max);
-    let y1 = if top > 0.0 { top * 1.15 } else { 1.0 };
+    // Headroom above the tallest bar keeps the legend clear of the bars.
+    let y1 = if top > 0.0 { top * (1.2 + 0.1 * p.series.len() as f64) } else { 1.0 };
     let ncat = p.categories.len();
     let mut chart = ChartBuilder::on(area)
         .caption(&p.title, (FONT, 20))
@@ -580,7 +581,7 @@ impl Figure for MapOverlay {
                     .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], col.stroke_width(2)));
                 // A triangle per decision, its tip along the heading; sized in metres so it
                 // scales with the map.
-                let s = 0.18 * (b.2 - b.0).max(b.3 - b.1) / 10.0;
+                let s = 0.012 * (b.2 - b.0).max(b.3 - b.1);
                 chart.draw_series(r.decisions.iter().map(|&(x, y, th)| {
                     let pt = |a: f64, d: f64| (x + d * (th + a).cos(), y + d * (th + a).sin());
                     Polygon::new(vec![pt(0.0, 1.3 * s), pt(2.4, 0.9 * s), pt(-2.4, 0.9 * s)], BLACK.filled())
