@@ -1,0 +1,219 @@
+//! `soda map check FILE` and `soda map render FILE --out PICTURE`.
+
+use crate::draw::{draw_map, picture_size};
+use anyhow::{Context, Result, bail};
+use plotters::prelude::*;
+use soda_sim::{Map, Pose2, Region};
+use std::fmt::Write as _;
+use std::path::PathBuf;
+
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    #[command(subcommand)]
+    pub what: What,
+}
+
+/// Overrides for maps without a start or goal (e.g. a bare map_server grid).
+#[derive(Debug, Clone, clap::Args)]
+pub struct Overrides {
+    /// Start pose `x,y,theta_deg` (metres, metres, degrees from east), replacing the map's.
+    #[arg(long, value_parser = soda_sim::parse_pose, allow_hyphen_values = true)]
+    pub start: Option<Pose2>,
+    /// An extra goal region, a disc `x,y,r` (metres).
+    #[arg(long, value_parser = soda_sim::parse_goal, allow_hyphen_values = true)]
+    pub goal: Vec<Region>,
+}
+
+impl Overrides {
+    /// Opens a map (a built-in name or a file) and applies the overrides.
+    pub fn open(&self, map: &str) -> Result<Map> {
+        let mut m = Map::open(map)?;
+        if let Some(s) = self.start {
+            m.set_start(s)?;
+        }
+        for g in &self.goal {
+            m.add_goal(*g)?;
+        }
+        Ok(m)
+    }
+}
+
+#[derive(Debug, clap::Subcommand)]
+pub enum What {
+    /// Validate a map (a .toml or map_server .yaml file, or a built-in name) and summarise it.
+    Check {
+        /// The map: tmaze, aces, or a path.
+        map: String,
+        /// Radius of the robot the start and places must fit, m.
+        #[arg(long, default_value_t = 0.2)]
+        radius: f64,
+        #[command(flatten)]
+        overrides: Overrides,
+    },
+    /// Draw a map to an .svg or .png picture: walls, start (arrow), goals, named places.
+    Render {
+        map: String,
+        /// The picture to write; .svg or .png.
+        #[arg(long)]
+        out: PathBuf,
+        /// Width in pixels.
+        #[arg(long, default_value_t = 1000)]
+        width: u32,
+        #[command(flatten)]
+        overrides: Overrides,
+    },
+}
+
+pub fn run(args: Args) -> Result<()> {
+    match args.what {
+        What::Check { map, radius, overrides } => {
+            let m = overrides.open(&map)?;
+            check_fits(&m, radius)?;
+            println!("{}", summary(&m, radius));
+            Ok(())
+        }
+        What::Render { map, out, width, overrides } => {
+            let m = overrides.open(&map)?;
+            render(&m, &out, width)?;
+            println!("wrote {}", out.display());
+            Ok(())
+        }
+    }
+}
+
+/// The start and every place must fit a robot of `radius`.
+fn check_fits(m: &Map, radius: f64) -> Result<()> {
+    let src = m.source.display();
+    if !m.has_start() {
+        eprintln!("note: {src} has no start pose (a bare occupancy grid); pass --start x,y,theta_deg to run on it");
+    } else if !m.is_free(m.start.x, m.start.y, radius) {
+        bail!(
+            "map {src}: `start` ({:.3}, {:.3}) is closer than the robot radius {radius} m to a wall; fix: move it at least {radius} m from every wall",
+            m.start.x,
+            m.start.y
+        );
+    }
+    for (name, p) in &m.places {
+        if !m.is_free(p.x, p.y, radius) {
+            bail!(
+                "map {src}: `places.{name}` ({:.3}, {:.3}) is closer than the robot radius {radius} m to a wall; fix: move it at least {radius} m from every wall",
+                p.x,
+                p.y
+            );
+        }
+    }
+    if m.goals.is_empty() {
+        eprintln!("note: {src} has no goal region; navigation runs need one (--goal x,y,r)");
+    }
+    Ok(())
+}
+
+fn pose_text(p: &Pose2) -> String {
+    format!("({:.2}, {:.2}) facing {:.0}°", p.x, p.y, p.theta.to_degrees())
+}
+
+fn region_text(g: &Region) -> String {
+    match *g {
+        Region::Rect { min_x, min_y, max_x, max_y } => format!("rectangle [{min_x}, {max_x}] × [{min_y}, {max_y}]"),
+        Region::Circle { x, y, r } => format!("disc of radius {r} about ({x}, {y})"),
+    }
+}
+
+/// A one-paragraph summary of a valid map.
+pub fn summary(m: &Map, radius: f64) -> String {
+    let (x0, y0, x1, y1) = m.bounds();
+    let mut s = format!(
+        "map `{}` ({}): {} wall segments; bounds [{x0}, {x1}] × [{y0}, {y1}] m ({:.1} m × {:.1} m); free space {:.1} m², {:.1} m² of it open to the centre of a {radius} m robot; ",
+        m.name,
+        m.source.display(),
+        m.walls().len(),
+        x1 - x0,
+        y1 - y0,
+        m.free_area(0.0),
+        m.free_area(radius),
+    );
+    if m.has_start() {
+        let _ = write!(s, "start {}; ", pose_text(&m.start));
+    } else {
+        s.push_str("no start; ");
+    }
+    match m.goals.len() {
+        0 => s.push_str("no goals; "),
+        n => {
+            let list: Vec<String> = m.goals.iter().map(region_text).collect();
+            let _ = write!(s, "{n} goal{}: {}; ", if n == 1 { "" } else { "s" }, list.join(", "));
+        }
+    }
+    if m.places.is_empty() {
+        s.push_str("no named places");
+    } else {
+        let list: Vec<String> = m.places.iter().map(|(k, p)| format!("{k} {}", pose_text(p))).collect();
+        let _ = write!(s, "{} places: {}", m.places.len(), list.join(", "));
+    }
+    if let Some(t) = m.tile_size {
+        let _ = write!(s, "; position tiles of {t} m");
+    }
+    s.push('.');
+    s
+}
+
+/// Draws `m` to `out`, SVG or PNG by extension.
+pub fn render(m: &Map, out: &std::path::Path, width: u32) -> Result<()> {
+    let size = picture_size(m, width);
+    let ext = out.extension().and_then(|e| e.to_str()).unwrap_or("").to_ascii_lowercase();
+    if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).with_context(|| format!("cannot create folder {}", dir.display()))?;
+    }
+    let fail = |e: String| anyhow::anyhow!("cannot draw {}: {e} (PNG text needs fonts: install fonts-dejavu-core)", out.display());
+    match ext.as_str() {
+        "svg" => {
+            let root = SVGBackend::new(out, size).into_drawing_area();
+            draw_map(&root, m).map_err(|e| fail(e.to_string()))?;
+            root.present().map_err(|e| fail(e.to_string()))?;
+        }
+        "png" => {
+            let root = BitMapBackend::new(out, size).into_drawing_area();
+            draw_map(&root, m).map_err(|e| fail(e.to_string()))?;
+            root.present().map_err(|e| fail(e.to_string()))?;
+        }
+        _ => bail!("{}: unknown picture format; fix: end the file name in .svg or .png", out.display()),
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn summary_names_walls_start_goals_and_places() {
+        let m = Map::builtin("tmaze").unwrap();
+        check_fits(&m, 0.2).unwrap();
+        let s = summary(&m, 0.2);
+        for want in ["`tmaze`", "8 wall segments", "(10.0 m × 6.0 m)", "start (1.00, 5.00) facing 0°", "1 goal", "tf_stem (5.00, 3.40) facing -90°"] {
+            assert!(s.contains(want), "`{want}` not in: {s}");
+        }
+    }
+
+    #[test]
+    fn a_robot_too_big_for_the_start_fails_the_check() {
+        let m = Map::builtin("tmaze").unwrap();
+        let e = check_fits(&m, 0.7).unwrap_err().to_string();
+        assert!(e.contains("start") && e.contains("fix"), "{e}");
+    }
+
+    #[test]
+    fn overrides_apply_and_render_writes_both_formats() {
+        let o = Overrides { start: Some(Pose2::new(5.0, 2.0, 0.0)), goal: vec![Region::Circle { x: 9.0, y: 5.0, r: 0.5 }] };
+        let m = o.open("tmaze").unwrap();
+        assert_eq!(m.start.x, 5.0);
+        assert_eq!(m.goals.len(), 2);
+        let dir = tempfile::tempdir().unwrap();
+        for ext in ["svg", "png"] {
+            let p = dir.path().join(format!("t.{ext}"));
+            render(&m, &p, 400).unwrap();
+            assert!(std::fs::metadata(&p).unwrap().len() > 1000);
+        }
+        assert!(render(&m, &dir.path().join("t.gif"), 400).unwrap_err().to_string().contains(".svg or .png"));
+    }
+}
