@@ -14,6 +14,12 @@
 //!
 //! The navigation state is `⟨stall, compass, winner⟩`, plus the tile when
 //! `NavConfig::use_tile` and the frame has one.
+//!
+//! An option cut off by the end of a navigation episode (goal or timeout) is truncated for
+//! its own learner (it bootstraps): the navigation goal is not part of the option's task.
+//! Experiment and babbling episodes are also capped at `nav.timeout` primitive steps
+//! (outcome `Timeout`); a finished option is outcome `Goal`. In the HC experiment, a feature
+//! that has not won after `nav.timeout` placements ends the episode as a `Timeout` of 0 steps.
 
 use crate::actions::{A0, Action, MotorBasis};
 use crate::options::{HcMacro, HcOption, TfMacro, TfOption, feature, hc_pseudo_reward, tf_pseudo_reward};
