@@ -3,7 +3,9 @@
 //! steps) of the first and last 10% of episodes.
 //!
 //! `cargo run -p soda-agent --example tmaze_short -- [trials] [episodes] [babble_steps] [seed]`
-//! (defaults 3, 150, 30000, 1).
+//! (defaults 3, 300, 30000, 1). With the paper's optimistic Q₀ = 0 the agents first explore
+//! every ⟨state, option⟩ pair; on the T-maze the learned curves drop after about 200
+//! episodes, so fewer episodes show mostly exploration.
 
 use soda_agent::runner::{SlotSpec, babble, run};
 use soda_agent::{AgentKind, BabbleKind};
@@ -17,7 +19,7 @@ use std::time::Instant;
 fn main() {
     let args: Vec<u64> = std::env::args().skip(1).map(|a| a.parse().expect("numeric arguments")).collect();
     let trials = *args.first().unwrap_or(&3);
-    let episodes = *args.get(1).unwrap_or(&150) as u32;
+    let episodes = *args.get(1).unwrap_or(&300) as u32;
     let babble_steps = *args.get(2).unwrap_or(&30_000);
     let seed = *args.get(3).unwrap_or(&1);
 
