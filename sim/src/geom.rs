@@ -3,7 +3,7 @@
 //! Every geometric question the simulator asks has its one home here:
 //! [`point_segment_dist_sq`] (is a disc clear of a wall?), [`segment_segment_dist_sq`]
 //! (is a swept disc, a capsule, clear of a wall?), [`segments_intersect`] (does a straight
-//! path cross a wall?) and [`ray_segment`] (where does a laser beam meet a wall?).
+//! path cross a wall?) and [`RayWall`] (where does a laser beam meet a wall?).
 //! Everything is `f64`; walls are closed segments with no thickness.
 
 use nalgebra::{Point2, Vector2};
@@ -103,21 +103,37 @@ pub fn segment_segment_dist_sq(p: P2, q: P2, a: P2, b: P2) -> f64 {
         .min(point_segment_dist_sq(b, p, q))
 }
 
-/// Where the ray `o + t·d` (`t ≥ 0`) meets the segment `a + s·e`, `e = b − a`, `s ∈ [0, 1]`.
+/// A wall `a + s·e`, `s ∈ [0, 1]`, prepared for many rays `o + t·d` (`t ≥ 0`) from one origin `o`.
 ///
 /// Solving `t·d = w + s·e` with `w = a − o` by crossing with `e` and with `d`:
-/// `t = (w × e) / (d × e)`, `s = (w × d) / (d × e)`. Returns `t` (the distance if `d` is a unit
-/// vector), or `None` for a miss or a ray parallel to the segment (`d × e = 0`: a beam grazing
-/// along a wall meets the walls at its ends instead).
-#[inline(always)]
-pub fn ray_segment(w: V2, e: V2, d: V2) -> Option<f64> {
-    let den = cross(d, e);
-    if den == 0.0 {
-        return None;
+/// `t = (w × e) / (d × e)`, `s = (w × d) / (d × e)`. The numerator `n = w × e` is the same for
+/// every ray, so the wall is oriented (its ends swapped if need be) to make `n > 0`; then a ray
+/// meets it iff `d × e > 0` and `0 ≤ w × d ≤ d × e`, at `t = n / (d × e)`, and the hit is nearer
+/// than `best` iff `n < best·(d × e)`: no division unless the range improves. A ray parallel to
+/// the wall (`d × e = 0`) misses it (a beam grazing along a wall meets the walls at its ends),
+/// and so does every ray when `o` is on the wall's line (`n = 0`).
+#[derive(Debug, Clone, Copy)]
+pub struct RayWall {
+    w: V2,
+    e: V2,
+    n: f64,
+}
+
+impl RayWall {
+    /// The wall from `w = a − o` to `w + e = b − o`.
+    #[inline(always)]
+    pub fn new(w: V2, e: V2) -> Self {
+        let n = cross(w, e);
+        if n < 0.0 { Self { w: w + e, e: -e, n: -n } } else { Self { w, e, n } }
     }
-    let t = cross(w, e) / den;
-    let s = cross(w, d) / den;
-    if t >= 0.0 && (0.0..=1.0).contains(&s) { Some(t) } else { None }
+
+    /// The distance along `d` (a unit vector) to the wall if it is less than `best`.
+    #[inline(always)]
+    pub fn nearer(&self, d: V2, best: f64) -> Option<f64> {
+        let den = cross(d, self.e);
+        let sn = cross(self.w, d);
+        if self.n > 0.0 && den > 0.0 && sn >= 0.0 && sn <= den && self.n < best * den { Some(self.n / den) } else { None }
+    }
 }
 
 /// `atan2(y, x)` to within 0.0016 rad, in `[−π, π]`, on the same side of the branch cut as
@@ -190,11 +206,19 @@ mod tests {
 
     #[test]
     fn ray_hits_perpendicular_wall_at_its_distance() {
-        let t = ray_segment(V2::new(3.0, -1.0), V2::new(0.0, 2.0), V2::new(1.0, 0.0)).unwrap();
-        assert_eq!(t, 3.0);
-        assert_eq!(ray_segment(V2::new(-3.0, -1.0), V2::new(0.0, 2.0), V2::new(1.0, 0.0)), None);
-        assert_eq!(ray_segment(V2::new(3.0, 1.0), V2::new(0.0, 2.0), V2::new(1.0, 0.0)), None);
-        assert_eq!(ray_segment(V2::new(3.0, 0.0), V2::new(2.0, 0.0), V2::new(1.0, 0.0)), None);
+        let x = V2::new(1.0, 0.0);
+        // Either orientation of the wall gives the same answer.
+        for (w, e) in [(V2::new(3.0, -1.0), V2::new(0.0, 2.0)), (V2::new(3.0, 1.0), V2::new(0.0, -2.0))] {
+            let wall = RayWall::new(w, e);
+            assert_eq!(wall.nearer(x, 8.0), Some(3.0));
+            assert_eq!(wall.nearer(x, 3.0), None, "not nearer than the best so far");
+            assert_eq!(wall.nearer(-x, 8.0), None, "behind");
+            assert_eq!(wall.nearer(V2::new(0.0, 1.0), 8.0), None, "parallel");
+        }
+        assert_eq!(RayWall::new(V2::new(3.0, 1.0), V2::new(0.0, 2.0)).nearer(x, 8.0), None, "passes beside the end");
+        assert_eq!(RayWall::new(V2::new(3.0, 0.0), V2::new(2.0, 0.0)).nearer(x, 8.0), None, "along the wall's line");
+        // Hitting an end exactly counts.
+        assert_eq!(RayWall::new(V2::new(3.0, 0.0), V2::new(0.0, 2.0)).nearer(x, 8.0), Some(3.0));
     }
 
     proptest! {

@@ -2,7 +2,7 @@
 //!
 //! Beam `k` points at `β_k = −fov/2 + k·fov/(n − 1)` from the heading (Stage's spacing: beam 0
 //! at −90°, the robot's right; beam 179 at +90°, its left), from the robot's centre. Its
-//! exact range is the least `t` over the walls of [`ray_segment`], or `max_range` if no wall is
+//! exact range is the least `t` over the walls of [`RayWall`], or `max_range` if no wall is
 //! nearer (a miss).
 //!
 //! **Segment sweep.** Rather than cast each beam against each wall, each wall within
@@ -18,7 +18,7 @@
 //! `q = 0`), then `r` is clamped to `[0, max_range]`. Misses are exact: a miss reads
 //! `max_range`, as Stage's does, and draws no noise.
 
-use crate::geom::{P2, Pose2, V2, fast_atan2, point_segment_dist_sq, ray_segment};
+use crate::geom::{P2, Pose2, RayWall, V2, fast_atan2, point_segment_dist_sq};
 use crate::map::Map;
 use rand::Rng;
 use rand_distr::{Distribution, StandardNormal};
@@ -106,7 +106,7 @@ impl Laser {
                 V2::new(c * d.x + s * d.y, -s * d.x + c * d.y)
             };
             let (la, lb) = (to_local(a), to_local(b));
-            let e = lb - la;
+            let wall = RayWall::new(la, lb - la);
             let aa = fast_atan2(la.y, la.x);
             let ab = fast_atan2(lb.y, lb.x);
             let (lo, hi) = if aa <= ab { (aa, ab) } else { (ab, aa) };
@@ -120,9 +120,7 @@ impl Laser {
                 let k1 = ((to / self.step).ceil() as i64).clamp(0, last);
                 let (k0, k1) = (k0 as usize, k1 as usize);
                 for (d, o) in self.dirs[k0..=k1].iter().zip(&mut out[k0..=k1]) {
-                    if let Some(t) = ray_segment(la, e, *d)
-                        && t < *o
-                    {
+                    if let Some(t) = wall.nearer(*d, *o) {
                         *o = t;
                     }
                 }
