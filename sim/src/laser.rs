@@ -14,8 +14,8 @@
 //! `walls nearby + beams × walls per beam`, all on fixed-size arrays.
 //!
 //! **Noise** (§4.1, "alternately adding Gaussian error and rounding"): for each stage in
-//! order, `r ← round(r + σ·z, q)` with `z ~ N(0, 1)` and `round(x, q) = q·⌊x/q⌉` (no rounding if
-//! `q = 0`), then `r` is clamped to `[0, max_range]`. Misses are exact: a miss reads
+//! order, `r ← round(r + σ·z, q)` with `z ~ N(0, 1)` and `round(x, q) = q·⌊x·(1/q)⌉` (nearest,
+//! ties to even; no rounding if `q = 0`), then `r` is clamped to `[0, max_range]`. Misses are exact: a miss reads
 //! `max_range`, as Stage's does, and draws no noise.
 
 use crate::geom::{P2, Pose2, RayWall, V2, fast_atan2, point_segment_dist_sq};
@@ -37,7 +37,8 @@ pub struct Laser {
     first: f64,
     step: f64,
     max_range: f64,
-    noise: Vec<NoiseStage>,
+    /// `(σ, q, 1/q)` of each noise stage (`1/q` = 0 when `q` = 0: no rounding).
+    noise: Vec<(f64, f64, f64)>,
 }
 
 /// Per-world scratch for the sweep: which walls this scan has already swept.
@@ -63,7 +64,8 @@ impl Laser {
             let b = first + k as f64 * step;
             *d = V2::new(b.cos(), b.sin());
         }
-        Self { dirs, first, step, max_range: cfg.max_range, noise: cfg.noise.clone() }
+        let noise = cfg.noise.iter().map(|s: &NoiseStage| (s.sigma, s.round_to, if s.round_to > 0.0 { 1.0 / s.round_to } else { 0.0 })).collect();
+        Self { dirs, first, step, max_range: cfg.max_range, noise }
     }
 
     /// Angle of beam `k` from the heading, radians.
@@ -143,16 +145,26 @@ impl Laser {
                 continue;
             }
             let mut r = r;
-            for st in &self.noise {
+            for &(sigma, q, inv_q) in &self.noise {
                 let z: f64 = StandardNormal.sample(rng);
-                r += st.sigma * z;
-                if st.round_to > 0.0 {
-                    r = (r / st.round_to).round() * st.round_to;
+                r += sigma * z;
+                if q > 0.0 {
+                    r = round_half_even(r * inv_q) * q;
                 }
             }
             *o = r.clamp(0.0, self.max_range) as f32;
         }
     }
+}
+
+/// Rounds to the nearest integer, ties to even, for `|x| < 2⁵¹`: adding and subtracting
+/// 1.5·2⁵² leaves no fraction bits (IEEE round-to-nearest-even does the rounding). `f64::round`
+/// is a libm call on baseline x86-64; this is two additions. Larger `|x|` (ranges of
+/// 10¹³ steps) are already integers.
+#[inline(always)]
+fn round_half_even(x: f64) -> f64 {
+    const MAGIC: f64 = 6_755_399_441_055_744.0; // 1.5 · 2⁵²
+    if x.abs() < 2_251_799_813_685_248.0 { (x + MAGIC) - MAGIC } else { x }
 }
 
 #[cfg(test)]

@@ -171,3 +171,15 @@ fn noise_off_is_exact_and_noise_clamps() {
     assert!(out.iter().all(|&r| (0.0..=8.0).contains(&r)));
     assert!(out.contains(&0.0) && out.contains(&8.0));
 }
+
+#[test]
+fn rounding_is_to_nearest_with_ties_to_even() {
+    for (x, want) in [(2.4, 2.0), (2.6, 3.0), (2.5, 2.0), (3.5, 4.0), (-2.5, -2.0), (-2.6, -3.0), (0.0, 0.0), (1e300, 1e300)] {
+        assert_eq!(round_half_even(x), want, "{x}");
+    }
+    for i in -1000..1000 {
+        let x = i as f64 * 0.37;
+        assert!((round_half_even(x) - x).abs() <= 0.5);
+        assert_eq!(round_half_even(x).fract(), 0.0);
+    }
+}
