@@ -240,4 +240,15 @@ mod tests {
         assert!((p.epsilon(1_000_000) - p.epsilon_inf).abs() < 1e-9);
         assert_eq!(SarsaParams::hill_climbing().epsilon(0), 0.0);
     }
+
+    #[test]
+    fn added_fields_parse_default_and_validate() {
+        let p = std::path::Path::new("agent.toml");
+        let c: AgentConfig = crate::config::from_toml_str("[nav.sarsa]\ntrace_decay = \"per_step\"\n", p).unwrap();
+        assert_eq!(c.nav.sarsa.trace_decay, TraceDecay::PerStep);
+        assert_eq!(c.tf.sarsa.trace_decay, TraceDecay::PerDecision);
+        assert!(c.tf.stall_terminates);
+        let err = crate::config::from_toml_str::<AgentConfig>("[babble]\nmin_hold = 5\nmax_hold = 2\n", p).unwrap_err();
+        assert!(err.to_string().contains("babble.min_hold"), "{err}");
+    }
 }
