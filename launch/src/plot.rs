@@ -165,8 +165,9 @@ impl Figure for LearningCurves {
         builder.caption(&self.title, (FONT, 24)).margin(16).x_label_area_size(48).y_label_area_size(72);
         if self.log_y {
             let floor = if lo > 0.0 { lo } else { hi.max(1.0) * 1e-3 };
-            let y0 = 10f64.powf(floor.log10().floor());
-            let y1 = 10f64.powf(hi.max(floor * 10.0).log10().ceil());
+            // A little room either side; at least a factor of 4 so the axis has ticks.
+            let y0 = floor / 1.25;
+            let y1 = (hi * 1.25).max(y0 * 4.0);
             let chart = builder.build_cartesian_2d(x0..x1, (y0..y1).log_scale())?;
             draw_curves(chart, self, y0)
         } else {
@@ -581,7 +582,7 @@ impl Figure for MapOverlay {
                     .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], col.stroke_width(2)));
                 // A triangle per decision, its tip along the heading; sized in metres so it
                 // scales with the map.
-                let s = 0.012 * (b.2 - b.0).max(b.3 - b.1);
+                let s = 0.009 * (b.2 - b.0).max(b.3 - b.1);
                 chart.draw_series(r.decisions.iter().map(|&(x, y, th)| {
                     let pt = |a: f64, d: f64| (x + d * (th + a).cos(), y + d * (th + a).sin());
                     Polygon::new(vec![pt(0.0, 1.3 * s), pt(2.4, 0.9 * s), pt(-2.4, 0.9 * s)], BLACK.filled())

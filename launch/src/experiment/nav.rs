@@ -218,8 +218,9 @@ pub fn report(ctx: &Context, rows: &[ExpRow]) -> Result<(Vec<Written>, String), 
             if let Some(t) = &trace {
                 let _ = writeln!(
                     s,
-                    "- Route trace (`fig7_route`): the last episode of {} took {} primitive steps and {} high-level actions. \
-                     It is an in-process replay of that trial (same seed and trial id); {}.",
+                    "- Route trace (`fig7_route`): the last episode of {} (the options trial whose last episode reached the \
+                     goal in the fewest steps) took {} primitive steps and {} high-level actions. It is an in-process replay \
+                     of that trial (same seed and trial id); {}.",
                     t.route.label,
                     t.steps,
                     t.route.decisions.len(),
@@ -234,9 +235,17 @@ pub fn report(ctx: &Context, rows: &[ExpRow]) -> Result<(Vec<Written>, String), 
     Ok((figures, s))
 }
 
-/// Fig. 7: replays the first options trial in-process and draws its last episode's route.
+/// Fig. 7: replays one options trial in-process and draws its last episode's route. The trial
+/// is the one whose last episode reached the goal in the fewest steps (the first options trial
+/// if none did): the paper shows a learned route.
 fn route_trace(ctx: &Context, rows: &[ExpRow], figures: &mut Vec<Written>) -> Result<Option<super::trace::Trace>, ExperimentError> {
-    let Some((unit, unit_rows)) = ctx.units.iter().zip(rows_by_unit(rows, ctx.units)).find(|(u, _)| u.agent == "options") else {
+    let options = ctx.units.iter().zip(rows_by_unit(rows, ctx.units)).filter(|(u, _)| u.agent == "options");
+    let goal = soda_shared::msg::Outcome::Goal as u8;
+    let best = options
+        .clone()
+        .filter(|(_, rs)| rs.last().is_some_and(|r| r.outcome == goal))
+        .min_by_key(|(_, rs)| rs.last().map_or(u64::MAX, |r| r.steps));
+    let Some((unit, unit_rows)) = best.or_else(|| options.clone().next()) else {
         return Ok(None);
     };
     let trace = super::trace::replay(ctx.config, unit, &ctx.networks[unit.gng as usize], unit_rows)?;
