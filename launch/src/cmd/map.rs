@@ -198,8 +198,11 @@ mod tests {
     #[test]
     fn a_robot_too_big_for_the_start_fails_the_check() {
         let m = Map::builtin("tmaze").unwrap();
+        // The start is 1 m from three walls, tf_top_left 0.6 m from the west wall.
         let e = check_fits(&m, 0.7).unwrap_err().to_string();
-        assert!(e.contains("start") && e.contains("fix"), "{e}");
+        assert!(e.contains("places.tf_top_left") && e.contains("fix"), "{e}");
+        let e = check_fits(&m, 1.0).unwrap_err().to_string();
+        assert!(e.contains("`start`") && e.contains("fix"), "{e}");
     }
 
     #[test]
