@@ -54,6 +54,9 @@ pub struct Gng {
     err: Vec<f64>,
     /// Edge ages, a symmetric `cap × cap` matrix (row stride `cap`); [`NO_EDGE`] if absent.
     adj: Vec<u32>,
+    /// Euclidean length of each edge, same layout as `adj` (0 where there is no edge): kept
+    /// current for the edges whose ends moved, so σ costs no distances per tick.
+    len: Vec<f64>,
     cap: usize,
     signals: u64,
     steps: u64,
@@ -100,6 +103,7 @@ impl Gng {
             w: Vec::with_capacity(cap * dim),
             err: Vec::with_capacity(cap),
             adj: vec![NO_EDGE; cap * cap],
+            len: vec![0.0; cap * cap],
             cap,
             dim,
             params,
@@ -149,6 +153,9 @@ impl Gng {
         }
         g.w.extend_from_slice(&prototypes);
         g.err.extend_from_slice(&errors);
+        for i in 0..units {
+            g.refresh_lengths(i);
+        }
         g.signals = counters.signals;
         g.steps = counters.steps;
         g.since_insert = counters.since_insert;
@@ -222,17 +229,18 @@ impl Gng {
 
     /// The mean Euclidean length of the graph's edges, `σ` of the features (§3.1); 0 without edges.
     ///
-    /// A training slot recomputes it every tick, so each squared length comes from the f32
-    /// lane kernel (relative error ~1e-7); the roots are summed in f64.
+    /// Each length is `sqrt(‖w_i − w_j‖²)` with the square from the f32 lane kernel (relative
+    /// error ~1e-7), cached and updated when an end moves; the sum is in f64, in edge order,
+    /// so the value equals a fresh computation bit for bit.
     pub fn mean_edge_length(&self) -> f64 {
         let (mut sum, mut count) = (0.0f64, 0u64);
         let n = self.units();
         for i in 0..n {
-            let wi = self.prototype(i);
-            let row = &self.adj[i * self.cap..i * self.cap + n];
-            for (j, &age) in row.iter().enumerate().skip(i + 1) {
+            let ages = &self.adj[i * self.cap + i + 1..i * self.cap + n];
+            let lens = &self.len[i * self.cap + i + 1..i * self.cap + n];
+            for (&age, &l) in ages.iter().zip(lens) {
                 if age != NO_EDGE {
-                    sum += (sq_dist(wi, self.prototype(j)) as f64).sqrt();
+                    sum += l;
                     count += 1;
                 }
             }
@@ -299,6 +307,7 @@ impl Gng {
             self.err.push(0.0);
             if self.units() == 2 && self.params.link_initial {
                 self.set_edge(0, 1, 0);
+                self.refresh_lengths(0);
             }
             return;
         }
@@ -315,6 +324,13 @@ impl Gng {
         self.adapt(s1, x);
         if !self.params.move_new_s2 {
             self.update_edges(s1, s2);
+        }
+        // Every unit that moved is s1 or now its neighbour; only their edges changed length.
+        self.refresh_lengths(s1);
+        for j in 0..self.units() {
+            if self.adj[s1 * self.cap + j] != NO_EDGE {
+                self.refresh_lengths(j);
+            }
         }
         self.remove_old_edges(s1);
         self.maybe_insert();
@@ -393,9 +409,25 @@ impl Gng {
         }
     }
 
+    /// Recomputes the lengths of all of unit u's edges.
+    fn refresh_lengths(&mut self, u: usize) {
+        for v in 0..self.units() {
+            if self.adj[u * self.cap + v] != NO_EDGE {
+                let l = (sq_dist(self.prototype(u), self.prototype(v)) as f64).sqrt();
+                self.len[u * self.cap + v] = l;
+                self.len[v * self.cap + u] = l;
+            }
+        }
+    }
+
     fn set_edge(&mut self, i: usize, j: usize, age: u32) {
         self.adj[i * self.cap + j] = age;
         self.adj[j * self.cap + i] = age;
+        if age == NO_EDGE {
+            // Keep `len` a pure function of the edges, so equal networks compare equal.
+            self.len[i * self.cap + j] = 0.0;
+            self.len[j * self.cap + i] = 0.0;
+        }
     }
 
     fn too_old(&self, age: u32) -> bool {
@@ -434,15 +466,8 @@ impl Gng {
         self.w.copy_within((r + 1) * dim..n * dim, r * dim);
         self.w.truncate((n - 1) * dim);
         self.err.remove(r);
-        // Delete row r, then column r, of the top-left n × n block; clear the freed border.
-        for i in r..n - 1 {
-            self.adj.copy_within((i + 1) * cap..(i + 1) * cap + n, i * cap);
-        }
-        for i in 0..n - 1 {
-            self.adj.copy_within(i * cap + r + 1..i * cap + n, i * cap + r);
-            self.adj[i * cap + n - 1] = NO_EDGE;
-        }
-        self.adj[(n - 1) * cap..(n - 1) * cap + n].fill(NO_EDGE);
+        remove_row_col(&mut self.adj, cap, n, r, NO_EDGE);
+        remove_row_col(&mut self.len, cap, n, r, 0.0);
         self.removed += 1;
     }
 
@@ -500,7 +525,21 @@ impl Gng {
         self.set_edge(q, f, NO_EDGE);
         self.set_edge(q, r, 0);
         self.set_edge(r, f, 0);
+        self.refresh_lengths(r);
     }
+}
+
+/// Deletes row r and column r of the top-left n × n block of a `cap`-strided matrix, shifting
+/// the rest up and left, and fills the freed last row and column.
+fn remove_row_col<T: Copy>(m: &mut [T], cap: usize, n: usize, r: usize, fill: T) {
+    for i in r..n - 1 {
+        m.copy_within((i + 1) * cap..(i + 1) * cap + n, i * cap);
+    }
+    for i in 0..n - 1 {
+        m.copy_within(i * cap + r + 1..i * cap + n, i * cap + r);
+        m[i * cap + n - 1] = fill;
+    }
+    m[(n - 1) * cap..(n - 1) * cap + n].fill(fill);
 }
 
 /// Index of the largest value; ties to the lower index.

@@ -375,6 +375,16 @@ proptest! {
             if !reached_max && g.signals() >= 2 {
                 prop_assert_eq!(n as u64, 2 + g.steps() / params.lambda - g.units_removed());
             }
+            // Every cached length is current (0 off the edges), and σ is a fresh one's, to the bit.
+            for i in 0..g.cap {
+                for j in 0..g.cap {
+                    let want = if g.adj[i * g.cap + j] == NO_EDGE { 0.0 } else { (sq_dist(g.prototype(i), g.prototype(j)) as f64).sqrt() };
+                    prop_assert_eq!(g.len[i * g.cap + j].to_bits(), want.to_bits(), "length {}-{}", i, j);
+                }
+            }
+            let fresh: Vec<f64> = g.edges().map(|(i, j, _)| (sq_dist(g.prototype(i), g.prototype(j)) as f64).sqrt()).collect();
+            let fresh = if fresh.is_empty() { 0.0 } else { fresh.iter().sum::<f64>() / fresh.len() as f64 };
+            prop_assert_eq!(g.mean_edge_length().to_bits(), fresh.to_bits());
             prop_assert!(g.prototypes().iter().all(|v| v.is_finite()));
             prop_assert!((0..n).all(|i| g.error(i) >= 0.0));
         }
