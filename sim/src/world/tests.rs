@@ -283,3 +283,33 @@ proptest! {
         }
     }
 }
+
+/// Open-loop driving at 500 mm/s down ACES's 36 m south hallway (1.8 m wide) from its west
+/// end, motor noise on: the heading random walk (sd 0.01 rad a tick) drifts the robot into a
+/// wall long before the far end. In the T-maze's 2 m top corridor at 250 mm/s, a 9 m run
+/// succeeds far more often (measured with run seed 17: 1 of 40 in ACES, 37 of 40 in the
+/// T-maze). That contrast is what the ACES experiment relies on.
+#[test]
+fn aces_hallways_defeat_open_loop_driving() {
+    let run = |map: &str, from: (f64, f64), to_x: f64, v: f64| -> usize {
+        let map = Arc::new(Map::builtin(map).unwrap());
+        let trials: Vec<u64> = (0..40).collect();
+        let mut w = World::new(map, &SimConfig::default(), 1, 17, &trials).unwrap();
+        let mut s = scans(40);
+        w.step(&vec![reset_to(from.0, from.1, 0.0); 40], &mut s);
+        // A run succeeds if it reaches `to_x` before its first stall.
+        let (mut stalled, mut arrived) = ([false; 40], [false; 40]);
+        for _ in 0..2000 {
+            w.step(&vec![drive(v, 0.0); 40], &mut s);
+            for k in 0..40 {
+                stalled[k] |= s[k].stall == 1;
+                arrived[k] |= !stalled[k] && w.pose(k).x >= to_x;
+            }
+        }
+        arrived.iter().filter(|&&a| a).count()
+    };
+    let aces = run("aces", (2.0, 0.9), 36.0, 0.5);
+    let tmaze = run("tmaze", (0.6, 5.0), 9.0, 0.25);
+    assert!(aces <= 2, "{aces} of 40 open-loop runs got down the 36 m hallway");
+    assert!(tmaze >= aces + 8, "T-maze top corridor: {tmaze} of 40 runs got 8.4 m, ACES {aces}");
+}
