@@ -253,14 +253,14 @@ enum Probe {
 ///
 /// One round, from a frame with value `f₀`: for each `a_k ∈ A⁰` in order, take `a_k`
 /// (1 step) and read `f_k`, then take its inverse (1 step) to return. If the best
-/// `f_k − f₀` exceeds `HcConfig::c_stop` (the same threshold as Eq. 4, so both stop at the
-/// same flatness), take that `a_k` once more (1 step) and start the next round from the
-/// frame it gives; else terminate. A round costs 9 steps (8 when it ends the macro). Ties
-/// go to the lower index of `A⁰`.
+/// `f_k − f₀` exceeds `HcConfig::macro_min_gain` (default 0: some probe improved f), take
+/// that `a_k` once more (1 step) and start the next round from the frame it gives; else
+/// terminate. A round costs 9 steps (8 when it ends the macro). Ties go to the lower index
+/// of `A⁰`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct HcMacro {
     pub feature: u16,
-    pub c_stop: f64,
+    pub min_gain: f64,
     f0: f64,
     probes: [f64; 4],
     phase: Probe,
@@ -270,7 +270,7 @@ pub struct HcMacro {
 
 impl HcMacro {
     pub fn new(feature: u16, cfg: &HcConfig) -> Self {
-        Self { feature, c_stop: cfg.c_stop, f0: 0.0, probes: [0.0; 4], phase: Probe::Moved, max_feature: 0.0 }
+        Self { feature, min_gain: cfg.macro_min_gain, f0: 0.0, probes: [0.0; 4], phase: Probe::Moved, max_feature: 0.0 }
     }
 }
 
@@ -304,7 +304,7 @@ impl Skill<FeatureFrame> for HcMacro {
                         best = k;
                     }
                 }
-                if self.probes[best] - self.f0 > self.c_stop {
+                if self.probes[best] - self.f0 > self.min_gain {
                     self.phase = Probe::Moved;
                     Some(A0[best])
                 } else {
@@ -434,7 +434,7 @@ mod tests {
 
     #[test]
     fn hc_macro_probes_every_action_and_its_inverse() {
-        let cfg = HcConfig::default();
+        let cfg = HcConfig { macro_min_gain: 0.005, ..HcConfig::default() };
         let mut m = HcMacro::new(0, &cfg);
         let mut rng = stream(6, 0, Purpose::Agent);
         let f = |v: f32| frame(&[v, 0.1], false);
@@ -449,13 +449,20 @@ mod tests {
             [A0[BACKWARD], A0[BACKWARD], A0[FORWARD], A0[LEFT], A0[RIGHT], A0[RIGHT], A0[LEFT], A0[LEFT]],
             "out, back for each of A⁰, then the best (left)"
         );
-        // The next round starts from 0.6; no probe beats it by more than c_stop: stop.
+        // The next round starts from 0.6; no probe beats it by more than 0.005: stop.
         assert_eq!(m.step(&f(0.6), &mut rng), Some(A0[FORWARD]));
         for v in [0.601, 0.6, 0.59, 0.6, 0.603, 0.6, 0.58] {
             assert!(m.step(&f(v), &mut rng).is_some());
         }
         assert_eq!(m.step(&f(0.6), &mut rng), None);
         assert!((m.max_feature - 0.603f32 as f64).abs() < 1e-12);
+        // With the default gain of 0, the same probes move left once more (0.603 > 0.6).
+        let mut m = HcMacro::new(0, &HcConfig::default());
+        m.start(&f(0.6), &mut rng);
+        for v in [0.601, 0.6, 0.59, 0.6, 0.603, 0.6, 0.58] {
+            assert!(m.step(&f(v), &mut rng).is_some());
+        }
+        assert_eq!(m.step(&f(0.6), &mut rng), Some(A0[LEFT]));
     }
 
     #[test]

@@ -835,7 +835,7 @@ mod tests {
         // Prototype 0 wins: the HC macro of 0 starts probing with A⁰[0], then its inverse.
         a.act(&frame(2, &[0.8, 0.3]), &pose, &mut cmd);
         assert_eq!(((cmd.v, cmd.omega), cmd.new_decision), (basis.command(A0[0]), 0));
-        a.act(&frame(3, &[0.802, 0.3]), &pose, &mut cmd);
+        a.act(&frame(3, &[0.8, 0.3]), &pose, &mut cmd);
         assert_eq!((cmd.v, cmd.omega), basis.command(A0[1]));
         // Flat everywhere: after the 8 probe steps the macro stops and a new decision starts.
         for t in 4..10 {

@@ -131,11 +131,16 @@ pub struct HcConfig {
     pub c_r1: f64,
     /// c_R2, the step penalty of Eq. 5: 0.001.
     pub c_r2: f64,
+    /// The hard-coded HC macro (the baseline) takes its best probe only if that raises the
+    /// feature by more than this; else it stops. 0: "stop when no probe improves f". Not in
+    /// the paper. Measured (T-maze, seed 1, 200 episodes): with 0 the macro ran 50–180 steps
+    /// an episode, with c_stop (0.005) 23–32 steps, at much the same maximum feature.
+    pub macro_min_gain: f64,
 }
 
 impl Default for HcConfig {
     fn default() -> Self {
-        Self { sarsa: SarsaParams::hill_climbing(), top_n: 4, c_w: 10, c_stop: 0.005, c_r1: 10.0, c_r2: 0.001 }
+        Self { sarsa: SarsaParams::hill_climbing(), top_n: 4, c_w: 10, c_stop: 0.005, c_r1: 10.0, c_r2: 0.001, macro_min_gain: 0.0 }
     }
 }
 
@@ -216,6 +221,7 @@ impl Validate for AgentConfig {
         positive("hc.c_stop", self.hc.c_stop)?;
         non_negative("hc.c_r1", self.hc.c_r1)?;
         non_negative("hc.c_r2", self.hc.c_r2)?;
+        non_negative("hc.macro_min_gain", self.hc.macro_min_gain)?;
         if self.babble.min_hold == 0 || self.babble.max_hold < self.babble.min_hold {
             return Err(Invalid::new(
                 "babble.min_hold",
