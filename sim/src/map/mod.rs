@@ -32,7 +32,9 @@ const ACES_TOML: &str = include_str!("../../../maps/aces.toml");
 /// Side of the free-space raster cells of a native map, m. Free-space sampling is exactly
 /// uniform for robot radii of at least `cell/√2` (see [`Map::random_free_pose`]).
 const NATIVE_RASTER: f64 = 0.1;
-/// Side of the wall-index cells, m (measured fastest for the laser among 0.5, 1, 2 and 4 m).
+/// Side of the wall-index cells, m: a laser query (8 m) visits at most 9 × 9 of them, and a
+/// hand-drawn map has few walls per cell. Not tuned; grid maps with many short walls may
+/// want smaller cells.
 const INDEX_CELL: f64 = 2.0;
 
 /// A goal region.
