@@ -26,6 +26,12 @@ enum Command {
     Babble(cmd::pipeline::BabbleArgs),
     /// Train navigation agents through the pipeline; one CSV row per episode.
     Train(cmd::pipeline::TrainArgs),
+    /// Control a live run's clock: pause, resume, step N, rtf X, stop.
+    Ctl(cmd::ctl::CtlArgs),
+    /// The runs alive now.
+    Runs(cmd::ctl::RunsArgs),
+    /// Attach to a live run and watch one robot (lines, JSON lines, or its route as SVG).
+    Observe(cmd::observe::Args),
 }
 
 fn main() -> Result<()> {
@@ -33,8 +39,11 @@ fn main() -> Result<()> {
         Command::Config(a) => cmd::config::run(a),
         Command::Experiment(a) => cmd::experiment::run(a),
         Command::Gng(a) => cmd::gng::run(a),
-        Command::Map(a) => cmd::map::run(a),
         Command::Babble(a) => cmd::pipeline::babble(a),
         Command::Train(a) => cmd::pipeline::train(a),
+        Command::Ctl(a) => cmd::ctl::ctl(a),
+        Command::Runs(a) => cmd::ctl::runs(a),
+        Command::Observe(a) => cmd::observe::run(a),
+        Command::Map(a) => cmd::map::run(a),
     }
 }

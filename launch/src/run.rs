@@ -350,7 +350,10 @@ fn supervise(
     }
     let expected = spec.expected_episodes();
     if received < expected && spec.max_ticks.is_none() {
-        bail!("the workers finished but only {received} of {expected} episodes arrived");
+        bail!(
+            "the workers ended after {received} of {expected} episodes: the run was stopped (`soda ctl stop`) before every trial finished; the rows so far are in {}",
+            csv.path().display()
+        );
     }
     Ok(received)
 }

@@ -3,5 +3,7 @@
 pub mod config;
 pub mod experiment;
 pub mod gng;
+pub mod ctl;
+pub mod observe;
 pub mod pipeline;
 pub mod map;

@@ -1,0 +1,200 @@
+//! `soda ctl RUN pause|resume|step N|rtf X|stop` and `soda runs`.
+
+use crate::clock::{self, op};
+use crate::ipc;
+use crate::registry;
+use anyhow::{Result, anyhow, bail};
+use soda_shared::msg::{ClockControl, ClockMode, ClockState};
+use soda_shared::names::{PipelineNames, RunId};
+use std::time::{Duration, Instant};
+
+#[derive(Debug, clap::Args)]
+pub struct CtlArgs {
+    /// The run id (or a unique prefix), as `soda runs` lists it.
+    pub run: String,
+    /// pause, resume, step N, rtf X (0: headless), stop.
+    #[arg(num_args = 1..=2, required = true)]
+    pub request: Vec<String>,
+}
+
+#[derive(Debug, clap::Args)]
+pub struct RunsArgs {}
+
+fn parse_request(run_id: u64, req: &[String]) -> Result<ClockControl> {
+    let arg = |what: &str| req.get(1).ok_or_else(|| anyhow!("`{}` needs {what}", req[0]));
+    Ok(match req[0].as_str() {
+        "pause" => clock::control(run_id, op::PAUSE, 0, 0.0),
+        "resume" => clock::control(run_id, op::RESUME, 0, 0.0),
+        "stop" => clock::control(run_id, op::STOP, 0, 0.0),
+        "step" => {
+            let n: u64 = arg("a number of ticks")?.parse().map_err(|_| anyhow!("step N: N must be a whole number of ticks"))?;
+            clock::control(run_id, op::STEP, n, 0.0)
+        }
+        "rtf" => {
+            let x: f32 = arg("a real-time factor")?.parse().map_err(|_| anyhow!("rtf X: X must be a number (0 = headless)"))?;
+            if !x.is_finite() || x < 0.0 {
+                bail!("rtf X: X must be 0 (headless) or positive");
+            }
+            clock::control(run_id, op::RTF, 0, x)
+        }
+        other => bail!("unknown request `{other}`: use pause, resume, step N, rtf X or stop"),
+    })
+}
+
+/// True once a clock state shows that request `c` took effect (`before`: the state before).
+fn reflects(c: &ClockControl, before: &ClockState, now: &ClockState) -> bool {
+    let mode = ClockMode::from_u8(now.mode);
+    match c.op {
+        op::PAUSE => mode == Some(ClockMode::Paused),
+        op::RESUME => mode != Some(ClockMode::Paused),
+        op::STEP => now.granted >= before.granted.saturating_add(c.arg).min(before.tick + c.arg) || now.tick >= before.tick + c.arg,
+        op::RTF => (c.rtf <= 0.0 && now.rtf == 0.0) || now.rtf == c.rtf,
+        op::STOP => mode == Some(ClockMode::Stopped),
+        _ => true,
+    }
+}
+
+/// Sends one request to the clock of every pipeline of a run, and waits (up to `timeout`)
+/// until each clock shows it took effect. The publisher must live until the sim has read
+/// the request: a sample of a publisher that is gone before the subscriber connected to it
+/// is never delivered.
+pub fn send(run_id: RunId, pipelines: u32, c: ClockControl, timeout: Duration) -> Result<()> {
+    for p in 0..pipelines {
+        let names = PipelineNames::new(run_id, p);
+        let r = send_one(&names, c, timeout);
+        // If the run ended meanwhile, leave nothing of ours behind.
+        crate::cleanup::retire_domain(&names);
+        r?;
+    }
+    Ok(())
+}
+
+fn send_one(names: &PipelineNames, c: ClockControl, timeout: Duration) -> Result<()> {
+    let p = names.pipeline;
+    {
+        let node = ipc::node(&names, "soda-ctl")?;
+        let err = |e: String| anyhow!("clock of pipeline {p}: {e}");
+        let states = ipc::value_service::<ClockState>(&node, &names.clock(), 1)?
+            .subscriber_builder()
+            .create()
+            .map_err(|e| err(format!("{e:?}")))?;
+        let latest = |last: &mut Option<ClockState>| -> Result<()> {
+            while let Some(s) = states.receive().map_err(|e| err(format!("{e:?}")))? {
+                *last = Some(*s.payload());
+            }
+            Ok(())
+        };
+        let publisher = ipc::value_service::<ClockControl>(&node, &names.clock_control(), 8)?
+            .publisher_builder()
+            .create()
+            .map_err(|e| err(format!("{e:?}")))?;
+        let wake = ipc::event_service(&node, &names.clock_control())?.notifier_builder().create().map_err(|e| err(format!("{e:?}")))?;
+        // The state before the request (the clock republishes it at least every 50 ms).
+        let t0 = Instant::now();
+        let mut before = None;
+        while before.is_none() && t0.elapsed() < timeout {
+            latest(&mut before)?;
+            std::thread::sleep(Duration::from_millis(2));
+        }
+        let before = before.ok_or_else(|| err(format!("no clock state within {timeout:?}: is the run still starting?")))?;
+        publisher.send_copy(c).map_err(|e| err(format!("{e:?}")))?;
+        wake.notify().map_err(|e| err(format!("{e:?}")))?;
+        let mut now = Some(before);
+        while !reflects(&c, &before, now.as_ref().expect("set")) {
+            if t0.elapsed() > timeout {
+                bail!("pipeline {p} did not take the request within {timeout:?}");
+            }
+            std::thread::sleep(Duration::from_millis(2));
+            latest(&mut now)?;
+        }
+    }
+    Ok(())
+}
+
+/// Reads the latest clock state of one pipeline (waits up to `timeout` for one).
+pub fn state(run_id: RunId, pipeline: u32, timeout: Duration) -> Result<ClockState> {
+    let names = PipelineNames::new(run_id, pipeline);
+    let r = state_of(&names, timeout);
+    crate::cleanup::retire_domain(&names);
+    r
+}
+
+fn state_of(names: &PipelineNames, timeout: Duration) -> Result<ClockState> {
+    let (run_id, pipeline) = (names.run_id, names.pipeline);
+    let node = ipc::node(&names, "soda-ctl")?;
+    let sub = ipc::value_service::<ClockState>(&node, &names.clock(), 1)?
+        .subscriber_builder()
+        .create()
+        .map_err(|e| anyhow!("clock state of pipeline {pipeline}: {e:?}"))?;
+    let t0 = Instant::now();
+    let mut last = None;
+    loop {
+        while let Some(s) = sub.receive().map_err(|e| anyhow!("clock state: {e:?}"))? {
+            last = Some(*s.payload());
+        }
+        if let Some(s) = last {
+            return Ok(s);
+        }
+        if t0.elapsed() > timeout {
+            bail!("pipeline {pipeline} of run {run_id} published no clock state within {timeout:?}");
+        }
+        std::thread::sleep(Duration::from_millis(5));
+    }
+}
+
+fn mode_name(m: u8) -> &'static str {
+    match ClockMode::from_u8(m) {
+        Some(ClockMode::Headless) => "headless",
+        Some(ClockMode::Paced) => "paced",
+        Some(ClockMode::Paused) => "paused",
+        Some(ClockMode::Stopped) => "stopped",
+        None => "?",
+    }
+}
+
+pub fn ctl(a: CtlArgs) -> Result<()> {
+    let entry = registry::find(&a.run).map_err(|e| anyhow!(e))?;
+    let run_id: RunId = entry.run_id.parse().map_err(|e: String| anyhow!(e))?;
+    let c = parse_request(run_id.0, &a.request)?;
+    send(run_id, entry.pipelines, c, Duration::from_secs(10))?;
+    Ok(())
+}
+
+pub fn runs(_: RunsArgs) -> Result<()> {
+    let all = registry::alive();
+    if all.is_empty() {
+        println!("no runs alive");
+        return Ok(());
+    }
+    println!("{:<16}  {:>7}  {:>9}  {:>6}  {:<10}  {:>10}  out", "run", "pid", "pipelines", "slots", "mode", "tick");
+    for e in all {
+        let run_id: RunId = e.run_id.parse().map_err(|e: String| anyhow!(e))?;
+        let (mode, tick) = match state(run_id, 0, Duration::from_millis(200)) {
+            Ok(s) => (mode_name(s.mode), s.tick.to_string()),
+            Err(_) => ("starting", "-".into()),
+        };
+        let slots: u32 = e.slots.iter().sum();
+        println!("{:<16}  {:>7}  {:>9}  {:>6}  {:<10}  {:>10}  {}", e.run_id, e.pid, e.pipelines, slots, mode, tick, e.out.display());
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn req(s: &str) -> Vec<String> {
+        s.split_whitespace().map(String::from).collect()
+    }
+
+    #[test]
+    fn requests_parse_and_bad_ones_say_why() {
+        assert_eq!(parse_request(1, &req("step 5")).unwrap().arg, 5);
+        assert_eq!(parse_request(1, &req("step 5")).unwrap().op, op::STEP);
+        assert_eq!(parse_request(1, &req("rtf 2.5")).unwrap().rtf, 2.5);
+        assert_eq!(parse_request(1, &req("pause")).unwrap().op, op::PAUSE);
+        assert!(parse_request(1, &req("step")).unwrap_err().to_string().contains("needs"));
+        assert!(parse_request(1, &req("rtf -1")).is_err());
+        assert!(parse_request(1, &req("jump")).unwrap_err().to_string().contains("unknown request"));
+    }
+}

@@ -1,0 +1,172 @@
+//! Helpers shared by the multi-process tests: networks babbled in-process, specs, process
+//! and shared-memory checks.
+
+#![allow(dead_code)]
+
+use soda_launch::spec::{AgentSpec, ClockStart, PerceptionSpec, RunSpec, SlotSpec};
+use soda_shared::config::{AgentConfig, GngParams, SimConfig};
+use soda_shared::names::RunId;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+pub fn soda() -> &'static str {
+    env!("CARGO_BIN_EXE_soda")
+}
+
+/// Babbles a small network in-process and saves it: the pipeline tests serve it.
+pub fn small_gng(dir: &Path, steps: u64) -> PathBuf {
+    let map = Arc::new(soda_sim::Map::open("tmaze").unwrap());
+    let params = GngParams { max_units: 20, ..GngParams::soda_laser() };
+    let g = soda_agent::runner::babble(
+        map,
+        &SimConfig::default(),
+        &AgentConfig::default(),
+        params,
+        soda_agent::BabbleKind::Primitive,
+        11,
+        0,
+        steps,
+    )
+    .unwrap();
+    let p = dir.join("small.gng");
+    soda_perception::save_model(&p, &g).unwrap();
+    p
+}
+
+/// A short agent config: episodes time out quickly so runs stay small.
+pub fn short_agent(timeout: u64) -> AgentConfig {
+    let mut a = AgentConfig::default();
+    a.nav.timeout = timeout;
+    a
+}
+
+/// The agent kind of trial `t` in the mixed runs: primitive, macros, options in turn.
+pub fn mixed_kind(t: u64) -> AgentSpec {
+    [AgentSpec::Primitive, AgentSpec::Macros, AgentSpec::Options][t as usize % 3].clone()
+}
+
+/// A training spec over `trials` trials laid out on `pipelines` x `slots`.
+pub fn train_spec(out: &Path, model: &Path, trials: u64, pipelines: usize, slots: usize, episodes: u32, timeout: u64) -> RunSpec {
+    let all = (0..trials)
+        .map(|t| SlotSpec { trial: t, agent: mixed_kind(t), perception: PerceptionSpec::Serve { model: model.to_owned() } })
+        .collect();
+    RunSpec {
+        run_id: 0,
+        seed: 5,
+        map: "tmaze".into(),
+        sim: SimConfig::default(),
+        agent: short_agent(timeout),
+        gng: GngParams::soda_laser(),
+        episodes,
+        max_ticks: None,
+        pipelines: RunSpec::layout(all, pipelines, Some(slots)).unwrap(),
+        out: out.to_owned(),
+        trace: None,
+        clock: ClockStart::Headless,
+    }
+}
+
+/// The records of the same trials from the in-process runner, in one world of all slots.
+pub fn in_process(spec: &RunSpec) -> Vec<soda_shared::msg::EpisodeRecord> {
+    let map = Arc::new(soda_sim::Map::open(&spec.map).unwrap());
+    let mut slots: Vec<_> = spec.slots().map(|(_, _, s)| s.clone()).collect();
+    slots.sort_by_key(|s| s.trial);
+    let specs = slots
+        .iter()
+        .map(|s| {
+            let PerceptionSpec::Serve { model } = &s.perception else { panic!("serve only") };
+            let g = soda_perception::load_model(model).unwrap();
+            soda_agent::runner::SlotSpec {
+                trial: s.trial,
+                kind: s.agent.kind().unwrap(),
+                perception: soda_perception::PerceptionSlot::serve(soda_perception::FeatureMap::from_gng(&g)),
+            }
+        })
+        .collect();
+    let mut out = Vec::new();
+    soda_agent::runner::run(map, &spec.sim, &spec.agent, 1, spec.seed, specs, spec.episodes, |r| out.push(*r)).unwrap();
+    out
+}
+
+/// A record with the fields that depend on the layout or the run id cleared.
+pub fn layout_free(mut r: soda_shared::msg::EpisodeRecord) -> soda_shared::msg::EpisodeRecord {
+    r.run_id = 0;
+    r.slot = 0;
+    r.pipeline = 0;
+    r
+}
+
+/// Records sorted by (trial, episode), layout fields cleared.
+pub fn canonical(v: &[soda_shared::msg::EpisodeRecord]) -> Vec<soda_shared::msg::EpisodeRecord> {
+    let mut v: Vec<_> = v.iter().copied().map(layout_free).collect();
+    v.sort_by_key(|r| (r.trial, r.episode));
+    v
+}
+
+/// Pids of the live children of `parent` (from /proc).
+pub fn children_of(parent: u32) -> Vec<(u32, String)> {
+    let mut out = Vec::new();
+    for e in std::fs::read_dir("/proc").unwrap().flatten() {
+        let Ok(pid) = e.file_name().to_string_lossy().parse::<u32>() else { continue };
+        let Ok(stat) = std::fs::read_to_string(format!("/proc/{pid}/stat")) else { continue };
+        // comm is in parentheses and may hold spaces: fields after the last ')'.
+        let Some(close) = stat.rfind(')') else { continue };
+        let comm = stat[stat.find('(').unwrap() + 1..close].to_string();
+        let fields: Vec<&str> = stat[close + 2..].split_whitespace().collect();
+        if fields.get(1).and_then(|p| p.parse::<u32>().ok()) == Some(parent) {
+            out.push((pid, comm));
+        }
+    }
+    out
+}
+
+/// True while a process exists (zombies included).
+pub fn exists(pid: u32) -> bool {
+    Path::new(&format!("/proc/{pid}")).exists()
+}
+
+/// The run id a launcher wrote into its run folder, once it has.
+pub fn wait_run_id(out: &Path) -> RunId {
+    let p = out.join(soda_launch::spec::SPEC_FILE);
+    for _ in 0..2000 {
+        if let Ok(s) = RunSpec::load(&p) {
+            if s.run_id != 0 {
+                return RunId(s.run_id);
+            }
+        }
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    panic!("no spec at {}", p.display());
+}
+
+/// Asserts that no file of the run is left in /dev/shm or under iceoryx2's folder.
+pub fn assert_no_leftovers(run: RunId) {
+    let left = soda_launch::cleanup::leftovers(run);
+    assert!(left.is_empty(), "run {run} left files behind: {left:?}");
+}
+
+/// A launcher started by a test: stopped (SIGTERM, then reaped) if the test fails first.
+pub struct Launcher(pub std::process::Child);
+
+impl Drop for Launcher {
+    fn drop(&mut self) {
+        if let Ok(None) = self.0.try_wait() {
+            // SAFETY: signalling our own child.
+            unsafe { libc::kill(self.0.id() as i32, libc::SIGTERM) };
+            let _ = self.0.wait();
+        }
+    }
+}
+
+impl std::ops::Deref for Launcher {
+    type Target = std::process::Child;
+    fn deref(&self) -> &Self::Target {
+        &self.0
+    }
+}
+
+impl std::ops::DerefMut for Launcher {
+    fn deref_mut(&mut self) -> &mut Self::Target {
+        &mut self.0
+    }
+}

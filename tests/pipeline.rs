@@ -1,0 +1,238 @@
+//! The multi-process pipeline: bit-identical to the in-process runner, observers change
+//! nothing, the clock steps exactly and paces truly, and a killed worker stops the run
+//! cleanly. Every test runs under its own run id (its own iceoryx2 domains) and checks that
+//! no process and no shared-memory file of its run is left behind.
+
+mod common;
+
+use common::*;
+use soda_launch::results::read_rows;
+use soda_launch::run::run_pipeline;
+use soda_launch::spec::EPISODES_FILE;
+use soda_shared::msg::EpisodeRecord;
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+#[test]
+fn pipeline_matches_the_in_process_runner_bit_for_bit() {
+    let dir = tempfile::tempdir().unwrap();
+    let model = small_gng(dir.path(), 3000);
+    // 8 trials of the three agents on 2 pipelines x 4 slots; the reference runs all 8 in one world.
+    let spec = train_spec(&dir.path().join("run"), &model, 8, 2, 4, 3, 250);
+    let mut streamed = Vec::new();
+    let outcome = run_pipeline(&spec, |r| streamed.push(*r)).unwrap();
+    assert_eq!(outcome.episodes, 24);
+    let reference = in_process(&spec);
+    assert_eq!(reference.len(), 24);
+    assert_eq!(canonical(&streamed), canonical(&reference));
+    // The CSV holds the same records, bit for bit.
+    let rows = read_rows::<EpisodeRecord>(&outcome.out.join(EPISODES_FILE)).unwrap();
+    assert_eq!(canonical(&rows), canonical(&reference));
+    assert!(rows.iter().all(|r| r.run_id == outcome.run_id.0));
+    assert_no_leftovers(outcome.run_id);
+}
+
+#[test]
+fn an_observer_attached_midway_changes_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let model = small_gng(dir.path(), 3000);
+    let spec = train_spec(&dir.path().join("run"), &model, 4, 2, 2, 6, 400);
+    let out = spec.out.clone();
+    let run = std::thread::spawn(move || {
+        let mut v = Vec::new();
+        let o = run_pipeline(&spec, |r| v.push(*r)).unwrap();
+        (o, v)
+    });
+    // Attach once the run is going, look for a while, detach, while the run goes on.
+    let run_id = wait_run_id(&out);
+    let mut seen = 0;
+    let t0 = Instant::now();
+    while t0.elapsed() < Duration::from_secs(20) && seen < 20 {
+        if let Ok(mut obs) = soda_launch::cmd::observe::Observer::attach(run_id, 1, 1) {
+            for _ in 0..400 {
+                if obs.look().unwrap().is_some() {
+                    seen += 1;
+                }
+                if seen >= 20 {
+                    break;
+                }
+                std::thread::sleep(Duration::from_millis(1));
+            }
+        }
+    }
+    let (outcome, streamed) = run.join().unwrap();
+    assert!(seen >= 20, "the observer saw only {seen} ticks");
+    let spec = soda_launch::spec::RunSpec::load(&outcome.out.join(soda_launch::spec::SPEC_FILE)).unwrap();
+    assert_eq!(canonical(&streamed), canonical(&in_process(&spec)));
+    assert_no_leftovers(outcome.run_id);
+}
+
+/// Starts `soda babble` (one slot) with extra flags; returns the child and its run folder.
+fn babble(dir: &std::path::Path, steps: u64, extra: &[&str]) -> (Launcher, std::path::PathBuf) {
+    let out = dir.join("g.gng");
+    let child = Command::new(soda())
+        .args(["babble", "--quiet", "--pipelines", "1", "--steps", &steps.to_string(), "--out"])
+        .arg(&out)
+        .args(extra)
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    (Launcher(child), dir.join("g.gng.run"))
+}
+
+fn ctl(run: soda_shared::names::RunId, req: &[&str]) {
+    let s = Command::new(soda()).arg("ctl").arg(run.to_string()).args(req).status().unwrap();
+    assert!(s.success(), "soda ctl {req:?} failed");
+}
+
+fn state(run: soda_shared::names::RunId) -> soda_shared::msg::ClockState {
+    soda_launch::cmd::ctl::state(run, 0, Duration::from_secs(5)).unwrap()
+}
+
+#[test]
+fn paused_step_n_advances_exactly_n_ticks() {
+    let dir = tempfile::tempdir().unwrap();
+    let (mut child, out) = babble(dir.path(), 1_000_000, &["--paused"]);
+    let run = wait_run_id(&out);
+    // Wait until the clock is up, then check nothing moves while paused.
+    let t0 = Instant::now();
+    while soda_launch::cmd::ctl::state(run, 0, Duration::from_millis(100)).is_err() && t0.elapsed() < Duration::from_secs(20) {}
+    std::thread::sleep(Duration::from_millis(200));
+    assert_eq!(state(run).tick, 0);
+    for (n, total) in [(5u64, 5u64), (1, 6), (37, 43)] {
+        ctl(run, &["step", &n.to_string()]);
+        let t0 = Instant::now();
+        while state(run).tick < total && t0.elapsed() < Duration::from_secs(10) {
+            std::thread::sleep(Duration::from_millis(5));
+        }
+        // Give it time to overrun, if it would.
+        std::thread::sleep(Duration::from_millis(200));
+        let s = state(run);
+        assert_eq!(s.tick, total, "after step {n}");
+        assert_eq!(s.mode, soda_shared::msg::ClockMode::Paused as u8);
+    }
+    ctl(run, &["stop"]);
+    let status = child.wait().unwrap();
+    // Stopped before the walk finished: an error exit that says so.
+    assert!(!status.success());
+    let mut err = String::new();
+    std::io::Read::read_to_string(child.stderr.as_mut().unwrap(), &mut err).unwrap();
+    assert!(err.contains("stopped"), "{err}");
+    assert_no_leftovers(run);
+}
+
+#[test]
+fn paced_at_rtf_1_n_ticks_take_at_least_n_tenths_of_a_second() {
+    let dir = tempfile::tempdir().unwrap();
+    // 12 steps = 13 scans, each granted one period after the last: at least 1.3 s.
+    let t0 = Instant::now();
+    let (mut child, out) = babble(dir.path(), 12, &["--rtf", "1"]);
+    let run = wait_run_id(&out);
+    let mut samples = Vec::new();
+    while child.try_wait().unwrap().is_none() {
+        if let Ok(s) = soda_launch::cmd::ctl::state(run, 0, Duration::from_millis(50)) {
+            samples.push((Instant::now(), s.tick));
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let took = t0.elapsed();
+    assert!(child.wait().unwrap().success());
+    eprintln!("13 paced ticks took {took:?}");
+    assert!(took >= Duration::from_millis(1300), "{took:?}");
+    // Between any two looks, the ticks that went never outpaced 10 per second (one tick of
+    // slack for the state being published up to a period before it is read).
+    for (i, &(ta, a)) in samples.iter().enumerate() {
+        for &(tb, b) in &samples[i + 1..] {
+            let allowed = ((tb - ta).as_secs_f64() / 0.1).floor() as u64 + 1;
+            assert!(b - a <= allowed, "{} ticks in {:?}", b - a, tb - ta);
+        }
+    }
+    assert_no_leftovers(run);
+}
+
+#[test]
+fn killing_any_worker_stops_the_run_and_leaves_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let model = small_gng(dir.path(), 3000);
+    for victim in soda_launch::run::WORKERS {
+        let out = dir.path().join(format!("run-{victim}"));
+        let mut launcher = Launcher(Command::new(soda())
+            .args(["train", "--quiet", "--map", "tmaze", "--agent", "primitive", "--trials", "2", "--pipelines", "1"])
+            .args(["--episodes", "100000", "--gng"])
+            .arg(&model)
+            .arg("--out")
+            .arg(&out)
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap());
+        let run = wait_run_id(&out);
+        // Let some episodes finish (primitive agents time out after 10,000 steps).
+        let csv = out.join(EPISODES_FILE);
+        let t0 = Instant::now();
+        while read_rows::<EpisodeRecord>(&csv).map(|r| r.len()).unwrap_or(0) < 2 && t0.elapsed() < Duration::from_secs(60) {
+            std::thread::sleep(Duration::from_millis(20));
+        }
+        let before = read_rows::<EpisodeRecord>(&csv).unwrap();
+        assert!(before.len() >= 2, "no episodes finished before the kill");
+        let workers = children_of(launcher.id());
+        let (pid, _) = *workers.iter().find(|(_, c)| victim.starts_with(c.as_str()) || c.starts_with(&victim[..victim.len().min(15)])).expect("the victim runs");
+        let killed = Instant::now();
+        // SAFETY: a plain kill of a child of our child.
+        unsafe { libc::kill(pid as i32, libc::SIGKILL) };
+        let status = loop {
+            if let Some(s) = launcher.try_wait().unwrap() {
+                break s;
+            }
+            assert!(killed.elapsed() < Duration::from_secs(10), "the launcher did not stop after {victim} was killed");
+            std::thread::sleep(Duration::from_millis(2));
+        };
+        let latency = killed.elapsed();
+        eprintln!("{victim} killed: the launcher stopped the run in {latency:?}");
+        assert!(!status.success());
+        let mut err = String::new();
+        std::io::Read::read_to_string(launcher.stderr.as_mut().unwrap(), &mut err).unwrap();
+        assert!(err.contains(victim) && err.contains("signal 9"), "the error does not name the dead worker: {err}");
+        for (p, c) in &workers {
+            assert!(!exists(*p), "{c} ({p}) outlived the run");
+        }
+        assert_no_leftovers(run);
+        // Every completed episode's row is intact, and none was lost.
+        let after = read_rows::<EpisodeRecord>(&csv).unwrap();
+        assert!(after.len() >= before.len());
+        assert_eq!(&after[..before.len()], &before[..]);
+    }
+}
+
+#[test]
+fn a_worker_with_another_message_layout_is_refused() {
+    use iceoryx2::prelude::*;
+    // A scan of another layout under the same service name, as a stale binary would build.
+    #[repr(C)]
+    #[derive(Debug, Clone, Copy, Default, ZeroCopySend)]
+    #[type_name("soda::ScanFrame/v0")]
+    struct OldScan {
+        tick: u64,
+        ranges: [f32; 32],
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let model = small_gng(dir.path(), 500);
+    let mut spec = train_spec(&dir.path().join("run"), &model, 1, 1, 1, 1, 10);
+    spec.run_id = soda_launch::run::fresh_run_id().0;
+    std::fs::create_dir_all(&spec.out).unwrap();
+    let spec_path = spec.out.join("spec.json");
+    spec.save(&spec_path).unwrap();
+    let names = soda_shared::names::PipelineNames::new(soda_shared::names::RunId(spec.run_id), 0);
+    let node = soda_launch::ipc::node(&names, "old-sim").unwrap();
+    let old = soda_launch::ipc::batch_service::<OldScan>(&node, &names.scan()).unwrap();
+    let bins = soda_launch::run::bin_dir().unwrap();
+    let out = Command::new(bins.join("soda-perception")).arg("--spec").arg(&spec_path).args(["--pipeline", "0"]).output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success());
+    assert!(err.contains("different message layout") && err.contains(&names.scan()), "{err}");
+    drop(old);
+    drop(node);
+    for p in 0..1 {
+        soda_launch::cleanup::retire_domain(&soda_shared::names::PipelineNames::new(names.run_id, p));
+    }
+    assert_no_leftovers(names.run_id);
+}
