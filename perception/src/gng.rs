@@ -42,6 +42,24 @@ pub const MAX_DIM: usize = 1 << 20;
 /// Marks "no edge" in the adjacency matrix.
 const NO_EDGE: u32 = u32::MAX;
 
+/// Words of a neighbour bitset (one bit per possible unit).
+const WORDS: usize = soda_shared::msg::MAX_UNITS / 64;
+type Bits = [u64; WORDS];
+
+/// The set bits of `b`, ascending.
+fn bits(b: Bits) -> impl Iterator<Item = usize> {
+    (0..WORDS).flat_map(move |w| {
+        let mut x = b[w];
+        std::iter::from_fn(move || {
+            (x != 0).then(|| {
+                let t = x.trailing_zeros() as usize;
+                x &= x - 1;
+                w * 64 + t
+            })
+        })
+    })
+}
+
 /// A Growing Neural Gas network being trained.
 ///
 /// Storage is sized for `max_units` at construction, so training allocates nothing.
@@ -54,6 +72,8 @@ pub struct Gng {
     err: Vec<f64>,
     /// Edge ages, a symmetric `cap × cap` matrix (row stride `cap`); [`NO_EDGE`] if absent.
     adj: Vec<u32>,
+    /// The same edges as one bitset per unit, so walking a unit's edges costs its degree.
+    nbr: Vec<Bits>,
     /// Euclidean length of each edge, same layout as `adj` (0 where there is no edge): kept
     /// current for the edges whose ends moved, so σ costs no distances per tick.
     len: Vec<f64>,
@@ -103,6 +123,7 @@ impl Gng {
             w: Vec::with_capacity(cap * dim),
             err: Vec::with_capacity(cap),
             adj: vec![NO_EDGE; cap * cap],
+            nbr: vec![[0; WORDS]; cap],
             len: vec![0.0; cap * cap],
             cap,
             dim,
@@ -210,12 +231,8 @@ impl Gng {
     }
     /// Every edge once, as `(i, j, age)` with `i < j`, in order of i then j.
     pub fn edges(&self) -> impl Iterator<Item = (usize, usize, u32)> + '_ {
-        let n = self.units();
-        (0..n).flat_map(move |i| {
-            ((i + 1)..n).filter_map(move |j| {
-                let a = self.adj[i * self.cap + j];
-                (a != NO_EDGE).then_some((i, j, a))
-            })
+        (0..self.units()).flat_map(move |i| {
+            bits(self.nbr[i]).filter(move |&j| j > i).map(move |j| (i, j, self.adj[i * self.cap + j]))
         })
     }
     pub fn edge_count(&self) -> usize {
@@ -223,8 +240,7 @@ impl Gng {
     }
     /// The neighbours of unit i, in index order.
     pub fn neighbours(&self, i: usize) -> impl Iterator<Item = usize> + '_ {
-        let row = &self.adj[i * self.cap..i * self.cap + self.units()];
-        row.iter().enumerate().filter(|(_, a)| **a != NO_EDGE).map(|(j, _)| j)
+        bits(self.nbr[i])
     }
 
     /// The mean Euclidean length of the graph's edges, `σ` of the features (§3.1); 0 without edges.
@@ -234,15 +250,10 @@ impl Gng {
     /// so the value equals a fresh computation bit for bit.
     pub fn mean_edge_length(&self) -> f64 {
         let (mut sum, mut count) = (0.0f64, 0u64);
-        let n = self.units();
-        for i in 0..n {
-            let ages = &self.adj[i * self.cap + i + 1..i * self.cap + n];
-            let lens = &self.len[i * self.cap + i + 1..i * self.cap + n];
-            for (&age, &l) in ages.iter().zip(lens) {
-                if age != NO_EDGE {
-                    sum += l;
-                    count += 1;
-                }
+        for i in 0..self.units() {
+            for j in bits(self.nbr[i]).filter(|&j| j > i) {
+                sum += self.len[i * self.cap + j];
+                count += 1;
             }
         }
         if count == 0 { 0.0 } else { sum / count as f64 }
@@ -327,10 +338,8 @@ impl Gng {
         }
         // Every unit that moved is s1 or now its neighbour; only their edges changed length.
         self.refresh_lengths(s1);
-        for j in 0..self.units() {
-            if self.adj[s1 * self.cap + j] != NO_EDGE {
-                self.refresh_lengths(j);
-            }
+        for j in bits(self.nbr[s1]) {
+            self.refresh_lengths(j);
         }
         self.remove_old_edges(s1);
         self.maybe_insert();
@@ -377,11 +386,9 @@ impl Gng {
         for (wk, &xk) in self.w[s1 * dim..(s1 + 1) * dim].iter_mut().zip(x) {
             *wk += eb * (xk - *wk);
         }
-        for j in 0..self.units() {
-            if self.adj[s1 * self.cap + j] != NO_EDGE {
-                for (wk, &xk) in self.w[j * dim..(j + 1) * dim].iter_mut().zip(x) {
-                    *wk += en * (xk - *wk);
-                }
+        for j in bits(self.nbr[s1]) {
+            for (wk, &xk) in self.w[j * dim..(j + 1) * dim].iter_mut().zip(x) {
+                *wk += en * (xk - *wk);
             }
         }
     }
@@ -400,23 +407,19 @@ impl Gng {
     }
 
     fn age_edges(&mut self, s1: usize) {
-        for j in 0..self.units() {
+        for j in bits(self.nbr[s1]) {
             let a = self.adj[s1 * self.cap + j];
-            if a != NO_EDGE {
-                // Saturate below NO_EDGE so an ancient edge never reads as absent.
-                self.set_edge(s1, j, a.saturating_add(1).min(NO_EDGE - 1));
-            }
+            // Saturate below NO_EDGE so an ancient edge never reads as absent.
+            self.set_edge(s1, j, a.saturating_add(1).min(NO_EDGE - 1));
         }
     }
 
     /// Recomputes the lengths of all of unit u's edges.
     fn refresh_lengths(&mut self, u: usize) {
-        for v in 0..self.units() {
-            if self.adj[u * self.cap + v] != NO_EDGE {
-                let l = (sq_dist(self.prototype(u), self.prototype(v)) as f64).sqrt();
-                self.len[u * self.cap + v] = l;
-                self.len[v * self.cap + u] = l;
-            }
+        for v in bits(self.nbr[u]) {
+            let l = (sq_dist(self.prototype(u), self.prototype(v)) as f64).sqrt();
+            self.len[u * self.cap + v] = l;
+            self.len[v * self.cap + u] = l;
         }
     }
 
@@ -427,6 +430,11 @@ impl Gng {
             // Keep `len` a pure function of the edges, so equal networks compare equal.
             self.len[i * self.cap + j] = 0.0;
             self.len[j * self.cap + i] = 0.0;
+            self.nbr[i][j / 64] &= !(1 << (j % 64));
+            self.nbr[j][i / 64] &= !(1 << (i % 64));
+        } else {
+            self.nbr[i][j / 64] |= 1 << (j % 64);
+            self.nbr[j][i / 64] |= 1 << (i % 64);
         }
     }
 
@@ -440,9 +448,9 @@ impl Gng {
     fn remove_old_edges(&mut self, s1: usize) {
         // Units that lost an edge, as a bitset (max_units ≤ 256): no allocation per step.
         let mut lost = [0u64; soda_shared::msg::MAX_UNITS / 64];
-        for j in 0..self.units() {
+        for j in bits(self.nbr[s1]) {
             let a = self.adj[s1 * self.cap + j];
-            if a != NO_EDGE && self.too_old(a) {
+            if self.too_old(a) {
                 self.set_edge(s1, j, NO_EDGE);
                 lost[j / 64] |= 1 << (j % 64);
             }
@@ -468,6 +476,15 @@ impl Gng {
         self.err.remove(r);
         remove_row_col(&mut self.adj, cap, n, r, NO_EDGE);
         remove_row_col(&mut self.len, cap, n, r, 0.0);
+        // Rare: rebuild the bitsets from the shifted matrix.
+        for i in 0..n {
+            self.nbr[i] = [0; WORDS];
+            for j in 0..n - 1 {
+                if i < n - 1 && self.adj[i * cap + j] != NO_EDGE {
+                    self.nbr[i][j / 64] |= 1 << (j % 64);
+                }
+            }
+        }
         self.removed += 1;
     }
 

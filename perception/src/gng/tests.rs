@@ -375,6 +375,11 @@ proptest! {
             if !reached_max && g.signals() >= 2 {
                 prop_assert_eq!(n as u64, 2 + g.steps() / params.lambda - g.units_removed());
             }
+            // The bitsets hold exactly the matrix's edges.
+            for i in 0..g.cap {
+                let want: Vec<usize> = (0..g.cap).filter(|&j| g.adj[i * g.cap + j] != NO_EDGE).collect();
+                prop_assert_eq!(bits(g.nbr[i]).collect::<Vec<_>>(), want, "bitset of {}", i);
+            }
             // Every cached length is current (0 off the edges), and σ is a fresh one's, to the bit.
             for i in 0..g.cap {
                 for j in 0..g.cap {
