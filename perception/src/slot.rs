@@ -6,6 +6,8 @@ use soda_shared::config::{GngParams, Invalid};
 use soda_shared::msg::{BEAMS, FeatureFrame, MAX_TOP_N, NO_UNIT, ScanFrame};
 
 /// What one slot of the pipeline does with its scans.
+// One per slot, built once and never moved in a loop: boxing the network would buy nothing.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone)]
 pub enum PerceptionSlot {
     /// Babbling: every scan trains the slot's own GNG, then is featurised by it.
