@@ -190,11 +190,12 @@ pub fn report(ctx: &Context, rows: &[ExpRow]) -> Result<(Vec<Written>, String), 
             let (Some(l), Some(m)) = (lengths[si].values[fi], maxima[si].values[fi]) else { continue };
             let _ = writeln!(
                 s,
-                "- {name}, {}: {:.1} vs {:.1} steps ({}), highest value {:.3} vs {:.3} ({}).",
+                "- {name}, {}: {:.1} vs {:.1} steps ({}{}), highest value {:.3} vs {:.3} ({}).",
                 series_keys[si].0,
                 l.mean,
                 ml.mean,
                 if l.mean < ml.mean { "fewer steps" } else { "NOT fewer steps" },
+                if l.separated_from(&ml) { ", ±1 s.e. apart" } else { ", ±1 s.e. intervals overlap" },
                 m.mean,
                 mm.mean,
                 if m.mean >= mm.mean || !m.separated_from(&mm) { "as high or higher within ±1 s.e." } else { "LOWER, beyond ±1 s.e." }

@@ -78,14 +78,16 @@ impl Protocol {
         match (kind, scale) {
             // §4.2: 2000 episodes from each place, 100 open-loop runs, the last 100 compared.
             (Kind::Tf, Scale::Paper) => Protocol { episodes: 2000, macro_runs: 100, compare_last: 100, ..base },
-            (Kind::Tf, Scale::Quick) => Protocol { episodes: 500, macro_runs: 100, compare_last: 100, ..base },
+            // The TF experiment takes seconds even at the paper's size: quick is the paper's.
+            (Kind::Tf, Scale::Quick) => Protocol { episodes: 2000, macro_runs: 100, compare_last: 100, ..base },
             (Kind::Tf, Scale::Test) => Protocol { babble_steps: 3000, episodes: 6, macro_runs: 4, compare_last: 3, ..base },
             // §4.3: 2000 episodes per feature and Top-N; 100 hard-coded runs; last 100 compared.
             (Kind::Hc, Scale::Paper) => {
                 Protocol { episodes: 2000, macro_runs: 100, compare_last: 100, top_ns: vec![3, 4, 5], ..base }
             }
+            // A few minutes at the paper's size: quick is the paper's.
             (Kind::Hc, Scale::Quick) => {
-                Protocol { episodes: 500, macro_runs: 100, compare_last: 100, top_ns: vec![3, 4, 5], ..base }
+                Protocol { episodes: 2000, macro_runs: 100, compare_last: 100, top_ns: vec![3, 4, 5], ..base }
             }
             (Kind::Hc, Scale::Test) => {
                 Protocol { babble_steps: 3000, episodes: 4, macro_runs: 3, compare_last: 2, top_ns: vec![3, 4], ..base }
