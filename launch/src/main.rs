@@ -32,6 +32,13 @@ enum Command {
     Runs(cmd::ctl::RunsArgs),
     /// Attach to a live run and watch one robot (lines, JSON lines, or its route as SVG).
     Observe(cmd::observe::Args),
+    /// Per process and stage: latency percentiles, waiting, share of a tick, from `--trace DIR`.
+    TraceReport(cmd::trace_report::Args),
+    /// Throughput: single slot, S slots x P pipelines, the in-process runner, the bare ring.
+    Bench(cmd::bench::Args),
+    /// One process of `soda bench`'s bare ring (internal).
+    #[command(hide = true)]
+    BenchRing(cmd::bench::RingArgs),
 }
 
 fn main() -> Result<()> {
@@ -44,6 +51,9 @@ fn main() -> Result<()> {
         Command::Ctl(a) => cmd::ctl::ctl(a),
         Command::Runs(a) => cmd::ctl::runs(a),
         Command::Observe(a) => cmd::observe::run(a),
+        Command::TraceReport(a) => cmd::trace_report::run(a),
+        Command::Bench(a) => cmd::bench::run(a),
+        Command::BenchRing(a) => cmd::bench::ring(a),
         Command::Map(a) => cmd::map::run(a),
     }
 }

@@ -28,7 +28,10 @@ pub struct RunOutcome {
     pub out: PathBuf,
     /// Episode records received (and written to `episodes.csv`).
     pub episodes: u64,
+    /// From the launcher's start to its return.
     pub wall: Duration,
+    /// From the clocks' start (every worker connected) to the last worker's exit.
+    pub running: Duration,
 }
 
 /// The three worker binaries, in chain order.
@@ -200,8 +203,8 @@ pub fn run_pipeline(spec: &RunSpec, mut on_record: impl FnMut(&EpisodeRecord)) -
     registry::register(&entry).context("cannot register the run (see `soda runs`)")?;
     let result = launch_and_supervise(&spec, &spec_path, &bins, quit, &mut on_record);
     registry::remove(&entry.run_id);
-    let episodes = result?;
-    Ok(RunOutcome { run_id, out: spec.out.clone(), episodes, wall: started.elapsed() })
+    let (episodes, running) = result?;
+    Ok(RunOutcome { run_id, out: spec.out.clone(), episodes, wall: started.elapsed(), running })
 }
 
 fn launch_and_supervise(
@@ -210,7 +213,7 @@ fn launch_and_supervise(
     bins: &Path,
     quit: &std::sync::atomic::AtomicBool,
     on_record: &mut dyn FnMut(&EpisodeRecord),
-) -> Result<u64> {
+) -> Result<(u64, Duration)> {
     let run_id = RunId(spec.run_id);
     let ends: Vec<PipelineEnd> = (0..spec.pipelines.len() as u32)
         .map(|p| PipelineEnd::open(PipelineNames::new(run_id, p)))
@@ -278,7 +281,7 @@ fn supervise(
     csv: &mut CsvWriter,
     quit: &std::sync::atomic::AtomicBool,
     on_record: &mut dyn FnMut(&EpisodeRecord),
-) -> Result<u64> {
+) -> Result<(u64, Duration)> {
     use std::sync::atomic::Ordering;
     // 1. Wait until every port of every pipeline is connected, then start the clocks.
     let t0 = Instant::now();
@@ -311,6 +314,7 @@ fn supervise(
         }
     }
     // 2. Collect episodes until every worker has finished.
+    let clocks_started = Instant::now();
     let mut received = 0u64;
     let mut stopping = false;
     loop {
@@ -355,7 +359,7 @@ fn supervise(
             csv.path().display()
         );
     }
-    Ok(received)
+    Ok((received, clocks_started.elapsed()))
 }
 
 /// Stops every worker still running: SIGTERM, then SIGKILL after a grace period; reaps all.
