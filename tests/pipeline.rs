@@ -33,6 +33,31 @@ fn pipeline_matches_the_in_process_runner_bit_for_bit() {
 }
 
 #[test]
+fn babbling_through_the_pipeline_gives_the_in_process_network() {
+    let dir = tempfile::tempdir().unwrap();
+    let (mut child, out) = babble(dir.path(), 1500, &["--gngs", "2", "--gng-preset", "fritzke"]);
+    assert!(child.wait().unwrap().success());
+    let run = wait_run_id(&out);
+    let map = std::sync::Arc::new(soda_sim::Map::open("tmaze").unwrap());
+    for k in 0..2u64 {
+        let reference = soda_agent::runner::babble(
+            map.clone(),
+            &soda_shared::config::SimConfig::default(),
+            &soda_shared::config::AgentConfig::default(),
+            soda_shared::config::GngParams::default(),
+            soda_agent::BabbleKind::Primitive,
+            1,
+            k,
+            1500,
+        )
+        .unwrap();
+        let piped = soda_perception::load_model(&dir.path().join(format!("g.gng-{k}"))).unwrap();
+        assert_eq!(soda_perception::to_bytes(&piped), soda_perception::to_bytes(&reference), "network {k}");
+    }
+    assert_no_leftovers(run);
+}
+
+#[test]
 fn an_observer_attached_midway_changes_nothing() {
     let dir = tempfile::tempdir().unwrap();
     let model = small_gng(dir.path(), 3000);
@@ -128,23 +153,33 @@ fn paced_at_rtf_1_n_ticks_take_at_least_n_tenths_of_a_second() {
     let t0 = Instant::now();
     let (mut child, out) = babble(dir.path(), 12, &["--rtf", "1"]);
     let run = wait_run_id(&out);
+    // Watch the poses: Pose[k] is published the moment tick k is granted. A look that starts
+    // at s and finds tick a newest means a+1 was granted after s; one that ends at e with b
+    // means b was granted before e. Paced, b - (a+1) ticks need at least (b-a-1) x 100 ms.
     let mut samples = Vec::new();
+    let mut obs = None;
     while child.try_wait().unwrap().is_none() {
-        if let Ok(s) = soda_launch::cmd::ctl::state(run, 0, Duration::from_millis(50)) {
-            samples.push((Instant::now(), s.tick));
+        if obs.is_none() {
+            obs = soda_launch::cmd::observe::Observer::attach(run, 0, 0).ok();
         }
-        std::thread::sleep(Duration::from_millis(20));
+        if let Some(o) = obs.as_mut() {
+            let start = Instant::now();
+            if let Some(seen) = o.look().unwrap() {
+                samples.push((start, Instant::now(), seen.tick));
+            }
+        }
+        std::thread::sleep(Duration::from_millis(7));
     }
+    drop(obs);
     let took = t0.elapsed();
     assert!(child.wait().unwrap().success());
-    eprintln!("13 paced ticks took {took:?}");
+    eprintln!("13 paced ticks took {took:?}; {} looks", samples.len());
     assert!(took >= Duration::from_millis(1300), "{took:?}");
-    // Between any two looks, the ticks that went never outpaced 10 per second (one tick of
-    // slack for the state being published up to a period before it is read).
-    for (i, &(ta, a)) in samples.iter().enumerate() {
-        for &(tb, b) in &samples[i + 1..] {
-            let allowed = ((tb - ta).as_secs_f64() / 0.1).floor() as u64 + 1;
-            assert!(b - a <= allowed, "{} ticks in {:?}", b - a, tb - ta);
+    assert!(samples.len() >= 5, "too few looks at the run");
+    for (i, &(start, _, a)) in samples.iter().enumerate() {
+        for &(_, end, b) in &samples[i + 1..] {
+            let gone = b.saturating_sub(a + 1);
+            assert!(gone as f64 * 0.1 <= (end - start).as_secs_f64(), "{gone} ticks in {:?}", end - start);
         }
     }
     assert_no_leftovers(run);

@@ -51,7 +51,8 @@ pub fn parse(text: &str) -> Result<BTreeMap<String, Stage>> {
         let tid = e["tid"].as_u64().unwrap_or(0);
         let mut name = e["name"].as_str().unwrap_or("?").to_string();
         if let Some(on) = e["args"]["on"].as_str() {
-            name = format!("{name}:{on}");
+            // tracing records a &str field in Debug form, quoted.
+            name = format!("{name}:{}", on.trim_matches('"'));
         }
         match ph {
             "B" => open.entry(tid).or_default().push((name, ts)),
@@ -128,7 +129,7 @@ mod tests {
 
     const TRACE: &str = r#"[
 {"ph":"B","pid":1,"tid":1,"ts":0.0,"name":"tick"},
-{"ph":"B","pid":1,"tid":1,"ts":1.0,"name":"wait","args":{"on":"scan"}},
+{"ph":"B","pid":1,"tid":1,"ts":1.0,"name":"wait","args":{"on":"\"scan\""}},
 {"ph":"E","pid":1,"tid":1,"ts":7.0,"name":"wait"},
 {"ph":"B","pid":1,"tid":1,"ts":7.0,"name":"process"},
 {"ph":"E","pid":1,"tid":1,"ts":9.0,"name":"process"},
