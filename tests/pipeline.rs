@@ -239,6 +239,43 @@ fn killing_any_worker_stops_the_run_and_leaves_nothing() {
 }
 
 #[test]
+fn sigterm_to_the_launcher_stops_the_run_cleanly() {
+    let dir = tempfile::tempdir().unwrap();
+    let model = small_gng(dir.path(), 3000);
+    let out = dir.path().join("run");
+    let mut launcher = Launcher(
+        Command::new(soda())
+            .args(["train", "--quiet", "--agent", "primitive", "--trials", "2", "--pipelines", "2", "--episodes", "100000", "--gng"])
+            .arg(&model)
+            .arg("--out")
+            .arg(&out)
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap(),
+    );
+    let run = wait_run_id(&out);
+    let csv = out.join(EPISODES_FILE);
+    let t0 = Instant::now();
+    while read_rows::<EpisodeRecord>(&csv).map(|r| r.len()).unwrap_or(0) < 1 && t0.elapsed() < Duration::from_secs(60) {
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let workers = children_of(launcher.id());
+    assert_eq!(workers.len(), 6, "{workers:?}");
+    // SAFETY: signalling our own child.
+    unsafe { libc::kill(launcher.id() as i32, libc::SIGTERM) };
+    let status = launcher.wait().unwrap();
+    assert!(!status.success());
+    let mut err = String::new();
+    std::io::Read::read_to_string(launcher.stderr.as_mut().unwrap(), &mut err).unwrap();
+    assert!(err.contains("stopped by a signal"), "{err}");
+    for (p, c) in &workers {
+        assert!(!exists(*p), "{c} ({p}) outlived the run");
+    }
+    assert!(!read_rows::<EpisodeRecord>(&csv).unwrap().is_empty());
+    assert_no_leftovers(run);
+}
+
+#[test]
 fn a_worker_with_another_message_layout_is_refused() {
     use iceoryx2::prelude::*;
     // A scan of another layout under the same service name, as a stale binary would build.
