@@ -121,7 +121,9 @@ fn paused_step_n_advances_exactly_n_ticks() {
     let run = wait_run_id(&out);
     // Wait until the clock is up, then check nothing moves while paused.
     let t0 = Instant::now();
-    while soda_launch::cmd::ctl::state(run, 0, Duration::from_millis(100)).is_err() && t0.elapsed() < Duration::from_secs(20) {}
+    while soda_launch::cmd::ctl::state(run, 0, Duration::from_millis(100)).is_err()
+        && t0.elapsed() < Duration::from_secs(20)
+    {}
     std::thread::sleep(Duration::from_millis(200));
     assert_eq!(state(run).tick, 0);
     for (n, total) in [(5u64, 5u64), (1, 6), (37, 43)] {
@@ -191,26 +193,44 @@ fn killing_any_worker_stops_the_run_and_leaves_nothing() {
     let model = small_gng(dir.path(), 3000);
     for victim in soda_launch::run::WORKERS {
         let out = dir.path().join(format!("run-{victim}"));
-        let mut launcher = Launcher(Command::new(soda())
-            .args(["train", "--quiet", "--map", "tmaze", "--agent", "primitive", "--trials", "2", "--pipelines", "1"])
-            .args(["--episodes", "100000", "--gng"])
-            .arg(&model)
-            .arg("--out")
-            .arg(&out)
-            .stderr(Stdio::piped())
-            .spawn()
-            .unwrap());
+        let mut launcher = Launcher(
+            Command::new(soda())
+                .args([
+                    "train",
+                    "--quiet",
+                    "--map",
+                    "tmaze",
+                    "--agent",
+                    "primitive",
+                    "--trials",
+                    "2",
+                    "--pipelines",
+                    "1",
+                ])
+                .args(["--episodes", "100000", "--gng"])
+                .arg(&model)
+                .arg("--out")
+                .arg(&out)
+                .stderr(Stdio::piped())
+                .spawn()
+                .unwrap(),
+        );
         let run = wait_run_id(&out);
         // Let some episodes finish (primitive agents time out after 10,000 steps).
         let csv = out.join(EPISODES_FILE);
         let t0 = Instant::now();
-        while read_rows::<EpisodeRecord>(&csv).map(|r| r.len()).unwrap_or(0) < 2 && t0.elapsed() < Duration::from_secs(60) {
+        while read_rows::<EpisodeRecord>(&csv).map(|r| r.len()).unwrap_or(0) < 2
+            && t0.elapsed() < Duration::from_secs(60)
+        {
             std::thread::sleep(Duration::from_millis(20));
         }
         let before = read_rows::<EpisodeRecord>(&csv).unwrap();
         assert!(before.len() >= 2, "no episodes finished before the kill");
         let workers = children_of(launcher.id());
-        let (pid, _) = *workers.iter().find(|(_, c)| victim.starts_with(c.as_str()) || c.starts_with(&victim[..victim.len().min(15)])).expect("the victim runs");
+        let (pid, _) = *workers
+            .iter()
+            .find(|(_, c)| victim.starts_with(c.as_str()) || c.starts_with(&victim[..victim.len().min(15)]))
+            .expect("the victim runs");
         let killed = Instant::now();
         // SAFETY: a plain kill of a child of our child.
         unsafe { libc::kill(pid as i32, libc::SIGKILL) };
@@ -245,7 +265,19 @@ fn sigterm_to_the_launcher_stops_the_run_cleanly() {
     let out = dir.path().join("run");
     let mut launcher = Launcher(
         Command::new(soda())
-            .args(["train", "--quiet", "--agent", "primitive", "--trials", "2", "--pipelines", "2", "--episodes", "100000", "--gng"])
+            .args([
+                "train",
+                "--quiet",
+                "--agent",
+                "primitive",
+                "--trials",
+                "2",
+                "--pipelines",
+                "2",
+                "--episodes",
+                "100000",
+                "--gng",
+            ])
             .arg(&model)
             .arg("--out")
             .arg(&out)
@@ -297,7 +329,12 @@ fn a_worker_with_another_message_layout_is_refused() {
     let node = soda_launch::ipc::node(&names, "old-sim").unwrap();
     let old = soda_launch::ipc::batch_service::<OldScan>(&node, &names.scan()).unwrap();
     let bins = soda_launch::run::bin_dir().unwrap();
-    let out = Command::new(bins.join("soda-perception")).arg("--spec").arg(&spec_path).args(["--pipeline", "0"]).output().unwrap();
+    let out = Command::new(bins.join("soda-perception"))
+        .arg("--spec")
+        .arg(&spec_path)
+        .args(["--pipeline", "0"])
+        .output()
+        .unwrap();
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(!out.status.success());
     assert!(err.contains("different message layout") && err.contains(&names.scan()), "{err}");

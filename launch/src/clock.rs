@@ -257,9 +257,10 @@ impl ClockPort {
                 Grant::At(t) => t.saturating_duration_since(now).min(STATE_PERIOD),
                 Grant::Control => STATE_PERIOD,
             };
-            self.wake
-                .timed_wait(|_| (), timeout)
-                .map_err(|e| crate::ipc::IpcError::Port { service: "clock-control".into(), what: format!("wait: {e:?}") })?;
+            self.wake.timed_wait(|_| (), timeout).map_err(|e| crate::ipc::IpcError::Port {
+                service: "clock-control".into(),
+                what: format!("wait: {e:?}"),
+            })?;
         }
     }
 

@@ -42,7 +42,9 @@ const EPISODE_BUFFER: usize = 256;
 /// Something went wrong with a service; says which and why.
 #[derive(Debug, thiserror::Error)]
 pub enum IpcError {
-    #[error("service `{service}` was created with a different message layout ({what}): a process built from another version of soda is running, or one of its binaries is stale; rebuild all with `cargo build` and run again")]
+    #[error(
+        "service `{service}` was created with a different message layout ({what}): a process built from another version of soda is running, or one of its binaries is stale; rebuild all with `cargo build` and run again"
+    )]
     Layout { service: String, what: String },
     #[error("service `{service}`: {what}")]
     Service { service: String, what: String },
@@ -82,7 +84,10 @@ fn service_name(name: &str) -> Result<ServiceName, IpcError> {
 fn open_error(service: &str, e: PublishSubscribeOpenOrCreateError) -> IpcError {
     let text = format!("{e:?}");
     if text.contains("IncompatibleTypes") {
-        IpcError::Layout { service: service.to_owned(), what: "payload or header type name, size or alignment differ".into() }
+        IpcError::Layout {
+            service: service.to_owned(),
+            what: "payload or header type name, size or alignment differ".into(),
+        }
     } else {
         IpcError::Service { service: service.to_owned(), what: text }
     }
@@ -223,7 +228,9 @@ impl<T: Debug + ZeroCopySend + Copy + Default + 'static> Sender<T> {
 pub enum Received<S> {
     Sample(S),
     /// The upstream said no more samples will come; `complete` unless the run was aborted.
-    Stop { complete: bool },
+    Stop {
+        complete: bool,
+    },
 }
 
 /// How long receivers spin before they block: long enough to cover a fast peer's turn, short
@@ -298,7 +305,11 @@ impl<T: Debug + ZeroCopySend + 'static> Receiver<T> {
 
     /// Waits for the next sample, or for the upstream's stop. Spins (yielding) for the spin
     /// time, then blocks on the listener; returns `Terminated` once `quit` is set.
-    pub fn wait(&mut self, stage: &'static str, quit: &AtomicBool) -> Result<Received<Sample<Ipc, [T], BatchHeader>>, IpcError> {
+    pub fn wait(
+        &mut self,
+        stage: &'static str,
+        quit: &AtomicBool,
+    ) -> Result<Received<Sample<Ipc, [T], BatchHeader>>, IpcError> {
         let start = Instant::now();
         loop {
             if let Some(s) = self.try_receive()? {

@@ -13,7 +13,9 @@ use std::path::{Path, PathBuf};
 pub enum ResultsError {
     #[error("results file {path}: {source}")]
     Io { path: PathBuf, source: std::io::Error },
-    #[error("results file {path} has header `{found}`, expected `{expected}`: it was written by another kind of run; use a new --out folder")]
+    #[error(
+        "results file {path} has header `{found}`, expected `{expected}`: it was written by another kind of run; use a new --out folder"
+    )]
     Header { path: PathBuf, found: String, expected: String },
     #[error("results file {path}, line {line}: {problem}")]
     Row { path: PathBuf, line: usize, problem: String },
@@ -184,8 +186,20 @@ pub fn read_rows<R: Row>(path: &Path) -> Result<Vec<R>, ResultsError> {
 /// Rust's shortest round-trip form, so reading a row back gives the same bits.
 impl Row for EpisodeRecord {
     const HEADER: &'static [&'static str] = &[
-        "run_id", "trial", "episode", "slot", "pipeline", "steps", "decisions", "return", "end_tick", "end_x", "end_y",
-        "end_theta", "max_feature", "outcome",
+        "run_id",
+        "trial",
+        "episode",
+        "slot",
+        "pipeline",
+        "steps",
+        "decisions",
+        "return",
+        "end_tick",
+        "end_x",
+        "end_y",
+        "end_theta",
+        "max_feature",
+        "outcome",
     ];
 
     fn write_fields(&self, out: &mut Vec<String>) {
@@ -216,7 +230,8 @@ impl Row for EpisodeRecord {
             f[i].parse().map_err(|_| format!("column `{}` is `{}`, not a number", EpisodeRecord::HEADER[i], f[i]))
         }
         Ok(Self {
-            run_id: u64::from_str_radix(f[0], 16).map_err(|_| format!("column `run_id` is `{}`, not a run id", f[0]))?,
+            run_id: u64::from_str_radix(f[0], 16)
+                .map_err(|_| format!("column `run_id` is `{}`, not a run id", f[0]))?,
             trial: num(f, 1)?,
             episode: num(f, 2)?,
             slot: num(f, 3)?,

@@ -9,7 +9,7 @@
 use crate::ipc::{self, Ipc, Receiver, signals};
 use crate::results::CsvWriter;
 use crate::spec::{ClockStart, EPISODES_FILE, RunSpec, SPEC_FILE};
-use crate::{clock, cleanup, registry};
+use crate::{cleanup, clock, registry};
 use anyhow::{Context, Result, anyhow, bail};
 use iceoryx2::port::publisher::Publisher;
 use iceoryx2::prelude::*;
@@ -80,10 +80,10 @@ struct Worker {
 impl Worker {
     /// Reaps the child if it exited (a zombie still counts as alive until reaped).
     fn poll(&mut self) -> Option<ExitStatus> {
-        if self.status.is_none() {
-            if let Ok(Some(s)) = self.child.try_wait() {
-                self.status = Some(s);
-            }
+        if self.status.is_none()
+            && let Ok(Some(s)) = self.child.try_wait()
+        {
+            self.status = Some(s);
         }
         self.status
     }
@@ -153,7 +153,10 @@ impl PipelineEnd {
 
     /// True when every worker of this pipeline has opened its ports.
     fn connected(&self) -> Result<bool> {
-        fn counts<T: std::fmt::Debug + ZeroCopySend + 'static>(node: &Node<Ipc>, name: &str) -> Result<(usize, usize), ipc::IpcError> {
+        fn counts<T: std::fmt::Debug + ZeroCopySend + 'static>(
+            node: &Node<Ipc>,
+            name: &str,
+        ) -> Result<(usize, usize), ipc::IpcError> {
             let f = ipc::batch_service::<T>(node, name)?;
             Ok((f.dynamic_config().number_of_publishers(), f.dynamic_config().number_of_subscribers()))
         }
@@ -164,8 +167,11 @@ impl PipelineEnd {
             counts::<MotorCommand>(&self.node, &n.command())?,
             counts::<PoseFrame>(&self.node, &n.pose())?,
         ];
-        let ctl = ipc::value_service::<ClockControl>(&self.node, &n.clock_control(), 8)?.dynamic_config().number_of_subscribers();
-        let eps = ipc::episode_service::<EpisodeRecord>(&self.node, &n.episodes())?.dynamic_config().number_of_publishers();
+        let ctl = ipc::value_service::<ClockControl>(&self.node, &n.clock_control(), 8)?
+            .dynamic_config()
+            .number_of_subscribers();
+        let eps =
+            ipc::episode_service::<EpisodeRecord>(&self.node, &n.episodes())?.dynamic_config().number_of_publishers();
         Ok(streams.iter().all(|&(p, s)| p >= 1 && s >= 1) && ctl >= 1 && eps >= 1)
     }
 }
@@ -184,7 +190,8 @@ pub fn run_pipeline(spec: &RunSpec, mut on_record: impl FnMut(&EpisodeRecord)) -
     }
     spec.validate()?;
     let run_id = RunId(spec.run_id);
-    std::fs::create_dir_all(spec.out.join("logs")).with_context(|| format!("cannot create run folder {}", spec.out.display()))?;
+    std::fs::create_dir_all(spec.out.join("logs"))
+        .with_context(|| format!("cannot create run folder {}", spec.out.display()))?;
     let spec_path = spec.out.join(SPEC_FILE);
     spec.save(&spec_path)?;
     let quit = signals::install();
@@ -298,7 +305,10 @@ fn supervise(
             break;
         }
         if t0.elapsed() > CONNECT_TIMEOUT {
-            bail!("the workers did not connect within {CONNECT_TIMEOUT:?}; see the logs in {}", spec.out.join("logs").display());
+            bail!(
+                "the workers did not connect within {CONNECT_TIMEOUT:?}; see the logs in {}",
+                spec.out.join("logs").display()
+            );
         }
         std::thread::sleep(Duration::from_millis(5));
     }

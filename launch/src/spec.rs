@@ -51,7 +51,8 @@ impl AgentSpec {
     pub fn kind(&self) -> Result<soda_agent::AgentKind, SpecError> {
         use soda_agent::{AgentKind as K, BabbleKind as B};
         let small = |what: &str, v: usize| {
-            u8::try_from(v).map_err(|_| invalid(format!("{what} {v} is out of range"), format!("use a {what} below 256")))
+            u8::try_from(v)
+                .map_err(|_| invalid(format!("{what} {v} is out of range"), format!("use a {what} below 256")))
         };
         Ok(match *self {
             Self::Primitive => K::Primitive,
@@ -62,7 +63,9 @@ impl AgentSpec {
             Self::TfExperiment { place, learned, progress } => {
                 K::TfExperiment { place, learned, progress: small("progress action", progress as usize)? }
             }
-            Self::HcExperiment { feature, learned, top_n } => K::HcExperiment { feature, learned, top_n: small("top_n", top_n)? },
+            Self::HcExperiment { feature, learned, top_n } => {
+                K::HcExperiment { feature, learned, top_n: small("top_n", top_n)? }
+            }
         })
     }
 
@@ -153,7 +156,11 @@ impl RunSpec {
     /// Spreads `slots` over at most `pipelines` pipelines of at most `max_slots` slots each,
     /// round-robin, so that the pipelines carry equal loads. Returns the layout, or an error if
     /// the slots do not fit.
-    pub fn layout(slots: Vec<SlotSpec>, pipelines: usize, max_slots: Option<usize>) -> Result<Vec<Vec<SlotSpec>>, SpecError> {
+    pub fn layout(
+        slots: Vec<SlotSpec>,
+        pipelines: usize,
+        max_slots: Option<usize>,
+    ) -> Result<Vec<Vec<SlotSpec>>, SpecError> {
         if slots.is_empty() {
             return Err(invalid("no trials to run", "ask for at least one trial"));
         }
@@ -168,7 +175,11 @@ impl RunSpec {
         let p = pipelines.min(slots.len()).max(needed);
         if p > pipelines {
             return Err(invalid(
-                format!("{} trials do not fit in {pipelines} pipelines of {} slots", slots.len(), max_slots.unwrap_or(0)),
+                format!(
+                    "{} trials do not fit in {pipelines} pipelines of {} slots",
+                    slots.len(),
+                    max_slots.unwrap_or(0)
+                ),
                 "raise --slots or --pipelines",
             ));
         }
@@ -200,7 +211,8 @@ impl RunSpec {
     /// Checks what the types cannot: unique trials, slot counts, message capacities.
     pub fn validate(&self) -> Result<(), SpecError> {
         use soda_shared::config::Validate;
-        let bad = |i: soda_shared::config::Invalid, part: &str| invalid(format!("{part}.{} {}", i.field, i.problem), i.fix);
+        let bad =
+            |i: soda_shared::config::Invalid, part: &str| invalid(format!("{part}.{} {}", i.field, i.problem), i.fix);
         self.sim.validate().map_err(|i| bad(i, "sim"))?;
         self.agent.validate().map_err(|i| bad(i, "agent"))?;
         self.gng.validate().map_err(|i| bad(i, "gng"))?;
@@ -216,7 +228,10 @@ impl RunSpec {
                 ));
             }
             if s.trial > u32::MAX as u64 {
-                return Err(invalid(format!("trial {} does not fit an episode record", s.trial), "use trial ids below 2^32"));
+                return Err(invalid(
+                    format!("trial {} does not fit an episode record", s.trial),
+                    "use trial ids below 2^32",
+                ));
             }
         }
         for (_, _, s) in self.slots() {
@@ -230,7 +245,8 @@ impl RunSpec {
 
     /// Writes the spec as pretty JSON, atomically (temporary file, then rename).
     pub fn save(&self, path: &Path) -> Result<(), SpecError> {
-        let text = serde_json::to_string_pretty(self).map_err(|e| SpecError::Parse { path: path.to_owned(), message: e.to_string() })?;
+        let text = serde_json::to_string_pretty(self)
+            .map_err(|e| SpecError::Parse { path: path.to_owned(), message: e.to_string() })?;
         let tmp = path.with_extension("json.tmp");
         std::fs::write(&tmp, text).map_err(|source| SpecError::Write { path: tmp.clone(), source })?;
         std::fs::rename(&tmp, path).map_err(|source| SpecError::Write { path: path.to_owned(), source })
@@ -239,7 +255,8 @@ impl RunSpec {
     /// Reads and validates a spec file.
     pub fn load(path: &Path) -> Result<Self, SpecError> {
         let text = std::fs::read_to_string(path).map_err(|source| SpecError::Read { path: path.to_owned(), source })?;
-        let spec: Self = serde_json::from_str(&text).map_err(|e| SpecError::Parse { path: path.to_owned(), message: e.to_string() })?;
+        let spec: Self = serde_json::from_str(&text)
+            .map_err(|e| SpecError::Parse { path: path.to_owned(), message: e.to_string() })?;
         spec.validate()?;
         Ok(spec)
     }

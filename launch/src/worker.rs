@@ -70,7 +70,9 @@ pub fn main(name: &str, body: impl FnOnce(&Context) -> anyhow::Result<()>) -> Ex
         let slots = spec
             .pipelines
             .get(args.pipeline as usize)
-            .ok_or_else(|| anyhow::anyhow!("--pipeline {} but the spec has {} pipelines", args.pipeline, spec.pipelines.len()))?
+            .ok_or_else(|| {
+                anyhow::anyhow!("--pipeline {} but the spec has {} pipelines", args.pipeline, spec.pipelines.len())
+            })?
             .len();
         let names = PipelineNames::new(RunId(spec.run_id), args.pipeline);
         let _guard = init_tracing(&spec, args.pipeline, name)?;

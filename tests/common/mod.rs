@@ -46,9 +46,21 @@ pub fn mixed_kind(t: u64) -> AgentSpec {
 }
 
 /// A training spec over `trials` trials laid out on `pipelines` x `slots`.
-pub fn train_spec(out: &Path, model: &Path, trials: u64, pipelines: usize, slots: usize, episodes: u32, timeout: u64) -> RunSpec {
+pub fn train_spec(
+    out: &Path,
+    model: &Path,
+    trials: u64,
+    pipelines: usize,
+    slots: usize,
+    episodes: u32,
+    timeout: u64,
+) -> RunSpec {
     let all = (0..trials)
-        .map(|t| SlotSpec { trial: t, agent: mixed_kind(t), perception: PerceptionSpec::Serve { model: model.to_owned() } })
+        .map(|t| SlotSpec {
+            trial: t,
+            agent: mixed_kind(t),
+            perception: PerceptionSpec::Serve { model: model.to_owned() },
+        })
         .collect();
     RunSpec {
         run_id: 0,
@@ -129,10 +141,10 @@ pub fn exists(pid: u32) -> bool {
 pub fn wait_run_id(out: &Path) -> RunId {
     let p = out.join(soda_launch::spec::SPEC_FILE);
     for _ in 0..2000 {
-        if let Ok(s) = RunSpec::load(&p) {
-            if s.run_id != 0 {
-                return RunId(s.run_id);
-            }
+        if let Ok(s) = RunSpec::load(&p)
+            && s.run_id != 0
+        {
+            return RunId(s.run_id);
         }
         std::thread::sleep(std::time::Duration::from_millis(5));
     }

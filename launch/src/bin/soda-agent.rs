@@ -45,7 +45,9 @@ fn run(cx: &Context) -> Result<()> {
             Received::Stop { .. } => break,
         };
         // The sim publishes Pose[t] before Scan[t], so it is here before Features[t].
-        let Some(poses) = pose_in.try_receive()? else { bail!("agent: no pose for tick {tick} although its features arrived") };
+        let Some(poses) = pose_in.try_receive()? else {
+            bail!("agent: no pose for tick {tick} although its features arrived")
+        };
         cx.check("agent", features.user_header(), features.payload(), tick, |f| (f.run_id, f.tick, f.slot))?;
         cx.check("agent", poses.user_header(), poses.payload(), tick, |p| (p.run_id, p.tick, p.slot))?;
 

@@ -73,7 +73,11 @@ fn spec(dir: &Path, model: &Path, trials: u64, pipelines: usize, ticks: u64) -> 
     let mut agent = AgentConfig::default();
     agent.nav.timeout = ticks;
     let slots = (0..trials)
-        .map(|t| SlotSpec { trial: t, agent: AgentSpec::Primitive, perception: PerceptionSpec::Serve { model: model.to_owned() } })
+        .map(|t| SlotSpec {
+            trial: t,
+            agent: AgentSpec::Primitive,
+            perception: PerceptionSpec::Serve { model: model.to_owned() },
+        })
         .collect();
     Ok(RunSpec {
         run_id: 0,
@@ -120,7 +124,8 @@ fn in_process(spec: &RunSpec, model: &Path) -> Result<(u64, Duration)> {
                         })
                         .collect();
                     let mut n = 0u64;
-                    soda_agent::runner::run(map, &spec.sim, &spec.agent, 1, spec.seed, slots, 1, |r| n += r.steps).map(|_| n)
+                    soda_agent::runner::run(map, &spec.sim, &spec.agent, 1, spec.seed, slots, 1, |r| n += r.steps)
+                        .map(|_| n)
                 })
             })
             .collect();
@@ -147,7 +152,11 @@ pub fn ring(a: RingArgs) -> Result<()> {
     let quit = ipc::signals::install();
     // Wait until the ring is closed: our successor subscribed.
     let t0 = Instant::now();
-    while ipc::batch_service::<MotorCommand>(&node, &ring_service(&names, (a.role + 1) % 3))?.dynamic_config().number_of_subscribers() == 0 {
+    while ipc::batch_service::<MotorCommand>(&node, &ring_service(&names, (a.role + 1) % 3))?
+        .dynamic_config()
+        .number_of_subscribers()
+        == 0
+    {
         anyhow::ensure!(t0.elapsed() < Duration::from_secs(20), "the ring did not close");
         std::thread::sleep(Duration::from_millis(1));
     }
@@ -183,7 +192,15 @@ fn bare_ring(rounds: u64) -> Result<f64> {
     for role in [1u32, 2, 0] {
         children.push(
             Command::new(&exe)
-                .args(["bench-ring", "--run", &run.to_string(), "--role", &role.to_string(), "--rounds", &rounds.to_string()])
+                .args([
+                    "bench-ring",
+                    "--run",
+                    &run.to_string(),
+                    "--role",
+                    &role.to_string(),
+                    "--rounds",
+                    &rounds.to_string(),
+                ])
                 .stdout(std::process::Stdio::piped())
                 .spawn()?,
         );
@@ -259,10 +276,19 @@ pub fn run(a: Args) -> Result<()> {
         println!("{}", serde_json::to_string_pretty(&f)?);
     } else {
         println!("single-slot lockstep through the pipeline: {:>10.0} ticks/s", f.single_slot_ticks_per_s);
-        println!("{} slots x {} pipelines:                {:>10.0} trial-steps/s", a.slots, a.pipelines, f.batched_trial_steps_per_s);
-        println!("in-process runner ({} threads):          {:>10.0} trial-steps/s", a.pipelines, f.in_process_trial_steps_per_s);
+        println!(
+            "{} slots x {} pipelines:                {:>10.0} trial-steps/s",
+            a.slots, a.pipelines, f.batched_trial_steps_per_s
+        );
+        println!(
+            "in-process runner ({} threads):          {:>10.0} trial-steps/s",
+            a.pipelines, f.in_process_trial_steps_per_s
+        );
         println!("batched pipeline / in-process:           {:>10.2}", f.batched_over_in_process);
-        println!("bare iceoryx2 ring of three processes:   {:>10.0} round trips/s ({:.1} µs a round)", f.ring_round_trips_per_s, f.ring_us_per_round);
+        println!(
+            "bare iceoryx2 ring of three processes:   {:>10.0} round trips/s ({:.1} µs a round)",
+            f.ring_round_trips_per_s, f.ring_us_per_round
+        );
     }
     if a.dir.is_none() {
         let _ = std::fs::remove_dir_all(&dir);

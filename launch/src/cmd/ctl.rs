@@ -27,11 +27,13 @@ fn parse_request(run_id: u64, req: &[String]) -> Result<ClockControl> {
         "resume" => clock::control(run_id, op::RESUME, 0, 0.0),
         "stop" => clock::control(run_id, op::STOP, 0, 0.0),
         "step" => {
-            let n: u64 = arg("a number of ticks")?.parse().map_err(|_| anyhow!("step N: N must be a whole number of ticks"))?;
+            let n: u64 =
+                arg("a number of ticks")?.parse().map_err(|_| anyhow!("step N: N must be a whole number of ticks"))?;
             clock::control(run_id, op::STEP, n, 0.0)
         }
         "rtf" => {
-            let x: f32 = arg("a real-time factor")?.parse().map_err(|_| anyhow!("rtf X: X must be a number (0 = headless)"))?;
+            let x: f32 =
+                arg("a real-time factor")?.parse().map_err(|_| anyhow!("rtf X: X must be a number (0 = headless)"))?;
             if !x.is_finite() || x < 0.0 {
                 bail!("rtf X: X must be 0 (headless) or positive");
             }
@@ -47,7 +49,10 @@ fn reflects(c: &ClockControl, before: &ClockState, now: &ClockState) -> bool {
     match c.op {
         op::PAUSE => mode == Some(ClockMode::Paused),
         op::RESUME => mode != Some(ClockMode::Paused),
-        op::STEP => now.granted >= before.granted.saturating_add(c.arg).min(before.tick + c.arg) || now.tick >= before.tick + c.arg,
+        op::STEP => {
+            now.granted >= before.granted.saturating_add(c.arg).min(before.tick + c.arg)
+                || now.tick >= before.tick + c.arg
+        }
         op::RTF => (c.rtf <= 0.0 && now.rtf == 0.0) || now.rtf == c.rtf,
         op::STOP => mode == Some(ClockMode::Stopped),
         _ => true,
@@ -72,7 +77,7 @@ pub fn send(run_id: RunId, pipelines: u32, c: ClockControl, timeout: Duration) -
 fn send_one(names: &PipelineNames, c: ClockControl, timeout: Duration) -> Result<()> {
     let p = names.pipeline;
     {
-        let node = ipc::node(&names, "soda-ctl")?;
+        let node = ipc::node(names, "soda-ctl")?;
         let err = |e: String| anyhow!("clock of pipeline {p}: {e}");
         let states = ipc::value_service::<ClockState>(&node, &names.clock(), 1)?
             .subscriber_builder()
@@ -88,7 +93,10 @@ fn send_one(names: &PipelineNames, c: ClockControl, timeout: Duration) -> Result
             .publisher_builder()
             .create()
             .map_err(|e| err(format!("{e:?}")))?;
-        let wake = ipc::event_service(&node, &names.clock_control())?.notifier_builder().create().map_err(|e| err(format!("{e:?}")))?;
+        let wake = ipc::event_service(&node, &names.clock_control())?
+            .notifier_builder()
+            .create()
+            .map_err(|e| err(format!("{e:?}")))?;
         // The state before the request (the clock republishes it at least every 50 ms).
         let t0 = Instant::now();
         let mut before = None;
@@ -96,7 +104,8 @@ fn send_one(names: &PipelineNames, c: ClockControl, timeout: Duration) -> Result
             latest(&mut before)?;
             std::thread::sleep(Duration::from_millis(2));
         }
-        let before = before.ok_or_else(|| err(format!("no clock state within {timeout:?}: is the run still starting?")))?;
+        let before =
+            before.ok_or_else(|| err(format!("no clock state within {timeout:?}: is the run still starting?")))?;
         publisher.send_copy(c).map_err(|e| err(format!("{e:?}")))?;
         wake.notify().map_err(|e| err(format!("{e:?}")))?;
         let mut now = Some(before);
@@ -121,7 +130,7 @@ pub fn state(run_id: RunId, pipeline: u32, timeout: Duration) -> Result<ClockSta
 
 fn state_of(names: &PipelineNames, timeout: Duration) -> Result<ClockState> {
     let (run_id, pipeline) = (names.run_id, names.pipeline);
-    let node = ipc::node(&names, "soda-ctl")?;
+    let node = ipc::node(names, "soda-ctl")?;
     let sub = ipc::value_service::<ClockState>(&node, &names.clock(), 1)?
         .subscriber_builder()
         .create()
@@ -174,7 +183,16 @@ pub fn runs(_: RunsArgs) -> Result<()> {
             Err(_) => ("starting", "-".into()),
         };
         let slots: u32 = e.slots.iter().sum();
-        println!("{:<16}  {:>7}  {:>9}  {:>6}  {:<10}  {:>10}  {}", e.run_id, e.pid, e.pipelines, slots, mode, tick, e.out.display());
+        println!(
+            "{:<16}  {:>7}  {:>9}  {:>6}  {:<10}  {:>10}  {}",
+            e.run_id,
+            e.pid,
+            e.pipelines,
+            slots,
+            mode,
+            tick,
+            e.out.display()
+        );
     }
     Ok(())
 }

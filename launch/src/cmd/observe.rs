@@ -145,7 +145,12 @@ pub fn run(a: Args) -> Result<()> {
     let entry = registry::find(&a.run).map_err(|e| anyhow!(e))?;
     let run_id: RunId = entry.run_id.parse().map_err(|e: String| anyhow!(e))?;
     if a.pipeline >= entry.pipelines {
-        anyhow::bail!("run {} has {} pipelines; --pipeline {} does not exist", entry.run_id, entry.pipelines, a.pipeline);
+        anyhow::bail!(
+            "run {} has {} pipelines; --pipeline {} does not exist",
+            entry.run_id,
+            entry.pipelines,
+            a.pipeline
+        );
     }
     let slots = entry.slots.get(a.pipeline as usize).copied().unwrap_or(0);
     if a.slot >= slots {
@@ -154,7 +159,9 @@ pub fn run(a: Args) -> Result<()> {
     let quit = ipc::signals::install();
     let mut obs = Observer::attach(run_id, a.pipeline, a.slot)?;
     let mut jsonl = match &a.jsonl {
-        Some(p) => Some(std::io::BufWriter::new(std::fs::File::create(p).with_context(|| format!("cannot create {}", p.display()))?)),
+        Some(p) => Some(std::io::BufWriter::new(
+            std::fs::File::create(p).with_context(|| format!("cannot create {}", p.display()))?,
+        )),
         None => None,
     };
     let print = a.print || (a.jsonl.is_none() && a.svg.is_none());

@@ -139,7 +139,11 @@ pub fn babble_spec(a: &BabbleArgs) -> Result<RunSpec> {
     };
     let walk = if a.walk == "options" { AgentSpec::BabbleOptions } else { AgentSpec::BabblePrimitive };
     let slots: Vec<SlotSpec> = (0..a.gngs)
-        .map(|k| SlotSpec { trial: k as u64, agent: walk.clone(), perception: PerceptionSpec::Train { save_to: gng_path(&a.out, k, a.gngs) } })
+        .map(|k| SlotSpec {
+            trial: k as u64,
+            agent: walk.clone(),
+            perception: PerceptionSpec::Train { save_to: gng_path(&a.out, k, a.gngs) },
+        })
         .collect();
     let mut run_dir = a.out.clone().into_os_string();
     run_dir.push(".run");
@@ -172,7 +176,9 @@ pub fn train_spec(a: &TrainArgs) -> Result<RunSpec> {
         .map(|t| SlotSpec {
             trial: t,
             agent: kind.clone(),
-            perception: PerceptionSpec::Serve { model: std::path::absolute(&a.gng[t as usize % a.gng.len()]).unwrap_or_default() },
+            perception: PerceptionSpec::Serve {
+                model: std::path::absolute(&a.gng[t as usize % a.gng.len()]).unwrap_or_default(),
+            },
         })
         .collect();
     Ok(RunSpec {
@@ -198,7 +204,13 @@ pub fn run_with_progress(spec: &RunSpec, quiet: bool) -> Result<RunOutcome> {
         spec.run_id = crate::run::fresh_run_id().0;
     }
     let spec = &spec;
-    eprintln!("run {:016x}: {} trials on {} pipelines; `soda ctl {:016x} pause|resume|step N|rtf X|stop`", spec.run_id, spec.trials(), spec.pipelines.len(), spec.run_id);
+    eprintln!(
+        "run {:016x}: {} trials on {} pipelines; `soda ctl {:016x} pause|resume|step N|rtf X|stop`",
+        spec.run_id,
+        spec.trials(),
+        spec.pipelines.len(),
+        spec.run_id
+    );
     let total = spec.expected_episodes();
     let bar = if quiet { indicatif::ProgressBar::hidden() } else { indicatif::ProgressBar::new(total) };
     bar.set_style(
@@ -212,7 +224,13 @@ pub fn run_with_progress(spec: &RunSpec, quiet: bool) -> Result<RunOutcome> {
 }
 
 fn report(o: &RunOutcome) {
-    eprintln!("run {}: {} episodes in {:.1} s; results in {}", o.run_id, o.episodes, o.wall.as_secs_f64(), o.out.display());
+    eprintln!(
+        "run {}: {} episodes in {:.1} s; results in {}",
+        o.run_id,
+        o.episodes,
+        o.wall.as_secs_f64(),
+        o.out.display()
+    );
 }
 
 pub fn babble(a: BabbleArgs) -> Result<()> {

@@ -82,9 +82,16 @@ pub fn report(process: &str, stages: &BTreeMap<String, Stage>) -> String {
         waiting / 1e3,
         if tick_total > 0.0 { 100.0 * waiting / tick_total } else { 0.0 }
     );
-    out += &format!("  {:<18} {:>8} {:>9} {:>9} {:>9} {:>10} {:>7}\n", "stage", "count", "p50 µs", "p95 µs", "p99 µs", "total ms", "share");
+    out += &format!(
+        "  {:<18} {:>8} {:>9} {:>9} {:>9} {:>10} {:>7}\n",
+        "stage", "count", "p50 µs", "p95 µs", "p99 µs", "total ms", "share"
+    );
     for (name, s) in stages {
-        let share = if tick_total > 0.0 && name != "tick" { format!("{:.1}%", 100.0 * s.total() / tick_total) } else { "".into() };
+        let share = if tick_total > 0.0 && name != "tick" {
+            format!("{:.1}%", 100.0 * s.total() / tick_total)
+        } else {
+            "".into()
+        };
         out += &format!(
             "  {:<18} {:>8} {:>9.1} {:>9.1} {:>9.1} {:>10.1} {:>7}\n",
             name,
