@@ -102,12 +102,16 @@ impl Protocol {
                 curve_window: 10,
                 ..base
             },
+            // Measured on the 2-core machine (others' builds running): 2 networks × 3 trials ×
+            // 150 episodes took 335 s with 30,000 babbling steps (100 units) and 195 s with
+            // 10,000 (51 units), where macros and options learned visibly more; 9 trials per
+            // agent shrink the error bars, 200 episodes let the curves fall further.
             (Kind::Tmaze, Scale::Quick) => Protocol {
-                networks: 2,
-                babble_steps: 30_000,
+                networks: 3,
+                babble_steps: 10_000,
                 agents: nav_agents(kind),
                 trials: 3,
-                episodes: 150,
+                episodes: 200,
                 curve_window: 5,
                 ..base
             },
