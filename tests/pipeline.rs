@@ -308,6 +308,53 @@ fn sigterm_to_the_launcher_stops_the_run_cleanly() {
 }
 
 #[test]
+fn a_new_run_removes_what_a_dead_run_left_behind() {
+    let dir = tempfile::tempdir().unwrap();
+    let model = small_gng(dir.path(), 3000);
+    let out = dir.path().join("dead");
+    let mut launcher = Launcher(
+        Command::new(soda())
+            .args(["train", "--quiet", "--agent", "primitive", "--trials", "2", "--pipelines", "2", "--episodes", "100000"])
+            .arg("--gng")
+            .arg(&model)
+            .arg("--out")
+            .arg(&out)
+            .stderr(Stdio::null())
+            .spawn()
+            .unwrap(),
+    );
+    let dead = wait_run_id(&out);
+    let csv = out.join(EPISODES_FILE);
+    let t0 = Instant::now();
+    while read_rows::<EpisodeRecord>(&csv).map(|r| r.len()).unwrap_or(0) < 1 && t0.elapsed() < Duration::from_secs(60) {
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    // Everything dies at once, nothing cleans: freeze the launcher, kill all.
+    let workers = children_of(launcher.id());
+    // SAFETY: signalling our own child and its children.
+    unsafe {
+        libc::kill(launcher.id() as i32, libc::SIGSTOP);
+        for (p, _) in &workers {
+            libc::kill(*p as i32, libc::SIGKILL);
+        }
+        libc::kill(launcher.id() as i32, libc::SIGKILL);
+    }
+    let t0 = Instant::now();
+    while workers.iter().any(|(p, _)| exists(*p)) && t0.elapsed() < Duration::from_secs(5) {
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    // Unreaped, the launcher is a zombie and its run still counts as alive, so no concurrent
+    // test's launcher cleans it up before we have looked.
+    assert!(!soda_launch::cleanup::leftovers(dead).is_empty(), "the dead run should have left files");
+    launcher.wait().unwrap();
+    // The next run cleans them up on start.
+    let spec = train_spec(&dir.path().join("next"), &model, 1, 1, 1, 1, 20);
+    let o = run_pipeline(&spec, |_| {}).unwrap();
+    assert_no_leftovers(dead);
+    assert_no_leftovers(o.run_id);
+}
+
+#[test]
 fn a_worker_with_another_message_layout_is_refused() {
     use iceoryx2::prelude::*;
     // A scan of another layout under the same service name, as a stale binary would build.
