@@ -169,35 +169,68 @@ impl Figure for LearningCurves {
             let y0 = floor / 1.25;
             let y1 = (hi * 1.25).max(y0 * 4.0);
             let chart = builder.build_cartesian_2d(x0..x1, (y0..y1).log_scale())?;
-            draw_curves(chart, self, y0)
+            draw_curves(root, chart, self, y0, &log_ticks(y0, y1))
         } else {
             let span = (hi - lo.min(0.0)).max(1e-9);
             let chart = builder.build_cartesian_2d(x0..x1, lo.min(0.0)..hi + 0.05 * span)?;
-            draw_curves(chart, self, f64::NEG_INFINITY)
+            draw_curves(root, chart, self, f64::NEG_INFINITY, &[])
         }
     }
 }
 
+/// The 1-2-5 values of each decade within `[lo, hi]`: log-axis labels even when the range
+/// spans less than a decade (plotters labels only the powers of ten).
+pub fn log_ticks(lo: f64, hi: f64) -> Vec<f64> {
+    let mut out = Vec::new();
+    if !(lo > 0.0 && hi > lo) {
+        return out;
+    }
+    for k in lo.log10().floor() as i32..=hi.log10().ceil() as i32 {
+        for m in [1.0, 2.0, 5.0] {
+            let v = m * 10f64.powi(k);
+            if v >= lo && v <= hi {
+                out.push(v);
+            }
+        }
+    }
+    out
+}
+
+/// Draws the curves; `ticks`, if any, replace the y axis's own labels (log axes).
 fn draw_curves<'a, DB, Y>(
+    root: &DrawingArea<DB, Shift>,
     mut chart: ChartContext<'a, DB, Cartesian2d<plotters::coord::types::RangedCoordf64, Y>>,
     fig: &LearningCurves,
     y_floor: f64,
+    ticks: &[f64],
 ) -> Result<(), DrawError>
 where
     DB: DrawingBackend + 'a,
     DB::ErrorType: 'static,
     Y: Ranged<ValueType = f64> + ValueFormatter<f64>,
 {
+    let own_labels = ticks.is_empty();
     chart
         .configure_mesh()
+        .y_labels(if own_labels { 10 } else { 0 })
         .x_desc(&fig.x_label)
         .y_desc(&fig.y_label)
         .label_style((FONT, 16))
         .axis_desc_style((FONT, 18))
         .light_line_style(WHITE.mix(0.0))
         .x_label_formatter(&|v| tick(*v))
-        .y_label_formatter(&|v| tick(*v))
+        .y_label_formatter(&|v| if own_labels { tick(*v) } else { String::new() })
         .draw()?;
+    if !own_labels {
+        let (x0, x1) = (chart.x_range().start, chart.x_range().end);
+        chart.draw_series(ticks.iter().map(|&v| PathElement::new(vec![(x0, v), (x1, v)], BLACK.mix(0.15))))?;
+        let base = root.get_base_pixel();
+        let style = TextStyle::from((FONT, 16).into_font()).pos(text_anchor::Pos::new(text_anchor::HPos::Right, text_anchor::VPos::Center));
+        for &v in ticks {
+            let (px, py) = chart.backend_coord(&(x0, v));
+            root.draw(&Text::new(tick(v), (px - base.0 - 8, py - base.1), style.clone()))?;
+        }
+    }
     for (i, c) in fig.curves.iter().enumerate() {
         let col = colour(i);
         let upper = c.points.iter().map(|p| (p.x(), p.summary.band().1.max(y_floor)));
@@ -734,6 +767,13 @@ mod tests {
         let fig = MapOverlay { title: "Overlay".into(), panels: vec![base, route] };
         let w = map_overlay(&dir.path().join("overlay"), &fig).unwrap();
         check_written(&w, fig.size());
+    }
+
+    #[test]
+    fn log_ticks_are_one_two_five_within_range() {
+        assert_eq!(log_ticks(1500.0, 12_000.0), vec![2000.0, 5000.0, 10_000.0]);
+        assert_eq!(log_ticks(0.9, 25.0), vec![1.0, 2.0, 5.0, 10.0, 20.0]);
+        assert!(log_ticks(0.0, 10.0).is_empty());
     }
 
     #[test]

@@ -154,6 +154,13 @@ pub fn report(ctx: &Context, rows: &[ExpRow]) -> Result<(Vec<Written>, String), 
     }
     let _ = writeln!(s);
     let get = |a: &str| res.iter().find(|r| r.agent == a).and_then(|r| r.last);
+    let get_all = |a: &str| res.iter().find(|r| r.agent == a).and_then(|r| r.all);
+    let compare_all = |s: &mut String, a: &str, b: &str| {
+        if let (Some(x), Some(y)) = (get_all(a), get_all(b)) {
+            let sep = if x.separated_from(&y) { "±1 s.e. apart" } else { "±1 s.e. intervals overlap" };
+            let _ = writeln!(s, "- Over all episodes (how fast it learns): {a} {:.1} vs {b} {:.1} steps per episode ({:.2}×; {sep}).", x.mean, y.mean, x.mean / y.mean);
+        }
+    };
     let compare = |s: &mut String, a: &str, b: &str| {
         if let (Some(x), Some(y)) = (get(a), get(b)) {
             let verdict = if x.mean < y.mean {
@@ -182,6 +189,7 @@ pub fn report(ctx: &Context, rows: &[ExpRow]) -> Result<(Vec<Written>, String), 
                  while the agents using primitive actions are not.\"\n"
             );
             compare(&mut s, "options", "primitive");
+            compare_all(&mut s, "options", "primitive");
             for r in &res {
                 let _ = writeln!(s, "- {}: {:.0} % of the last 10 % of episodes reached the goal before the timeout.", r.agent, 100.0 * r.goal_rate_last);
             }
@@ -197,6 +205,8 @@ pub fn report(ctx: &Context, rows: &[ExpRow]) -> Result<(Vec<Written>, String), 
             compare(&mut s, "options", "macros");
             compare(&mut s, "macros", "primitive");
             compare(&mut s, "options", "primitive");
+            compare_all(&mut s, "options", "macros");
+            compare_all(&mut s, "macros", "primitive");
             let ordered = match (get("options"), get("macros"), get("primitive")) {
                 (Some(o), Some(m), Some(p)) => Some(o.mean < m.mean && m.mean < p.mean),
                 _ => None,
