@@ -103,10 +103,10 @@ fn compared<'r>(ctx: &Context, rows: &'r [ExpRow], cond: &str) -> &'r [ExpRow] {
 fn features(ctx: &Context) -> Vec<u16> {
     let mut out = Vec::new();
     for u in ctx.units {
-        if let AgentSpec::HcExperiment { feature, .. } = u.spec {
-            if !out.contains(&feature) {
-                out.push(feature);
-            }
+        if let AgentSpec::HcExperiment { feature, .. } = u.spec
+            && !out.contains(&feature)
+        {
+            out.push(feature);
         }
     }
     out

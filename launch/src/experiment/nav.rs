@@ -220,10 +220,8 @@ pub fn report(ctx: &Context, rows: &[ExpRow]) -> Result<(Vec<Written>, String), 
                 }
                 None => {}
             }
-            if let Some(r) = res.iter().find(|r| r.agent == "options") {
-                if let Some(d) = r.mean_decisions_last {
-                    let _ = writeln!(s, "- Options agent, last 10 %: {d:.1} high-level decisions per episode (the paper: about ten).");
-                }
+            if let Some(d) = res.iter().find(|r| r.agent == "options").and_then(|r| r.mean_decisions_last) {
+                let _ = writeln!(s, "- Options agent, last 10 %: {d:.1} high-level decisions per episode (the paper: about ten).");
             }
             if let Some(t) = &trace {
                 let _ = writeln!(
