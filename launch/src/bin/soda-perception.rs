@@ -8,7 +8,7 @@ use anyhow::{Context as _, Result, bail};
 use soda_launch::ipc::{self, Received, Receiver, Sender, event, signals};
 use soda_launch::spec::PerceptionSpec;
 use soda_launch::worker::{self, Context};
-use soda_perception::{FeatureMap, PerceptionSlot, load_model, save_model};
+use soda_perception::{FeatureMap, PerceptionSlot, save_model};
 use soda_shared::msg::{BEAMS, FeatureFrame, ScanFrame};
 use std::collections::BTreeMap;
 use std::path::PathBuf;
@@ -32,8 +32,8 @@ fn run(cx: &Context) -> Result<()> {
             PerceptionSpec::Train { .. } => PerceptionSlot::train(spec.gng.clone()),
             PerceptionSpec::Serve { model } => {
                 if !loaded.contains_key(model) {
+                    // A network of another dimension is refused here, not at the first scan.
                     let g = soda_perception::load_model_expecting(model, BEAMS)
-                        .or_else(|_| load_model(model))
                         .with_context(|| format!("trial {}", s.trial))?;
                     loaded.insert(model.clone(), FeatureMap::from_gng(&g));
                 }
