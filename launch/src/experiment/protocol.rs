@@ -115,13 +115,16 @@ impl Protocol {
                 curve_window: 5,
                 ..base
             },
+            // Measured: 265 s on the 2-core machine. With the agents of this version no episode of
+            // either agent reached the goal within the 30,000-step timeout (nor with 30 episodes
+            // and 100,000 babbling steps): the effect needs more episodes than a quick run has.
             (Kind::Aces, Scale::Quick) => Protocol {
                 networks: 1,
-                babble_steps: 100_000,
+                babble_steps: 10_000,
                 agents: nav_agents(kind),
                 trials: 3,
-                episodes: 30,
-                curve_window: 2,
+                episodes: 300,
+                curve_window: 10,
                 ..base
             },
             (Kind::Tmaze | Kind::Aces, Scale::Test) => Protocol {
