@@ -13,6 +13,8 @@ pub mod options;
 pub mod sarsa;
 pub mod skill;
 pub mod slot;
+#[cfg(test)]
+mod test_frames;
 
 pub use slot::{AgentError, AgentKind, BabbleKind, SlotAgent};
 pub mod runner;

@@ -329,15 +329,7 @@ mod tests {
 
     /// A frame with the given activations; winner and Top-N follow from them.
     fn frame(acts: &[f32], stall: bool) -> FeatureFrame {
-        let mut f = FeatureFrame { units: acts.len() as u16, stall: stall as u8, ..Default::default() };
-        f.activations[..acts.len()].copy_from_slice(acts);
-        let mut idx: Vec<u16> = (0..acts.len() as u16).collect();
-        idx.sort_by(|&a, &b| acts[b as usize].total_cmp(&acts[a as usize]).then(a.cmp(&b)));
-        let n = idx.len().min(MAX_TOP_N);
-        f.top_n[..n].copy_from_slice(&idx[..n]);
-        f.top_n_len = n as u8;
-        f.winner = idx[0];
-        f
+        FeatureFrame { stall: stall as u8, ..crate::test_frames::from_activations(acts) }
     }
 
     #[test]

@@ -717,15 +717,7 @@ mod tests {
     use super::*;
 
     fn frame(tick: u64, acts: &[f32]) -> FeatureFrame {
-        let mut f = FeatureFrame { tick, run_id: 7, slot: 2, units: acts.len() as u16, ..Default::default() };
-        f.activations[..acts.len()].copy_from_slice(acts);
-        let mut idx: Vec<u16> = (0..acts.len() as u16).collect();
-        idx.sort_by(|&a, &b| acts[b as usize].total_cmp(&acts[a as usize]).then(a.cmp(&b)));
-        let n = idx.len().min(MAX_TOP_N);
-        f.top_n[..n].copy_from_slice(&idx[..n]);
-        f.top_n_len = n as u8;
-        f.winner = idx.first().copied().unwrap_or(NO_UNIT);
-        f
+        FeatureFrame { tick, run_id: 7, slot: 2, ..crate::test_frames::from_activations(acts) }
     }
 
     fn cfg(timeout: u64) -> AgentConfig {
