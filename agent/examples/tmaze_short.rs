@@ -2,8 +2,8 @@
 //! options agents for a few trials each, and print the mean episode length (primitive
 //! steps) of the first and last 10% of episodes.
 //!
-//! `cargo run -p soda-agent --example tmaze_short -- [trials] [episodes] [babble_steps] [seed]`
-//! (defaults 3, 300, 30000, 1). With the paper's optimistic Q₀ = 0 the agents first explore
+//! `cargo run -p soda-agent --example tmaze_short -- [trials] [episodes] [babble_steps] [seed] [agents] [max_units] [hc_max_steps] [macro_min_gain]`
+//! (defaults 3, 300, 30000, 1, `primitive,macros,options`, 100, 0 = no limit, 0). With the paper's optimistic Q₀ = 0 the agents first explore
 //! every ⟨state, option⟩ pair; on the T-maze the learned curves drop after about 200
 //! episodes, so fewer episodes show mostly exploration.
 
@@ -17,22 +17,31 @@ use std::sync::Arc;
 use std::time::Instant;
 
 fn main() {
-    let args: Vec<u64> = std::env::args().skip(1).map(|a| a.parse().expect("numeric arguments")).collect();
+    let mut args: Vec<String> = std::env::args().skip(1).collect();
+    let agents = if args.len() > 4 { args.remove(4) } else { "primitive,macros,options".to_string() };
+    let macro_min_gain: f64 = if args.len() > 6 { args.remove(6).parse().expect("macro_min_gain is a number") } else { 0.0 };
+    let args: Vec<u64> = args.iter().map(|a| a.parse().expect("numeric arguments")).collect();
     let trials = *args.first().unwrap_or(&3);
     let episodes = *args.get(1).unwrap_or(&300) as u32;
     let babble_steps = *args.get(2).unwrap_or(&30_000);
     let seed = *args.get(3).unwrap_or(&1);
+    let max_units = *args.get(4).unwrap_or(&100) as usize;
+    let hc_max_steps = *args.get(5).unwrap_or(&0) as u32;
 
     let map = Arc::new(Map::builtin("tmaze").expect("built-in T-maze"));
     let sim = SimConfig::default();
-    let cfg = AgentConfig::default();
+    let mut cfg = AgentConfig::default();
+    cfg.hc.max_steps = (hc_max_steps > 0).then_some(hc_max_steps);
+    cfg.hc.macro_min_gain = macro_min_gain;
     let t0 = Instant::now();
-    let gng = babble(map.clone(), &sim, &cfg, GngParams::soda_laser(), BabbleKind::Primitive, seed, 1_000, babble_steps)
+    let gng = babble(map.clone(), &sim, &cfg, GngParams { max_units, ..GngParams::soda_laser() }, BabbleKind::Primitive, seed, 1_000, babble_steps)
         .expect("babbling runs");
     println!("babbled {babble_steps} steps: {} units, {:.1} s", gng.units(), t0.elapsed().as_secs_f64());
     let features = FeatureMap::from_gng(&gng);
 
-    for (name, kind) in [("primitive", AgentKind::Primitive), ("macros", AgentKind::Macros), ("options", AgentKind::Options)] {
+    let all = [("primitive", AgentKind::Primitive), ("macros", AgentKind::Macros), ("options", AgentKind::Options)];
+    for name in agents.split(',') {
+        let kind = all.iter().find(|(n, _)| *n == name).unwrap_or_else(|| panic!("unknown agent {name:?}")).1;
         let t0 = Instant::now();
         let slots = (0..trials)
             .map(|t| SlotSpec { trial: t, kind, perception: PerceptionSlot::serve(features.clone()) })
@@ -61,5 +70,8 @@ fn main() {
             total as f64 / decisions as f64,
             t0.elapsed().as_secs_f64()
         );
+        let per_trial: Vec<String> =
+            steps.iter().map(|s| format!("{:.0}", s[n - tenth..].iter().sum::<u64>() as f64 / tenth as f64)).collect();
+        println!("{:>9}  last 10% by trial: {}", "", per_trial.join(" "));
     }
 }

@@ -160,6 +160,8 @@ pub struct HcOption {
     /// The largest `f_i` seen since `start`.
     pub max_feature: f64,
     last: usize,
+    /// Steps since `start` (for `HcConfig::max_steps`).
+    steps: u32,
 }
 
 impl HcOption {
@@ -172,6 +174,7 @@ impl HcOption {
             prev: 0.0,
             max_feature: 0.0,
             last: 0,
+            steps: 0,
         }
     }
     pub fn learner(&self) -> &Sarsa<TopKey> {
@@ -189,6 +192,7 @@ impl Skill<FeatureFrame> for HcOption {
     }
     fn start(&mut self, f: &FeatureFrame, rng: &mut SodaRng) -> Action {
         self.window.clear();
+        self.steps = 0;
         self.prev = feature(f, self.feature);
         self.max_feature = self.prev;
         self.last = self.learner.begin(top_key(f, self.cfg.top_n), rng);
@@ -204,6 +208,12 @@ impl Skill<FeatureFrame> for HcOption {
         let r = hc_pseudo_reward(now, delta, terminal, self.cfg.c_r1, self.cfg.c_r2);
         if terminal {
             self.learner.update(r, 1, Next::Terminal, rng);
+            return None;
+        }
+        self.steps += 1;
+        if self.cfg.max_steps.is_some_and(|m| self.steps >= m) {
+            // Cut off, not terminated: the window says the climb is not over.
+            self.learner.update(r, 1, Next::Truncated(top_key(f, self.cfg.top_n)), rng);
             return None;
         }
         self.last = self.learner.update(r, 1, Next::Continue(top_key(f, self.cfg.top_n)), rng).expect("Continue");
@@ -405,6 +415,44 @@ mod tests {
         // Eq. 5 by hand.
         assert!((hc_pseudo_reward(0.6, 0.1, false, 10.0, 0.001) - 0.999).abs() < 1e-12);
         assert_eq!(hc_pseudo_reward(0.6, 0.1, true, 10.0, 0.001), 0.6);
+    }
+
+    #[test]
+    fn hc_max_steps_cuts_a_climb_off_as_a_truncation() {
+        // f rises by 0.1 a step, so Eq. 4 never fires; the limit of 3 ends the option at the
+        // third step, and the last pair bootstraps from Q₀ of the state it reached instead of
+        // being paid the terminal f.
+        let sarsa = soda_shared::config::SarsaParams { lambda: 0.0, ..HcConfig::default().sarsa };
+        // Unit 0 wins throughout; the runner-up changes each frame, so every frame is a new
+        // Top-4 state (and an untried one bootstraps from Q₀ = 1).
+        let frames: Vec<FeatureFrame> = (0..6)
+            .map(|k| {
+                let mut a = [0.1f32; 6];
+                a[0] = 0.3 + 0.1 * k as f32;
+                a[1 + k % 5] = 0.25;
+                frame(&a, false)
+            })
+            .collect();
+        let mut rng = stream(7, 0, Purpose::Agent);
+        let mut free = HcOption::new(0, &HcConfig { sarsa: sarsa.clone(), ..HcConfig::default() });
+        free.start(&frames[0], &mut rng);
+        assert!(frames[1..].iter().all(|f| free.step(f, &mut rng).is_some()), "no limit: Eq. 4 alone, still climbing");
+
+        let mut hc = HcOption::new(0, &HcConfig { sarsa, max_steps: Some(3), ..HcConfig::default() });
+        hc.start(&frames[0], &mut rng);
+        assert!(hc.step(&frames[1], &mut rng).is_some());
+        assert!(hc.step(&frames[2], &mut rng).is_some());
+        let (s2, a2) = (top_key(&frames[2], 4), hc.last_action());
+        assert!(hc.step(&frames[3], &mut rng).is_none(), "cut off at the third step");
+        let delta = frames[3].activations[0] as f64 - frames[2].activations[0] as f64;
+        let truncated = 1.0 + 0.1 * (10.0 * delta - 0.001 + 0.997 * 1.0 - 1.0);
+        let q = hc.learner().value(&s2, a2);
+        assert!((q - truncated).abs() < 1e-12, "bootstrapped: {q} vs {truncated}");
+        assert!(!hc.learner().in_episode() && hc.learner().traces() == 0, "the option's episode is over");
+        // The count restarts with the option.
+        hc.start(&frames[0], &mut rng);
+        assert!(hc.step(&frames[1], &mut rng).is_some() && hc.step(&frames[2], &mut rng).is_some());
+        assert!(hc.step(&frames[3], &mut rng).is_none());
     }
 
     #[test]

@@ -163,7 +163,12 @@ impl RunConfig {
         if let Some(t) = protocol.timeout_override {
             agent.nav.timeout = t;
         }
-        Self { experiment: kind, scale, seed, map: map.into(), sim, agent, gng: GngParams::soda_laser(), protocol }
+        agent.hc.max_steps = protocol.hc_max_steps;
+        let mut gng = GngParams::soda_laser();
+        if let Some(n) = protocol.max_units {
+            gng.max_units = n;
+        }
+        Self { experiment: kind, scale, seed, map: map.into(), sim, agent, gng, protocol }
     }
 }
 

@@ -137,6 +137,21 @@ pub fn report(ctx: &Context, rows: &[ExpRow]) -> Result<(Vec<Written>, String), 
         p.curve_window,
         p.networks * p.trials,
     );
+    let _ = writeln!(s, "Not fixed by the paper, chosen here:\n");
+    let _ = writeln!(s, "- The networks have at most {} units (the paper does not give its networks' size).", cfg.gng.max_units);
+    match cfg.agent.hc.max_steps {
+        Some(m) => {
+            let _ = writeln!(
+                s,
+                "- A learned HC option is cut off after {m} steps (a truncation for its learner). The paper's only HC \
+                 termination is Eq. 4; without a limit an untrained HC that spins in place (turning changes a feature by \
+                 about 4 × c_stop a step) can hold one navigation decision for a thousand steps.\n"
+            );
+        }
+        None => {
+            let _ = writeln!(s, "- Learned HC options end only by Eq. 4, as in the paper (no step limit).\n");
+        }
+    }
     let _ = writeln!(s, "| agent | trials | steps, first 10 % | steps, last 10 % | steps, all episodes | goals in last 10 % | decisions per episode, last 10 % |");
     let _ = writeln!(s, "|---|---|---|---|---|---|---|");
     for r in &res {

@@ -52,6 +52,12 @@ pub struct Protocol {
     pub curve_window: usize,
     /// Navigation: the step limit of an episode, when the scale shortens the paper's.
     pub timeout_override: Option<u64>,
+    /// The GNG's unit cap, when the scale changes the preset's 100. The paper does not give
+    /// its networks' size.
+    pub max_units: Option<usize>,
+    /// Navigation: `hc.max_steps`, the step limit of a learned HC option (not in the paper;
+    /// see `HcConfig::max_steps`). The TF and HC experiments keep the paper's rule.
+    pub hc_max_steps: Option<u32>,
 }
 
 impl Protocol {
@@ -74,6 +80,12 @@ impl Protocol {
             top_ns: Vec::new(),
             curve_window: 1,
             timeout_override: None,
+            max_units: None,
+            // Measured in-process (T-maze, 35 units, 5 networks × 3 trials × 200 episodes, the
+            // last 10 %): options 1315 steps with a limit of 50, 3162 without (5 of 15 trials
+            // still near the 10,000 timeout, each decision there often a 300–1500-step HC
+            // spinning in place); a limit of 100 left 2 of 15 trials near the timeout.
+            hc_max_steps: if matches!(kind, Kind::Tmaze | Kind::Aces) { Some(50) } else { None },
         };
         match (kind, scale) {
             // §4.2: 2000 episodes from each place, 100 open-loop runs, the last 100 compared.
@@ -102,16 +114,21 @@ impl Protocol {
                 curve_window: 10,
                 ..base
             },
-            // Measured on the 2-core machine (others' builds running): 2 networks × 3 trials ×
-            // 150 episodes took 335 s with 30,000 babbling steps (100 units) and 195 s with
-            // 10,000 (51 units), where macros and options learned visibly more; 9 trials per
-            // agent shrink the error bars, 200 episodes let the curves fall further.
+            // 35 units: measured in-process over 5 networks × 3 trials × 200 episodes (30,000
+            // babbling steps, HC limit 50, the last 10 %): options 1315, macros 5423, primitive
+            // 9159 steps. With 100 units neither abstraction had learned by episode 200 (both
+            // above 9000). With 10,000 babbling steps (about 50 units; the walk from the start
+            // is short) whole networks failed: on 2 of 3, no agent's last 20 episodes averaged
+            // under 7000 steps. Through the pipeline, 4 × 3 × 200 episodes took 270 s and left
+            // macros and primitive only 52 steps clear of overlapping; 300 episodes let the
+            // macros fall further (they were still falling steeply at 200).
             (Kind::Tmaze, Scale::Quick) => Protocol {
-                networks: 3,
-                babble_steps: 10_000,
+                networks: 4,
+                babble_steps: 30_000,
+                max_units: Some(35),
                 agents: nav_agents(kind),
                 trials: 3,
-                episodes: 200,
+                episodes: 300,
                 curve_window: 5,
                 ..base
             },

@@ -136,11 +136,26 @@ pub struct HcConfig {
     /// the paper. Measured (T-maze, seed 1, 200 episodes): with 0 the macro ran 50–180 steps
     /// an episode, with c_stop (0.005) 23–32 steps, at much the same maximum feature.
     pub macro_min_gain: f64,
+    /// Cut a learned HC option off after this many steps (a truncation: its learner
+    /// bootstraps). Not in the paper, whose Eq. 4 is the only termination: `None` (the
+    /// default) is the paper's rule. Why a cap can be needed: turning changes a feature by
+    /// about 0.02 a step (4 × c_stop) on the T-maze, so an untrained HC that spins in place
+    /// never meets Eq. 4 and can run for a thousand steps inside one navigation decision.
+    pub max_steps: Option<u32>,
 }
 
 impl Default for HcConfig {
     fn default() -> Self {
-        Self { sarsa: SarsaParams::hill_climbing(), top_n: 4, c_w: 10, c_stop: 0.005, c_r1: 10.0, c_r2: 0.001, macro_min_gain: 0.0 }
+        Self {
+            sarsa: SarsaParams::hill_climbing(),
+            top_n: 4,
+            c_w: 10,
+            c_stop: 0.005,
+            c_r1: 10.0,
+            c_r2: 0.001,
+            macro_min_gain: 0.0,
+            max_steps: None,
+        }
     }
 }
 
@@ -219,6 +234,9 @@ impl Validate for AgentConfig {
             return Err(Invalid::new("hc.c_w", "is 0", "use a window of at least 1 step (the paper: 10)"));
         }
         positive("hc.c_stop", self.hc.c_stop)?;
+        if self.hc.max_steps == Some(0) {
+            return Err(Invalid::new("hc.max_steps", "is 0", "leave it out (no limit, the paper) or use ≥ 1"));
+        }
         non_negative("hc.c_r1", self.hc.c_r1)?;
         non_negative("hc.c_r2", self.hc.c_r2)?;
         non_negative("hc.macro_min_gain", self.hc.macro_min_gain)?;
