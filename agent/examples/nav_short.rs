@@ -1,8 +1,12 @@
-//! A short T-maze run (§4.4): babble a GNG in-process, then run the primitive, macro and
+//! A short navigation run (§4.4) in-process: babble a GNG, then run the primitive, macro and
 //! options agents for a few trials each, and print the mean episode length (primitive
-//! steps) of the first and last 10% of episodes.
+//! steps) of the first and last 10% of episodes, overall and by trial. For trying a
+//! parameter quickly; `soda experiment` is the real experiment.
 //!
-//! `cargo run -p soda-agent --example tmaze_short -- [trials] [episodes] [babble_steps] [seed] [agents] [max_units] [hc_max_steps] [macro_min_gain]`
+//! With `SODA_MAP=aces` it is the ACES set-up of §4.4: 500 mm/s, 10 m position tiles, a
+//! 30,000-step timeout and babbling over TF options.
+//!
+//! `cargo run -p soda-agent --example nav_short -- [trials] [episodes] [babble_steps] [seed] [agents] [max_units] [hc_max_steps] [macro_min_gain]`
 //! (defaults 3, 300, 30000, 1, `primitive,macros,options`, 100, 0 = no limit, 0). With the paper's optimistic Q₀ = 0 the agents first explore
 //! every ⟨state, option⟩ pair; on the T-maze the learned curves drop after about 200
 //! episodes, so fewer episodes show mostly exploration.
@@ -28,13 +32,21 @@ fn main() {
     let max_units = *args.get(4).unwrap_or(&100) as usize;
     let hc_max_steps = *args.get(5).unwrap_or(&0) as u32;
 
-    let map = Arc::new(Map::builtin("tmaze").expect("built-in T-maze"));
-    let sim = SimConfig::default();
+    let aces = std::env::var("SODA_MAP").is_ok_and(|m| m == "aces");
+    let map = Arc::new(Map::builtin(if aces { "aces" } else { "tmaze" }).expect("built-in map"));
+    let mut sim = SimConfig::default();
     let mut cfg = AgentConfig::default();
     cfg.hc.max_steps = (hc_max_steps > 0).then_some(hc_max_steps);
     cfg.hc.macro_min_gain = macro_min_gain;
+    if aces {
+        sim.forward_speed = 0.5;
+        sim.tile_size = Some(10.0);
+        cfg.nav.timeout = 30_000;
+        cfg.nav.use_tile = true;
+    }
+    let babble_kind = if aces { BabbleKind::TfOptions } else { BabbleKind::Primitive };
     let t0 = Instant::now();
-    let gng = babble(map.clone(), &sim, &cfg, GngParams { max_units, ..GngParams::soda_laser() }, BabbleKind::Primitive, seed, 1_000, babble_steps)
+    let gng = babble(map.clone(), &sim, &cfg, GngParams { max_units, ..GngParams::soda_laser() }, babble_kind, seed, 1_000, babble_steps)
         .expect("babbling runs");
     println!("babbled {babble_steps} steps: {} units, {:.1} s", gng.units(), t0.elapsed().as_secs_f64());
     let features = FeatureMap::from_gng(&gng);
