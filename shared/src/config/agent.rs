@@ -274,5 +274,10 @@ mod tests {
         assert!(c.tf.stall_terminates);
         let err = crate::config::from_toml_str::<AgentConfig>("[babble]\nmin_hold = 5\nmax_hold = 2\n", p).unwrap_err();
         assert!(err.to_string().contains("babble.min_hold"), "{err}");
+        assert_eq!(c.hc.max_steps, None, "the paper's HC has no step limit");
+        let c: AgentConfig = crate::config::from_toml_str("[hc]\nmax_steps = 50\n", p).unwrap();
+        assert_eq!(c.hc.max_steps, Some(50));
+        let err = crate::config::from_toml_str::<AgentConfig>("[hc]\nmax_steps = 0\n", p).unwrap_err();
+        assert!(err.to_string().contains("hc.max_steps"), "{err}");
     }
 }
