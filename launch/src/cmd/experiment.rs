@@ -44,7 +44,18 @@ pub fn run(args: Args) -> Result<()> {
         progress: !args.quiet,
         backend: args.backend,
     };
-    let outcome = experiment::run(&settings)?;
+    let outcome = experiment::run(&settings).map_err(|e| match e {
+        // An interrupted or failed stage keeps every finished row: say how to go on.
+        experiment::ExperimentError::Pipeline { .. } => anyhow::anyhow!(
+            "{e}\nThe finished episodes are kept in {}; continue with: soda experiment {} --scale {} --seed {} --out {} --resume",
+            settings.out.join("episodes.csv").display(),
+            settings.kind,
+            settings.scale.name(),
+            settings.seed,
+            settings.out.display()
+        ),
+        e => e.into(),
+    })?;
     println!("{}", outcome.summary);
     println!("Wrote {} rows, {} figures and summary.md to {}", outcome.rows, outcome.figures.len(), outcome.out.display());
     for w in &outcome.figures {
