@@ -42,7 +42,7 @@ fn world_step_allocates_nothing() {
     let mut scans = vec![ScanFrame::default(); 8];
     let mut cmds = vec![MotorCommand::default(); 8];
     w.observe(&mut scans);
-    let mut fill = |t: u64, cmds: &mut [MotorCommand]| {
+    let fill = |t: u64, cmds: &mut [MotorCommand]| {
         for (k, c) in cmds.iter_mut().enumerate() {
             *c = match (t + k as u64) % 50 {
                 0 => MotorCommand { reset: ResetKind::RandomFree as u8, ..MotorCommand::default() },
