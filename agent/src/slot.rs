@@ -10,7 +10,8 @@
 //! step, rewarded 0 if `in_goal`, else −6 if `stall`, else −1 (§4.4; `NavConfig`). The
 //! episode ends at the goal (terminal: no bootstrap) or after `nav.timeout` steps (not
 //! terminal: bootstrap, §4.4), then the agent commands a `ResetKind::Start` with the next
-//! episode number. After the last episode `done()` is true and every command is idle.
+//! episode number. After the last episode `done()` is true and every command is a
+//! `ResetKind::Halt`: the sim and perception stop working on the slot.
 //!
 //! The navigation state is `⟨stall, compass, winner⟩`, plus the tile when
 //! `NavConfig::use_tile` and the frame has one.
@@ -642,7 +643,7 @@ impl SlotAgent {
     pub fn episode(&self) -> u32 {
         self.episode
     }
-    /// The trial is finished: `act` now only emits idle commands.
+    /// The trial is finished: `act` now only emits [`ResetKind::Halt`] commands.
     pub fn done(&self) -> bool {
         self.done
     }
@@ -659,6 +660,7 @@ impl SlotAgent {
     pub fn act(&mut self, f: &FeatureFrame, pose: &PoseFrame, cmd: &mut MotorCommand) -> Option<EpisodeRecord> {
         *cmd = MotorCommand { run_id: f.run_id, tick: f.tick, slot: f.slot, episode: self.episode, ..MotorCommand::default() };
         if self.done {
+            cmd.reset = ResetKind::Halt as u8;
             return None;
         }
         let st = &mut self.stats;
@@ -701,6 +703,7 @@ impl SlotAgent {
                 self.episode += 1;
                 if self.episode >= self.episodes {
                     self.done = true;
+                    cmd.reset = ResetKind::Halt as u8;
                 } else {
                     cmd.episode = self.episode;
                     cmd.reset = kind as u8;
@@ -727,7 +730,7 @@ mod tests {
     }
 
     #[test]
-    fn episodes_time_out_reset_to_start_and_the_trial_ends_idle() {
+    fn episodes_time_out_reset_to_start_and_the_trial_ends_halted() {
         let sim = SimConfig::default();
         let mut a = SlotAgent::new(AgentKind::Primitive, &cfg(5), &sim, 1, 0, 2);
         let pose = PoseFrame { x: 1.5, y: 2.5, theta: 0.25, ..Default::default() };
@@ -757,9 +760,9 @@ mod tests {
         assert_eq!((c0.reset, c0.episode), (ResetKind::Start as u8, 1));
         let (r1, c1) = records[1];
         assert_eq!((r1.episode, r1.end_tick), (1, 11));
-        assert_eq!((c1.reset, c1.v, c1.omega, c1.episode), (ResetKind::None as u8, 0.0, 0.0, 1), "done: idle");
+        assert_eq!((c1.reset, c1.v, c1.omega, c1.episode), (ResetKind::Halt as u8, 0.0, 0.0, 1), "done: halt");
         a.act(&frame(12, &[0.9, 0.1]), &pose, &mut cmd);
-        assert_eq!((cmd.v, cmd.omega, cmd.reset, cmd.new_decision), (0.0, 0.0, 0, 0));
+        assert_eq!((cmd.v, cmd.omega, cmd.reset, cmd.new_decision), (0.0, 0.0, ResetKind::Halt as u8, 0));
     }
 
     #[test]

@@ -56,6 +56,10 @@ impl PerceptionSlot {
         out.compass = scan.compass;
         out.in_goal = scan.in_goal;
         out.tile = scan.tile;
+        if scan.halted != 0 {
+            // A halted slot (its agent is done): no training, no features; `out` keeps the last.
+            return;
+        }
         match self {
             Self::Train { gng } => {
                 gng.train_one(&scan.ranges);
@@ -132,6 +136,23 @@ mod tests {
             assert_eq!((out.stall, out.compass, out.in_goal), (1, 5, 1));
             assert_eq!(out.tile, s.tile);
         }
+    }
+
+    #[test]
+    fn a_halted_scan_is_neither_learned_nor_featured() {
+        let mut slot = PerceptionSlot::train(GngParams::soda_laser());
+        let mut out = FeatureFrame::default();
+        for t in 0..50 {
+            slot.process(&scan(t, 1.0 + 0.05 * t as f32), &mut out);
+        }
+        let (gng, before) = (slot.gng().unwrap().clone(), out);
+        let mut halted = scan(50, 7.0);
+        halted.halted = 1;
+        slot.process(&halted, &mut out);
+        assert_eq!(slot.gng().unwrap().prototypes(), gng.prototypes(), "no training on a halted scan");
+        assert_eq!(slot.gng().unwrap().units(), gng.units());
+        assert_eq!((out.activations, out.winner, out.top_n), (before.activations, before.winner, before.top_n), "features kept");
+        assert_eq!(out.tick, 50, "the header is this tick's");
     }
 
     #[test]

@@ -50,7 +50,7 @@ pub struct Tile {
 /// The senses of one robot at one tick: sim → perception.
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
-#[type_name("soda::ScanFrame/v1")]
+#[type_name("soda::ScanFrame/v2")]
 pub struct ScanFrame {
     pub run_id: u64,
     pub tick: u64,
@@ -65,7 +65,9 @@ pub struct ScanFrame {
     pub compass: u8,
     /// 1 if the robot is inside a goal region of the map.
     pub in_goal: u8,
-    pub _pad: u8,
+    /// 1 if the slot was halted this tick ([`ResetKind::Halt`]): nothing moved or was sensed,
+    /// `ranges` repeat the last scan, and perception need not look at it.
+    pub halted: u8,
     pub tile: Tile,
     pub _pad2: [u8; 6],
 }
@@ -81,7 +83,7 @@ impl Default for ScanFrame {
             stall: 0,
             compass: 0,
             in_goal: 0,
-            _pad: 0,
+            halted: 0,
             tile: Tile::default(),
             _pad2: [0; 6],
         }
@@ -159,6 +161,11 @@ pub enum ResetKind {
     Pose = 2,
     /// Put the robot at a uniformly random free pose.
     RandomFree = 3,
+    /// The slot's agent is done: leave the robot where it is and do not simulate or sense it
+    /// (no random numbers are drawn; its scan repeats the last one, marked `halted`). A
+    /// pipeline steps every slot in lockstep until the last is done, so this keeps finished
+    /// trials from costing ticks.
+    Halt = 4,
 }
 
 impl ResetKind {
@@ -168,6 +175,7 @@ impl ResetKind {
             1 => Some(Self::Start),
             2 => Some(Self::Pose),
             3 => Some(Self::RandomFree),
+            4 => Some(Self::Halt),
             _ => None,
         }
     }
@@ -176,7 +184,7 @@ impl ResetKind {
 /// One motor command for one slot: agent → sim.
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
-#[type_name("soda::MotorCommand/v1")]
+#[type_name("soda::MotorCommand/v2")]
 pub struct MotorCommand {
     pub run_id: u64,
     /// The tick of the feature frame this command answers.
@@ -362,7 +370,7 @@ mod tests {
 
     #[test]
     fn reset_and_mode_codes_round_trip() {
-        for k in [ResetKind::None, ResetKind::Start, ResetKind::Pose, ResetKind::RandomFree] {
+        for k in [ResetKind::None, ResetKind::Start, ResetKind::Pose, ResetKind::RandomFree, ResetKind::Halt] {
             assert_eq!(ResetKind::from_u8(k as u8), Some(k));
         }
         assert_eq!(ResetKind::from_u8(9), None);

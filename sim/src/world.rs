@@ -149,10 +149,28 @@ impl World {
         }
         self.tick += 1;
         for k in 0..n {
+            if commands[k].reset_kind() == Some(ResetKind::Halt) {
+                self.halt(k, &commands[k], &mut scans[k]);
+                continue;
+            }
             self.apply(k, &commands[k]);
             self.scan(k, &mut scans[k]);
         }
         Ok(())
+    }
+
+    /// [`ResetKind::Halt`]: nothing moves, nothing is sensed, no random number is drawn; the
+    /// frame keeps its last readings and gets this tick's header and `halted = 1`.
+    fn halt(&mut self, k: usize, c: &MotorCommand, out: &mut ScanFrame) {
+        let slot = &mut self.slots[k];
+        slot.stall = false;
+        slot.episode = c.episode;
+        out.run_id = self.run_id;
+        out.tick = self.tick;
+        out.slot = k as u32;
+        out.episode = slot.episode;
+        out.stall = 0;
+        out.halted = 1;
     }
 
     fn apply(&mut self, k: usize, c: &MotorCommand) {
@@ -182,6 +200,8 @@ impl World {
                 }
             }
             ResetKind::RandomFree => slot.pose = map.random_free_pose(&mut slot.reset, radius),
+            // `try_step` hands halted slots to `halt`.
+            ResetKind::Halt => {}
         }
         slot.episode = c.episode;
     }
@@ -199,6 +219,7 @@ impl World {
         out.compass = compass_sector(pose.theta);
         out.in_goal = self.map.in_goal(pose.x, pose.y) as u8;
         out.tile = self.tile_of(pose);
+        out.halted = 0;
     }
 
     /// The position tile: `⌊(x − min_x)/size⌋`, `⌊(y − min_y)/size⌋`.

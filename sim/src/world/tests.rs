@@ -237,6 +237,37 @@ fn slots_are_independent_and_keyed_by_trial() {
 }
 
 #[test]
+fn a_halted_slot_stands_still_unsensed_and_leaves_the_others_alone() {
+    // Slot 1 (trial 3) halts from tick 40 on; slot 0 (trial 5) must run exactly as alone.
+    let (alone, p_alone) = run(&[5], 100);
+    let map = Arc::new(Map::builtin("aces").unwrap());
+    let mut w = World::new(map, &SimConfig::default(), 3, 11, &[5, 3]).unwrap();
+    let mut s = scans(2);
+    w.observe(&mut s);
+    let mut at_halt = None;
+    for t in 0..100 {
+        let mut c = command_script(t, &[5, 3]);
+        if t >= 40 {
+            c[1] = MotorCommand { reset: ResetKind::Halt as u8, episode: 7, ..MotorCommand::default() };
+        }
+        if t == 40 {
+            at_halt = Some((w.pose(1), s[1]));
+        }
+        w.step(&c, &mut s);
+        assert_eq!(s[0], alone[t as usize + 1][0], "tick {t}: slot 0 is unaffected");
+        if t >= 40 {
+            let (pose, last) = at_halt.unwrap();
+            assert_eq!(w.pose(1), pose, "tick {t}: a halted robot does not move");
+            assert_eq!(s[1].ranges, last.ranges, "tick {t}: no new readings");
+            assert_eq!((s[1].halted, s[1].tick, s[1].episode, s[1].stall), (1, t + 1, 7, 0));
+        } else {
+            assert_eq!(s[1].halted, 0);
+        }
+    }
+    assert_eq!(w.pose(0), p_alone[0]);
+}
+
+#[test]
 fn bad_batches_and_configs_are_refused() {
     let map = square();
     assert!(matches!(World::new(map.clone(), &quiet(), 1, 1, &[]), Err(SimError::NoSlots)));
