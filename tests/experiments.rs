@@ -18,6 +18,7 @@ fn settings(kind: Kind, out: &Path, pipelines: usize, resume: bool) -> Settings 
         command_line: vec!["test".into()],
         progress: false,
         backend: Backend::Pipeline,
+        sets: vec![],
     }
 }
 

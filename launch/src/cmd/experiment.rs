@@ -29,6 +29,11 @@ pub struct Args {
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
+    /// Change one config field before the run: a dotted path as manifest.json shows it under
+    /// `config`, and a TOML value (e.g. `--set agent.hc.max_steps=100 --set protocol.episodes=500`;
+    /// `none` clears an optional field). Repeatable; recorded in the manifest.
+    #[arg(long = "set", value_name = "PATH=VALUE")]
+    pub set: Vec<String>,
 }
 
 pub fn run(args: Args) -> Result<()> {
@@ -43,15 +48,17 @@ pub fn run(args: Args) -> Result<()> {
         command_line: std::env::args().collect(),
         progress: !args.quiet,
         backend: args.backend,
+        sets: args.set,
     };
     let outcome = experiment::run(&settings).map_err(|e| match e {
         // An interrupted or failed stage keeps every finished row: say how to go on.
         experiment::ExperimentError::Pipeline { .. } => anyhow::anyhow!(
-            "{e}\nThe finished episodes are kept in {}; continue with: soda experiment {} --scale {} --seed {} --out {} --resume",
+            "{e}\nThe finished episodes are kept in {}; continue with: soda experiment {} --scale {} --seed {}{} --out {} --resume",
             settings.out.join("episodes.csv").display(),
             settings.kind,
             settings.scale.name(),
             settings.seed,
+            settings.sets.iter().map(|s| format!(" --set {s}")).collect::<String>(),
             settings.out.display()
         ),
         e => e.into(),

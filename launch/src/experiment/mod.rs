@@ -20,6 +20,7 @@
 
 mod hc;
 mod nav;
+pub mod overrides;
 pub mod protocol;
 pub mod rows;
 mod tf;
@@ -119,6 +120,8 @@ pub struct Settings {
     /// Show a progress bar.
     pub progress: bool,
     pub backend: Backend,
+    /// `PATH=VALUE` changes to the scale's configuration ([`overrides`]), in order.
+    pub sets: Vec<String>,
 }
 
 /// How stages run.
@@ -222,7 +225,7 @@ pub struct Outcome {
 /// Runs an experiment into `settings.out` (or resumes it) and writes its report.
 pub fn run(settings: &Settings) -> Result<Outcome, ExperimentError> {
     let started = Instant::now();
-    let config = RunConfig::new(settings.kind, settings.scale, settings.seed);
+    let config = overrides::apply(RunConfig::new(settings.kind, settings.scale, settings.seed), &settings.sets)?;
     let out = settings.out.as_path();
     std::fs::create_dir_all(out).map_err(io_err(out))?;
     let manifest_path = out.join(MANIFEST);
@@ -269,7 +272,7 @@ pub fn run(settings: &Settings) -> Result<Outcome, ExperimentError> {
     let wall_seconds = started.elapsed().as_secs_f64();
     let summary = format!(
         "{body}\n---\nSeed {}, scale `{}`, {} rows in `{EPISODES}`; this invocation took {:.0} s of wall time{}.\n\
-         Repeat with: `soda experiment {} --scale {} --seed {}`.\n",
+         Repeat with: `soda experiment {} --scale {} --seed {}{}`.\n",
         config.seed,
         config.scale.name(),
         rows.len(),
@@ -277,7 +280,8 @@ pub fn run(settings: &Settings) -> Result<Outcome, ExperimentError> {
         if settings.resume { " (resumed)" } else { "" },
         config.experiment,
         config.scale.name(),
-        config.seed
+        config.seed,
+        settings.sets.iter().map(|s| format!(" --set {s}")).collect::<String>()
     );
     let path = out.join(SUMMARY);
     std::fs::write(&path, &summary).map_err(io_err(&path))?;
@@ -691,6 +695,7 @@ mod tests {
             command_line: vec![],
             progress: false,
             backend: Backend::InProcess,
+            sets: vec![],
         }
     }
 
@@ -713,6 +718,23 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn set_changes_the_run_and_is_recorded_and_checked_on_resume() {
+        let dir = tempfile::tempdir().unwrap();
+        let out = dir.path().join("tmaze");
+        let sets = vec!["protocol.episodes=2".to_owned(), "agent.hc.max_steps=7".to_owned()];
+        let o = run(&Settings { sets: sets.clone(), ..settings(Kind::Tmaze, &out) }).unwrap();
+        let m = read_manifest(&out.join(MANIFEST)).unwrap();
+        assert_eq!((m.config.protocol.episodes, m.config.agent.hc.max_steps), (2, Some(7)));
+        assert!(m.units.iter().all(|u| u.episodes == 2));
+        assert_eq!(o.rows as u32, 2 * m.units.len() as u32);
+        assert!(o.summary.contains("--set protocol.episodes=2 --set agent.hc.max_steps=7"), "the repeat line has the --set flags");
+        // Resuming without the same --set is refused, naming the difference.
+        let e = run(&Settings { resume: true, ..settings(Kind::Tmaze, &out) }).unwrap_err().to_string();
+        assert!(e.contains("differs"), "{e}");
+        run(&Settings { resume: true, sets, ..settings(Kind::Tmaze, &out) }).unwrap();
     }
 
     #[test]
