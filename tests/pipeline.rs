@@ -105,6 +105,30 @@ fn babble(dir: &std::path::Path, steps: u64, extra: &[&str]) -> (Launcher, std::
     (Launcher(child), dir.join("g.gng.run"))
 }
 
+/// Starts `soda train` of 2 primitive trials over 100,000 episodes: a run that lasts until
+/// the test stops it.
+fn endless_train(model: &std::path::Path, out: &std::path::Path, pipelines: &str, stderr: Stdio) -> Launcher {
+    let child = Command::new(soda())
+        .args(["train", "--quiet", "--agent", "primitive", "--trials", "2", "--pipelines", pipelines, "--episodes", "100000"])
+        .arg("--gng")
+        .arg(model)
+        .arg("--out")
+        .arg(out)
+        .stderr(stderr)
+        .spawn()
+        .unwrap();
+    Launcher(child)
+}
+
+/// Waits (at most 60 s) until `csv` holds `n` rows; returns the rows it holds then.
+fn wait_rows(csv: &std::path::Path, n: usize) -> Vec<EpisodeRecord> {
+    let t0 = Instant::now();
+    while read_rows::<EpisodeRecord>(csv).map(|r| r.len()).unwrap_or(0) < n && t0.elapsed() < Duration::from_secs(60) {
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    read_rows::<EpisodeRecord>(csv).unwrap_or_default()
+}
+
 fn ctl(run: soda_shared::names::RunId, req: &[&str]) {
     let s = Command::new(soda()).arg("ctl").arg(run.to_string()).args(req).status().unwrap();
     assert!(s.success(), "soda ctl {req:?} failed");
@@ -193,38 +217,11 @@ fn killing_any_worker_stops_the_run_and_leaves_nothing() {
     let model = small_gng(dir.path(), 3000);
     for victim in soda_launch::run::WORKERS {
         let out = dir.path().join(format!("run-{victim}"));
-        let mut launcher = Launcher(
-            Command::new(soda())
-                .args([
-                    "train",
-                    "--quiet",
-                    "--map",
-                    "tmaze",
-                    "--agent",
-                    "primitive",
-                    "--trials",
-                    "2",
-                    "--pipelines",
-                    "1",
-                ])
-                .args(["--episodes", "100000", "--gng"])
-                .arg(&model)
-                .arg("--out")
-                .arg(&out)
-                .stderr(Stdio::piped())
-                .spawn()
-                .unwrap(),
-        );
+        let mut launcher = endless_train(&model, &out, "1", Stdio::piped());
         let run = wait_run_id(&out);
         // Let some episodes finish (primitive agents time out after 10,000 steps).
         let csv = out.join(EPISODES_FILE);
-        let t0 = Instant::now();
-        while read_rows::<EpisodeRecord>(&csv).map(|r| r.len()).unwrap_or(0) < 2
-            && t0.elapsed() < Duration::from_secs(60)
-        {
-            std::thread::sleep(Duration::from_millis(20));
-        }
-        let before = read_rows::<EpisodeRecord>(&csv).unwrap();
+        let before = wait_rows(&csv, 2);
         assert!(before.len() >= 2, "no episodes finished before the kill");
         let workers = children_of(launcher.id());
         let (pid, _) = *workers
@@ -263,34 +260,10 @@ fn sigterm_to_the_launcher_stops_the_run_cleanly() {
     let dir = tempfile::tempdir().unwrap();
     let model = small_gng(dir.path(), 3000);
     let out = dir.path().join("run");
-    let mut launcher = Launcher(
-        Command::new(soda())
-            .args([
-                "train",
-                "--quiet",
-                "--agent",
-                "primitive",
-                "--trials",
-                "2",
-                "--pipelines",
-                "2",
-                "--episodes",
-                "100000",
-                "--gng",
-            ])
-            .arg(&model)
-            .arg("--out")
-            .arg(&out)
-            .stderr(Stdio::piped())
-            .spawn()
-            .unwrap(),
-    );
+    let mut launcher = endless_train(&model, &out, "2", Stdio::piped());
     let run = wait_run_id(&out);
     let csv = out.join(EPISODES_FILE);
-    let t0 = Instant::now();
-    while read_rows::<EpisodeRecord>(&csv).map(|r| r.len()).unwrap_or(0) < 1 && t0.elapsed() < Duration::from_secs(60) {
-        std::thread::sleep(Duration::from_millis(20));
-    }
+    wait_rows(&csv, 1);
     let workers = children_of(launcher.id());
     assert_eq!(workers.len(), 6, "{workers:?}");
     // SAFETY: signalling our own child.
@@ -312,23 +285,10 @@ fn a_new_run_removes_what_a_dead_run_left_behind() {
     let dir = tempfile::tempdir().unwrap();
     let model = small_gng(dir.path(), 3000);
     let out = dir.path().join("dead");
-    let mut launcher = Launcher(
-        Command::new(soda())
-            .args(["train", "--quiet", "--agent", "primitive", "--trials", "2", "--pipelines", "2", "--episodes", "100000"])
-            .arg("--gng")
-            .arg(&model)
-            .arg("--out")
-            .arg(&out)
-            .stderr(Stdio::null())
-            .spawn()
-            .unwrap(),
-    );
+    let mut launcher = endless_train(&model, &out, "2", Stdio::null());
     let dead = wait_run_id(&out);
     let csv = out.join(EPISODES_FILE);
-    let t0 = Instant::now();
-    while read_rows::<EpisodeRecord>(&csv).map(|r| r.len()).unwrap_or(0) < 1 && t0.elapsed() < Duration::from_secs(60) {
-        std::thread::sleep(Duration::from_millis(20));
-    }
+    wait_rows(&csv, 1);
     // Everything dies at once, nothing cleans: freeze the launcher, kill all.
     let workers = children_of(launcher.id());
     // SAFETY: signalling our own child and its children.

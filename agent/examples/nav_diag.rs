@@ -12,6 +12,22 @@ use soda_sim::{Map, World};
 use std::collections::BTreeMap;
 use std::sync::Arc;
 
+/// The decision in flight.
+#[derive(Default)]
+struct Decision {
+    /// Its `MotorCommand::action`: `i + 4·j` for an option.
+    label: u16,
+    /// Where it started: x, y (m), θ (rad).
+    start: [f64; 3],
+    steps: u64,
+    /// Steps on which its prototype j won.
+    j_won: u64,
+    sum_v: f64,
+    sum_omega: f64,
+    /// Steps of a pure A⁰ command (no forward or no turn): the HC phase or a turning TF.
+    pure: u64,
+}
+
 fn main() {
     let a: Vec<String> = std::env::args().skip(1).collect();
     let num = |i: usize, d: u64| a.get(i).map_or(d, |s| s.parse().expect("number"));
@@ -42,11 +58,9 @@ fn main() {
     let watch = episodes.saturating_sub(10);
     let mut grid = [[0u64; 10]; 6];
     let mut durations: BTreeMap<u16, (u64, u64)> = BTreeMap::new(); // label → (decisions, steps)
-    let mut cur: Option<u16> = None;
     let mut winners: BTreeMap<u16, u64> = BTreeMap::new();
     let mut stalls = 0u64;
-    // The decision in flight: label, start pose, steps, steps with j winning, Σ|v|, Σ|ω|, pure-A⁰ steps.
-    let mut long: Option<(u16, [f64; 3], u64, u64, f64, f64, u64)> = None;
+    let mut decision: Option<Decision> = None;
     loop {
         perception.process(&scans[0], &mut feats[0]);
         if let Some(r) = agent.act(&feats[0], &poses[0], &mut cmds[0]) {
@@ -70,27 +84,24 @@ fn main() {
             *winners.entry(feats[0].winner).or_default() += 1;
             stalls += feats[0].stall as u64;
             if cmds[0].new_decision != 0 {
-                if let Some((l, p0, n, nj, sv, sw, pure)) = long.take() {
-                    if n >= 300 {
-                        println!(
-                            "  long decision {l} (i {} j {}): {n} steps from ({:.2}, {:.2}, {:.0}°) to ({:.2}, {:.2}, {:.0}°); j won {nj}; mean |v| {:.3} |ω| {:.3}; pure A⁰ {pure}",
-                            l % 4, l / 4, p0[0], p0[1], p0[2].to_degrees(), poses[0].x, poses[0].y, poses[0].theta.to_degrees(), sv / n as f64, sw / n as f64
-                        );
-                    }
+                if let Some(d) = decision.take().filter(|d| d.steps >= 300) {
+                    let (l, n, p0) = (d.label, d.steps, d.start);
+                    println!(
+                        "  long decision {l} (i {} j {}): {n} steps from ({:.2}, {:.2}, {:.0}°) to ({:.2}, {:.2}, {:.0}°); j won {}; mean |v| {:.3} |ω| {:.3}; pure A⁰ {}",
+                        l % 4, l / 4, p0[0], p0[1], p0[2].to_degrees(), poses[0].x, poses[0].y, poses[0].theta.to_degrees(),
+                        d.j_won, d.sum_v / n as f64, d.sum_omega / n as f64, d.pure
+                    );
                 }
-                long = Some((cmds[0].action, [poses[0].x, poses[0].y, poses[0].theta], 0, 0, 0.0, 0.0, 0));
-                cur = Some(cmds[0].action);
+                decision = Some(Decision { label: cmds[0].action, start: [poses[0].x, poses[0].y, poses[0].theta], ..Decision::default() });
                 durations.entry(cmds[0].action).or_default().0 += 1;
             }
-            if let Some(l) = cur {
-                durations.entry(l).or_default().1 += 1;
-            }
-            if let Some(d) = long.as_mut() {
-                d.2 += 1;
-                d.3 += (feats[0].winner == d.0 / 4) as u64;
-                d.4 += cmds[0].v.abs() as f64;
-                d.5 += cmds[0].omega.abs() as f64;
-                d.6 += (cmds[0].v == 0.0 || cmds[0].omega == 0.0) as u64;
+            if let Some(d) = decision.as_mut() {
+                durations.entry(d.label).or_default().1 += 1;
+                d.steps += 1;
+                d.j_won += (feats[0].winner == d.label / 4) as u64;
+                d.sum_v += cmds[0].v.abs() as f64;
+                d.sum_omega += cmds[0].omega.abs() as f64;
+                d.pure += (cmds[0].v == 0.0 || cmds[0].omega == 0.0) as u64;
             }
         }
         world.step(&cmds, &mut scans);

@@ -165,12 +165,18 @@ impl World {
         let slot = &mut self.slots[k];
         slot.stall = false;
         slot.episode = c.episode;
+        self.header(k, out);
+        out.halted = 1;
+    }
+
+    /// This tick's header and the slot's episode and stall bit.
+    fn header(&self, k: usize, out: &mut ScanFrame) {
+        let slot = &self.slots[k];
         out.run_id = self.run_id;
         out.tick = self.tick;
         out.slot = k as u32;
         out.episode = slot.episode;
-        out.stall = 0;
-        out.halted = 1;
+        out.stall = slot.stall as u8;
     }
 
     fn apply(&mut self, k: usize, c: &MotorCommand) {
@@ -211,11 +217,7 @@ impl World {
         self.laser.cast(&self.map, pose, &mut self.scratch, &mut self.ranges);
         let slot = &mut self.slots[k];
         self.laser.add_noise(&self.ranges, &mut slot.laser, &mut out.ranges);
-        out.run_id = self.run_id;
-        out.tick = self.tick;
-        out.slot = k as u32;
-        out.episode = slot.episode;
-        out.stall = slot.stall as u8;
+        self.header(k, out);
         out.compass = compass_sector(pose.theta);
         out.in_goal = self.map.in_goal(pose.x, pose.y) as u8;
         out.tile = self.tile_of(pose);

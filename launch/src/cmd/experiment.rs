@@ -58,7 +58,7 @@ pub fn run(args: Args) -> Result<()> {
             settings.kind,
             settings.scale.name(),
             settings.seed,
-            settings.sets.iter().map(|s| format!(" --set {s}")).collect::<String>(),
+            settings.set_flags(),
             settings.out.display()
         ),
         e => e.into(),

@@ -124,6 +124,13 @@ pub struct Settings {
     pub sets: Vec<String>,
 }
 
+impl Settings {
+    /// The `--set` flags, each with a leading space, for a command line that repeats the run.
+    pub fn set_flags(&self) -> String {
+        self.sets.iter().map(|s| format!(" --set {s}")).collect()
+    }
+}
+
 /// How stages run.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum Backend {
@@ -281,7 +288,7 @@ pub fn run(settings: &Settings) -> Result<Outcome, ExperimentError> {
         config.experiment,
         config.scale.name(),
         config.seed,
-        settings.sets.iter().map(|s| format!(" --set {s}")).collect::<String>()
+        settings.set_flags()
     );
     let path = out.join(SUMMARY);
     std::fs::write(&path, &summary).map_err(io_err(&path))?;
