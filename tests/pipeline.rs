@@ -40,7 +40,7 @@ fn babbling_through_the_pipeline_gives_the_in_process_network() {
     let run = wait_run_id(&out);
     let map = std::sync::Arc::new(soda_sim::Map::open("tmaze").unwrap());
     for k in 0..2u64 {
-        let reference = soda_agent::runner::babble(
+        let reference = soda_runner::babble(
             map.clone(),
             &soda_shared::config::SimConfig::default(),
             &soda_shared::config::AgentConfig::default(),

@@ -6,7 +6,6 @@
 //! - [`skill`]: the option interface ([`skill::Skill`]) and the SMDP policy over options.
 //! - [`options`]: TF and HC options (§3.3–3.4) and the hard-coded macros they replace.
 //! - [`slot`]: [`SlotAgent`], one robot's agent (navigation, babbling, experiments).
-//! - [`runner`]: the in-process runner chaining sim, perception and agents.
 
 pub mod actions;
 pub mod options;
@@ -17,4 +16,3 @@ pub mod slot;
 mod test_frames;
 
 pub use slot::{AgentError, AgentKind, BabbleKind, SlotAgent};
-pub mod runner;

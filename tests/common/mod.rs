@@ -17,7 +17,7 @@ pub fn soda() -> &'static str {
 pub fn small_gng(dir: &Path, steps: u64) -> PathBuf {
     let map = Arc::new(soda_sim::Map::open("tmaze").unwrap());
     let params = GngParams { max_units: 20, ..GngParams::soda_laser() };
-    let g = soda_agent::runner::babble(
+    let g = soda_runner::babble(
         map,
         &SimConfig::default(),
         &AgentConfig::default(),
@@ -88,7 +88,7 @@ pub fn in_process(spec: &RunSpec) -> Vec<soda_shared::msg::EpisodeRecord> {
         .map(|s| {
             let PerceptionSpec::Serve { model } = &s.perception else { panic!("serve only") };
             let g = soda_perception::load_model(model).unwrap();
-            soda_agent::runner::SlotSpec {
+            soda_runner::SlotSpec {
                 trial: s.trial,
                 kind: s.agent.kind().unwrap(),
                 perception: soda_perception::PerceptionSlot::serve(soda_perception::FeatureMap::from_gng(&g)),
@@ -96,7 +96,7 @@ pub fn in_process(spec: &RunSpec) -> Vec<soda_shared::msg::EpisodeRecord> {
         })
         .collect();
     let mut out = Vec::new();
-    soda_agent::runner::run(map, &spec.sim, &spec.agent, 1, spec.seed, specs, spec.episodes, |r| out.push(*r)).unwrap();
+    soda_runner::run(map, &spec.sim, &spec.agent, 1, spec.seed, specs, spec.episodes, |r| out.push(*r)).unwrap();
     out
 }
 

@@ -117,14 +117,14 @@ fn in_process(spec: &RunSpec, model: &Path) -> Result<(u64, Duration)> {
                 s.spawn(move || {
                     let slots = p
                         .iter()
-                        .map(|x| soda_agent::runner::SlotSpec {
+                        .map(|x| soda_runner::SlotSpec {
                             trial: x.trial,
                             kind: soda_agent::AgentKind::Primitive,
                             perception: soda_perception::PerceptionSlot::serve(fm.clone()),
                         })
                         .collect();
                     let mut n = 0u64;
-                    soda_agent::runner::run(map, &spec.sim, &spec.agent, 1, spec.seed, slots, 1, |r| n += r.steps)
+                    soda_runner::run(map, &spec.sim, &spec.agent, 1, spec.seed, slots, 1, |r| n += r.steps)
                         .map(|_| n)
                 })
             })
@@ -230,7 +230,7 @@ pub fn run(a: Args) -> Result<()> {
     std::fs::create_dir_all(&dir)?;
     eprintln!("babbling a network in-process (20,000 steps) ...");
     let map = Arc::new(soda_sim::Map::open("tmaze")?);
-    let g = soda_agent::runner::babble(
+    let g = soda_runner::babble(
         map,
         &SimConfig::default(),
         &AgentConfig::default(),

@@ -403,10 +403,10 @@ fn run_stage(
     }
 }
 
-/// The in-process reference (`soda_agent::runner`), bit-identical to the pipeline by contract:
+/// The in-process reference (`soda_runner::run`), bit-identical to the pipeline by contract:
 /// every pipeline's slots run in one thread each, records are handed on as they come.
 fn in_process(spec: &RunSpec, mut on_record: impl FnMut(&EpisodeRecord)) -> Result<(), String> {
-    use soda_agent::runner;
+    use soda_runner as runner;
     let map = Arc::new(soda_sim::Map::open(&spec.map).map_err(|e| e.to_string())?);
     let (tx, rx) = std::sync::mpsc::channel::<EpisodeRecord>();
     std::thread::scope(|scope| {

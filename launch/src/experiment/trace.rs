@@ -3,7 +3,7 @@
 //!
 //! The pipeline's agent keeps its learned tables in its own process, so the trace comes from a
 //! replay: the unit's whole trial is run again in this process with the same library calls in
-//! the order of `soda_agent::runner` (observe; then per tick perceive, act, step), keyed by the
+//! the order of `soda_runner::run` (observe; then per tick perceive, act, step), keyed by the
 //! same trial id and seed. Results are bit-identical by contract, and the replay checks it:
 //! every episode record it produces is compared with the pipeline's rows of that unit.
 

@@ -11,7 +11,7 @@
 //! every ⟨state, option⟩ pair; on the T-maze the learned curves drop after about 200
 //! episodes, so fewer episodes show mostly exploration.
 
-use soda_agent::runner::{SlotSpec, babble, run};
+use soda_runner::{SlotSpec, babble, run};
 use soda_agent::{AgentKind, BabbleKind};
 use soda_perception::{FeatureMap, PerceptionSlot};
 use soda_shared::config::{AgentConfig, GngParams, SimConfig};

@@ -5,7 +5,7 @@
 //! `cargo run -p soda-agent --example option_experiments -- [episodes] [babble_steps] [seed]`
 //! (defaults 400, 30000, 1).
 
-use soda_agent::runner::{SlotSpec, babble, run};
+use soda_runner::{SlotSpec, babble, run};
 use soda_agent::{AgentKind, BabbleKind};
 use soda_perception::{FeatureMap, PerceptionSlot};
 use soda_shared::config::{AgentConfig, GngParams, SimConfig};

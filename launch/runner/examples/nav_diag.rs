@@ -3,7 +3,7 @@
 //!
 //! `cargo run -p soda-agent --example nav_diag -- [babble_steps] [max_units] [seed] [trial] [episodes] [agent] [hc_max_steps]`
 
-use soda_agent::runner::babble;
+use soda_runner::babble;
 use soda_agent::{AgentKind, BabbleKind, SlotAgent};
 use soda_perception::{FeatureMap, PerceptionSlot};
 use soda_shared::config::{AgentConfig, GngParams, SimConfig};

@@ -15,7 +15,7 @@
 //!
 //! Same inputs, same seed: the same records in the same order, bit for bit.
 
-use crate::slot::{AgentError, AgentKind, BabbleKind, SlotAgent};
+use soda_agent::{AgentError, AgentKind, BabbleKind, SlotAgent};
 use soda_perception::{Gng, PerceptionSlot};
 use soda_shared::config::{AgentConfig, GngParams, SimConfig};
 use soda_shared::msg::{EpisodeRecord, FeatureFrame, MotorCommand, PoseFrame, ScanFrame};

@@ -1,6 +1,6 @@
 //! Short in-process runs on the T-maze with a GNG babbled in-process.
 
-use soda_agent::runner::{SlotSpec, babble, run};
+use soda_runner::{SlotSpec, babble, run};
 use soda_agent::{AgentKind, BabbleKind};
 use soda_perception::{FeatureMap, PerceptionSlot};
 use soda_shared::config::{AgentConfig, GngParams, SimConfig};
