@@ -8,8 +8,10 @@
 
 pub mod config;
 pub mod error;
+pub mod kind;
 pub mod msg;
 pub mod names;
 pub mod seed;
 
 pub use error::{ConfigError, LockstepError};
+pub use kind::NavAgent;
