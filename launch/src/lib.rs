@@ -3,15 +3,10 @@
 //! Only this crate knows about processes and shared memory; the libraries it drives
 //! (`soda-sim`, `soda-perception`, `soda-agent`) are pure and deterministic.
 
-pub mod cleanup;
-pub mod clock;
 pub mod cmd;
 pub mod draw;
 pub mod experiment;
-pub mod ipc;
 pub mod plot;
-pub mod registry;
-pub mod run;
 pub mod stats;
-pub mod worker;
 pub use soda_runner::{results, spec};
+pub use soda_pipeline::{cleanup, clock, ipc, registry, run, worker};

@@ -1,7 +1,7 @@
 //! What the three worker binaries share: arguments, logging and tracing, exit codes, and
 //! the lockstep checks of each received batch.
 
-use crate::spec::RunSpec;
+use soda_runner::spec::RunSpec;
 use soda_shared::LockstepError;
 use soda_shared::msg::BatchHeader;
 use soda_shared::names::{PipelineNames, RunId};

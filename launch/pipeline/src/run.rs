@@ -7,8 +7,8 @@
 //! workers, and stops them all when one fails or a signal arrives.
 
 use crate::ipc::{self, Ipc, Receiver, signals};
-use crate::results::CsvWriter;
-use crate::spec::{ClockStart, EPISODES_FILE, RunSpec, SPEC_FILE};
+use soda_runner::results::CsvWriter;
+use soda_runner::spec::{ClockStart, EPISODES_FILE, RunSpec, SPEC_FILE};
 use crate::{cleanup, clock, registry};
 use anyhow::{Context, Result, anyhow, bail};
 use iceoryx2::port::publisher::Publisher;

@@ -1,0 +1,17 @@
+//! The pipeline: one run's processes over iceoryx2 shared memory, kept in lockstep.
+//!
+//! - [`ipc`]: typed batch senders and receivers, events, the error classes of iceoryx2.
+//! - [`clock`]: the clock service that grants ticks (headless, paced, paused, stepped).
+//! - [`run`]: the launcher: starts three workers per pipeline, supervises, collects episodes.
+//! - [`worker`]: what the worker binaries share (arguments, logs, lockstep checks).
+//! - [`registry`], [`cleanup`]: the live runs on this machine, and what dead ones left behind.
+//!
+//! What runs in the processes is `soda-runner`'s business: the same libraries in the same
+//! order, so a pipeline run and an in-process run give the same bytes (`ARCHITECTURE.md`).
+
+pub mod cleanup;
+pub mod clock;
+pub mod ipc;
+pub mod registry;
+pub mod run;
+pub mod worker;
