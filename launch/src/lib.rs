@@ -4,9 +4,6 @@
 //! (`soda-sim`, `soda-perception`, `soda-agent`) are pure and deterministic.
 
 pub mod cmd;
-pub mod draw;
-pub mod experiment;
-pub mod plot;
-pub mod stats;
 pub use soda_runner::{results, spec};
 pub use soda_pipeline::{cleanup, clock, ipc, registry, run, worker};
+pub use soda_experiments::{draw, experiment, plot, stats};

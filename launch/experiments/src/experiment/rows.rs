@@ -1,7 +1,7 @@
 //! One row of an experiment's `episodes.csv`: an [`EpisodeRecord`] with the experiment's
 //! labels (which agent, which condition, which network, which trial).
 
-use crate::results::Row;
+use soda_runner::results::Row;
 use soda_shared::msg::{EpisodeRecord, Outcome};
 
 /// One finished episode of one experiment unit.
@@ -120,7 +120,7 @@ impl Row for ExpRow {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::results::{CsvWriter, read_rows};
+    use soda_runner::results::{CsvWriter, read_rows};
 
     #[test]
     fn rows_round_trip_bit_for_bit() {

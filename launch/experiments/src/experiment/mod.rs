@@ -2,7 +2,7 @@
 //! `tmaze`, `aces`.
 //!
 //! An experiment runs in stages, each through the multi-process pipeline
-//! ([`crate::run::run_pipeline`]):
+//! ([`soda_pipeline::run::run_pipeline`]):
 //!
 //! 1. **babbling** trains the experiment's G networks (one slot each), saved in `gng/`;
 //! 2. **units**: every trial of every agent and condition is one *unit*, one pipeline slot with
@@ -27,8 +27,8 @@ mod tf;
 pub mod trace;
 
 use crate::plot::{PlotError, Written};
-use crate::results::{CsvWriter, ResultsError, read_rows};
-use crate::spec::{AgentSpec, ClockStart, PerceptionSpec, RunSpec, SlotSpec, SpecError};
+use soda_runner::results::{CsvWriter, ResultsError, read_rows};
+use soda_runner::spec::{AgentSpec, ClockStart, PerceptionSpec, RunSpec, SlotSpec, SpecError};
 pub use protocol::{Protocol, Scale};
 use rows::ExpRow;
 use serde::{Deserialize, Serialize};
@@ -398,7 +398,7 @@ fn run_stage(
     };
     let failed = |message: String| ExperimentError::Pipeline { stage: stage.into(), folder: folder.clone(), message };
     match settings.backend {
-        Backend::Pipeline => crate::run::run_pipeline(&spec, on_record).map(|_| ()).map_err(|e| failed(format!("{e:#}"))),
+        Backend::Pipeline => soda_pipeline::run::run_pipeline(&spec, on_record).map(|_| ()).map_err(|e| failed(format!("{e:#}"))),
         Backend::InProcess => in_process(&spec, on_record).map_err(failed),
     }
 }

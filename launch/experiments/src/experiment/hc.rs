@@ -12,7 +12,7 @@ use super::rows::ExpRow;
 use super::tf::open_map;
 use super::{Context, ExperimentError, Kind, RunConfig, Unit, rows_by_unit};
 use crate::plot::{self, BarChart, BarPanel, BarSeries, PolarPrototypes, Prototype, Written};
-use crate::spec::AgentSpec;
+use soda_runner::spec::AgentSpec;
 use crate::stats::{Summary, summarize};
 use soda_shared::msg::BEAMS;
 use soda_sim::Pose2;

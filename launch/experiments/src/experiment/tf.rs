@@ -4,7 +4,7 @@
 use super::rows::ExpRow;
 use super::{Context, ExperimentError, Kind, RunConfig, Unit, rows_by_unit};
 use crate::plot::{self, BarChart, BarPanel, BarSeries, MapOverlay, MapPanel, PointSet, Written};
-use crate::spec::AgentSpec;
+use soda_runner::spec::AgentSpec;
 use crate::stats::{Summary, pairwise_distance_summary, summarize};
 use soda_sim::Map;
 use std::fmt::Write as _;

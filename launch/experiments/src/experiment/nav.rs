@@ -6,7 +6,7 @@
 use super::rows::ExpRow;
 use super::{Context, ExperimentError, Kind, RunConfig, Unit, rows_by_unit};
 use crate::plot::{self, Curve, LearningCurves, Written};
-use crate::spec::AgentSpec;
+use soda_runner::spec::AgentSpec;
 use crate::stats::{Summary, learning_curve, summarize, tail_summary};
 use std::fmt::Write as _;
 use std::path::PathBuf;
