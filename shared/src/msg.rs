@@ -291,17 +291,62 @@ pub struct ClockState {
     pub rtf: f32,
 }
 
+/// What a [`ClockControl`] request asks of the clock.
+#[repr(u8)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ClockOp {
+    /// Grant nothing more until resumed or stepped.
+    Pause = 0,
+    /// Grant again, headless or paced as before the pause.
+    Resume = 1,
+    /// Grant `arg` more ticks, then pause.
+    Step = 2,
+    /// Pace at 10 Hz × `rtf` (`rtf` ≤ 0: headless).
+    Rtf = 3,
+    /// End the run: workers drain and exit.
+    Stop = 4,
+}
+
+impl TryFrom<u8> for ClockOp {
+    /// The code that names no operation.
+    type Error = u8;
+    fn try_from(v: u8) -> Result<Self, u8> {
+        Ok(match v {
+            0 => Self::Pause,
+            1 => Self::Resume,
+            2 => Self::Step,
+            3 => Self::Rtf,
+            4 => Self::Stop,
+            other => return Err(other),
+        })
+    }
+}
+
 /// A request to the clock (`soda ctl`).
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
 #[type_name("soda::ClockControl/v1")]
 pub struct ClockControl {
     pub run_id: u64,
-    /// 0 pause, 1 resume, 2 step `arg` ticks, 3 set rtf to `rtf` (≤ 0: headless), 4 stop.
+    /// A [`ClockOp`] as `u8`; read it with [`ClockControl::op`].
     pub op: u8,
     pub _pad: [u8; 3],
+    /// The real-time factor of [`ClockOp::Rtf`].
     pub rtf: f32,
+    /// The tick count of [`ClockOp::Step`].
     pub arg: u64,
+}
+
+impl ClockControl {
+    /// A request of `op` to run `run_id`'s clock.
+    pub fn new(run_id: u64, op: ClockOp, arg: u64, rtf: f32) -> Self {
+        Self { run_id, op: op as u8, _pad: [0; 3], rtf, arg }
+    }
+
+    /// The operation asked for; `Err(code)` for a code no [`ClockOp`] has.
+    pub fn op(&self) -> Result<ClockOp, u8> {
+        ClockOp::try_from(self.op)
+    }
 }
 
 /// How an episode ended.
@@ -374,6 +419,10 @@ mod tests {
             assert_eq!(ResetKind::from_u8(k as u8), Some(k));
         }
         assert_eq!(ResetKind::from_u8(9), None);
+        for op in [ClockOp::Pause, ClockOp::Resume, ClockOp::Step, ClockOp::Rtf, ClockOp::Stop] {
+            assert_eq!(ClockControl::new(1, op, 0, 0.0).op(), Ok(op));
+        }
+        assert_eq!(ClockOp::try_from(5), Err(5));
         for m in [ClockMode::Headless, ClockMode::Paced, ClockMode::Paused, ClockMode::Stopped] {
             assert_eq!(ClockMode::from_u8(m as u8), Some(m));
         }

@@ -80,23 +80,11 @@ pub fn train_spec(
 
 /// The records of the same trials from the in-process runner, in one world of all slots.
 pub fn in_process(spec: &RunSpec) -> Vec<soda_shared::msg::EpisodeRecord> {
-    let map = Arc::new(soda_sim::Map::open(&spec.map).unwrap());
     let mut slots: Vec<_> = spec.slots().map(|(_, _, s)| s.clone()).collect();
     slots.sort_by_key(|s| s.trial);
-    let specs = slots
-        .iter()
-        .map(|s| {
-            let PerceptionSpec::Serve { model } = &s.perception else { panic!("serve only") };
-            let g = soda_perception::load_model(model).unwrap();
-            soda_runner::SlotSpec {
-                trial: s.trial,
-                kind: s.agent.kind().unwrap(),
-                perception: soda_perception::PerceptionSlot::serve(soda_perception::FeatureMap::from_gng(&g)),
-            }
-        })
-        .collect();
+    let one_world = RunSpec { run_id: 1, pipelines: vec![slots], ..spec.clone() };
     let mut out = Vec::new();
-    soda_runner::run(map, &spec.sim, &spec.agent, 1, spec.seed, specs, spec.episodes, |r| out.push(*r)).unwrap();
+    soda_runner::run_spec(&one_world, |r| out.push(*r)).unwrap();
     out
 }
 

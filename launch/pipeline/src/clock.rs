@@ -17,17 +17,8 @@
 //! Paced timing: after a mode or rate change at tick `a` (time `t_a`), tick `k ≥ a` may go at
 //! `t_a + (k − a + 1) · Δ`, `Δ = tick_seconds / rtf`: each tick lasts one period, the first too.
 
-use soda_shared::msg::{ClockControl, ClockMode, ClockState};
+use soda_shared::msg::{ClockControl, ClockMode, ClockOp, ClockState};
 use std::time::{Duration, Instant};
-
-/// `ClockControl::op` codes.
-pub mod op {
-    pub const PAUSE: u8 = 0;
-    pub const RESUME: u8 = 1;
-    pub const STEP: u8 = 2;
-    pub const RTF: u8 = 3;
-    pub const STOP: u8 = 4;
-}
 
 /// What the sim may do with the tick it wants to publish next.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -97,23 +88,25 @@ impl Clock {
         if c.run_id != self.run_id || self.mode == ClockMode::Stopped {
             return false;
         }
-        match c.op {
-            op::PAUSE => {
+        let Ok(op) = c.op() else {
+            return false;
+        };
+        match op {
+            ClockOp::Pause => {
                 self.mode = ClockMode::Paused;
                 self.steps_left = 0;
             }
-            op::RESUME => {
+            ClockOp::Resume => {
                 self.mode = self.running_mode;
                 self.steps_left = 0;
                 self.anchor = Some((self.tick, now));
             }
-            op::STEP => {
+            ClockOp::Step => {
                 self.mode = ClockMode::Paused;
                 self.steps_left = self.steps_left.saturating_add(c.arg);
             }
-            op::RTF => self.set_running(c.rtf, now),
-            op::STOP => self.mode = ClockMode::Stopped,
-            _ => return false,
+            ClockOp::Rtf => self.set_running(c.rtf, now),
+            ClockOp::Stop => self.mode = ClockMode::Stopped,
         }
         true
     }
@@ -164,11 +157,6 @@ impl Clock {
             rtf: if self.running_mode == ClockMode::Paced { self.rtf } else { 0.0 },
         }
     }
-}
-
-/// A request, as `soda ctl` and the launcher build them.
-pub fn control(run_id: u64, op: u8, arg: u64, rtf: f32) -> ClockControl {
-    ClockControl { run_id, op, _pad: [0; 3], rtf, arg }
 }
 
 /// The clock's ports, hosted by the sim process of a pipeline: it reads `ClockControl`
@@ -289,7 +277,7 @@ mod tests {
         let t0 = Instant::now();
         let mut c = Clock::new(9, 0.1);
         assert_eq!(c.grant(t0), Grant::Control);
-        assert!(c.apply(&control(9, op::STEP, 3, 0.0), t0));
+        assert!(c.apply(&ClockControl::new(9, ClockOp::Step, 3, 0.0), t0));
         let mut went = 0;
         while c.grant(t0) == Grant::Go {
             c.published();
@@ -305,7 +293,7 @@ mod tests {
     fn requests_of_another_run_are_ignored() {
         let t0 = Instant::now();
         let mut c = Clock::new(9, 0.1);
-        assert!(!c.apply(&control(8, op::RESUME, 0, 0.0), t0));
+        assert!(!c.apply(&ClockControl::new(8, ClockOp::Resume, 0, 0.0), t0));
         assert_eq!(c.grant(t0), Grant::Control);
     }
 
@@ -313,25 +301,25 @@ mod tests {
     fn headless_goes_and_pause_holds() {
         let t0 = Instant::now();
         let mut c = Clock::new(1, 0.1);
-        c.apply(&control(1, op::RESUME, 0, 0.0), t0);
+        c.apply(&ClockControl::new(1, ClockOp::Resume, 0, 0.0), t0);
         assert_eq!(c.grant(t0), Grant::Go);
         assert_eq!(c.state().granted, u64::MAX);
-        c.apply(&control(1, op::PAUSE, 0, 0.0), t0);
+        c.apply(&ClockControl::new(1, ClockOp::Pause, 0, 0.0), t0);
         assert_eq!(c.grant(t0), Grant::Control);
-        c.apply(&control(1, op::STOP, 0, 0.0), t0);
+        c.apply(&ClockControl::new(1, ClockOp::Stop, 0, 0.0), t0);
         assert_eq!(c.grant(t0), Grant::Stop);
         // Nothing restarts a stopped clock.
-        assert!(!c.apply(&control(1, op::RESUME, 0, 0.0), t0));
+        assert!(!c.apply(&ClockControl::new(1, ClockOp::Resume, 0, 0.0), t0));
     }
 
     #[test]
     fn paced_ticks_last_one_period_each() {
         let t0 = Instant::now();
         let mut c = Clock::new(1, 0.1);
-        c.apply(&control(1, op::RTF, 0, 2.0), t0);
+        c.apply(&ClockControl::new(1, ClockOp::Rtf, 0, 2.0), t0);
         // Still paused: setting the rate does not start the run.
         assert_eq!(c.grant(t0), Grant::Control);
-        c.apply(&control(1, op::RESUME, 0, 0.0), t0);
+        c.apply(&ClockControl::new(1, ClockOp::Resume, 0, 0.0), t0);
         // rtf 2: a period of 50 ms, the first tick included.
         assert_eq!(c.grant(t0), Grant::At(t0 + ms(50)));
         assert_eq!(c.grant(t0 + ms(50)), Grant::Go);
@@ -349,10 +337,10 @@ mod tests {
     fn rtf_zero_means_headless() {
         let t0 = Instant::now();
         let mut c = Clock::new(1, 0.1);
-        c.apply(&control(1, op::RESUME, 0, 0.0), t0);
-        c.apply(&control(1, op::RTF, 0, 1.0), t0);
+        c.apply(&ClockControl::new(1, ClockOp::Resume, 0, 0.0), t0);
+        c.apply(&ClockControl::new(1, ClockOp::Rtf, 0, 1.0), t0);
         assert_eq!(c.mode(), ClockMode::Paced);
-        c.apply(&control(1, op::RTF, 0, 0.0), t0);
+        c.apply(&ClockControl::new(1, ClockOp::Rtf, 0, 0.0), t0);
         assert_eq!(c.mode(), ClockMode::Headless);
     }
 }

@@ -9,11 +9,11 @@
 use crate::ipc::{self, Ipc, Receiver, signals};
 use soda_runner::results::CsvWriter;
 use soda_runner::spec::{ClockStart, EPISODES_FILE, RunSpec, SPEC_FILE};
-use crate::{cleanup, clock, registry};
+use crate::{cleanup, registry};
 use anyhow::{Context, Result, anyhow, bail};
 use iceoryx2::port::publisher::Publisher;
 use iceoryx2::prelude::*;
-use soda_shared::msg::{ClockControl, EpisodeRecord, FeatureFrame, MotorCommand, PoseFrame, ScanFrame};
+use soda_shared::msg::{ClockControl, ClockOp, EpisodeRecord, FeatureFrame, MotorCommand, PoseFrame, ScanFrame};
 use soda_shared::names::{PipelineNames, RunId};
 use std::io::{Read, Seek, SeekFrom};
 use std::path::{Path, PathBuf};
@@ -315,10 +315,10 @@ fn supervise(
     for e in ends {
         let id = spec.run_id;
         match spec.clock {
-            ClockStart::Headless => e.send(clock::control(id, clock::op::RESUME, 0, 0.0))?,
+            ClockStart::Headless => e.send(ClockControl::new(id, ClockOp::Resume, 0, 0.0))?,
             ClockStart::Paced { rtf } => {
-                e.send(clock::control(id, clock::op::RTF, 0, rtf))?;
-                e.send(clock::control(id, clock::op::RESUME, 0, 0.0))?;
+                e.send(ClockControl::new(id, ClockOp::Rtf, 0, rtf))?;
+                e.send(ClockControl::new(id, ClockOp::Resume, 0, 0.0))?;
             }
             ClockStart::Paused => {}
         }
@@ -353,7 +353,7 @@ fn supervise(
         if quit.load(Ordering::Relaxed) && !stopping {
             stopping = true;
             for e in ends {
-                let _ = e.send(clock::control(spec.run_id, clock::op::STOP, 0, 0.0));
+                let _ = e.send(ClockControl::new(spec.run_id, ClockOp::Stop, 0, 0.0));
             }
         }
         // Sleep on the first pipeline's episode events; others are drained on every wake-up.

@@ -6,7 +6,7 @@
 //! With `SODA_MAP=aces` it is the ACES set-up of §4.4: 500 mm/s, 10 m position tiles, a
 //! 30,000-step timeout and babbling over TF options.
 //!
-//! `cargo run -p soda-agent --example nav_short -- [trials] [episodes] [babble_steps] [seed] [agents] [max_units] [hc_max_steps] [macro_min_gain]`
+//! `cargo run -p soda-runner --example nav_short -- [trials] [episodes] [babble_steps] [seed] [agents] [max_units] [hc_max_steps] [macro_min_gain]`
 //! (defaults 3, 300, 30000, 1, `primitive,macros,options`, 100, 0 = no limit, 0). With the paper's optimistic Q₀ = 0 the agents first explore
 //! every ⟨state, option⟩ pair; on the T-maze the learned curves drop after about 200
 //! episodes, so fewer episodes show mostly exploration.

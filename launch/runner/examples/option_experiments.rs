@@ -2,7 +2,7 @@
 //! in-process, then learned options against the macros. Prints mean steps per block of
 //! episodes (TF: and the spread of end points; HC: and the mean maximum feature).
 //!
-//! `cargo run -p soda-agent --example option_experiments -- [episodes] [babble_steps] [seed]`
+//! `cargo run -p soda-runner --example option_experiments -- [episodes] [babble_steps] [seed]`
 //! (defaults 400, 30000, 1).
 
 use soda_runner::{SlotSpec, babble, run};

@@ -1,19 +1,22 @@
-//! The in-process runner: sim, perception and agent chained in one process.
+//! The one tick loop: sim, perception and agents chained in one process.
 //!
 //! It is the reference the multi-process pipeline is checked against, so the order of
-//! operations is fixed:
+//! operations is fixed (`ARCHITECTURE.md`, "The tick"):
 //!
 //! ```text
 //! world.observe(scans); world.write_poses(poses)                       (tick 0)
 //! loop {
 //!     for each slot k: perception[k].process(scan[k]) → feat[k];
 //!                      agent[k].act(feat[k], pose[k]) → cmd[k] (+ record)
+//!     watch the tick
 //!     if every agent is done: break
 //!     world.step(cmds, scans); world.write_poses(poses)
 //! }
 //! ```
 //!
-//! Same inputs, same seed: the same records in the same order, bit for bit.
+//! Same inputs, same seed: the same records in the same order, bit for bit. Everything that
+//! steps slots in one process (the in-process runner, the route replay, the diagnostics, the
+//! bench) goes through [`Slots::run`]; what differs is only what watches it ([`Watch`]).
 
 use soda_agent::{AgentError, AgentKind, BabbleKind, SlotAgent};
 use soda_perception::{Gng, PerceptionSlot};
@@ -27,10 +30,18 @@ use std::sync::Arc;
 pub enum RunError {
     #[error(transparent)]
     Sim(#[from] SimError),
+    #[error(transparent)]
+    Map(#[from] soda_sim::MapError),
     #[error("slot {slot}: {source}")]
     Agent { slot: usize, source: AgentError },
-    #[error("run: {slots} slots but {perception} perception slots; fix: give one perception slot per trial")]
-    Slots { slots: usize, perception: usize },
+    #[error(transparent)]
+    Model(#[from] soda_perception::ModelError),
+    #[error(transparent)]
+    Spec(#[from] crate::spec::SpecError),
+    #[error("slot {slot} was to train a network but holds none; fix: give it `PerceptionSpec::Train`")]
+    Untrained { slot: usize },
+    #[error("an in-process pipeline thread panicked")]
+    Panicked,
 }
 
 /// One slot of a run: which trial, what its agent does, what its perception does.
@@ -39,6 +50,111 @@ pub struct SlotSpec {
     pub trial: u64,
     pub kind: AgentKind,
     pub perception: PerceptionSlot,
+}
+
+/// One tick as every agent has just acted on it: what a [`Watch`] may look at.
+pub struct TickState<'a> {
+    /// The tick just acted on (its scans, features and poses; the commands answer them).
+    pub tick: u64,
+    pub scans: &'a [ScanFrame],
+    pub features: &'a [FeatureFrame],
+    pub commands: &'a [MotorCommand],
+    pub poses: &'a [PoseFrame],
+    pub agents: &'a [SlotAgent],
+}
+
+/// What watches a run: every finished episode (in slot order within a tick), and every tick
+/// once all agents have acted.
+pub trait Watch {
+    fn record(&mut self, _rec: &EpisodeRecord) {}
+    fn tick(&mut self, _state: &TickState<'_>) {}
+}
+
+/// A closure over records as a [`Watch`] that ignores ticks.
+pub struct Records<F>(pub F);
+
+impl<F: FnMut(&EpisodeRecord)> Watch for Records<F> {
+    fn record(&mut self, rec: &EpisodeRecord) {
+        (self.0)(rec)
+    }
+}
+
+/// A world and its slots, with the buffers of one tick: everything [`Slots::run`] steps.
+pub struct Slots {
+    world: World,
+    perception: Vec<PerceptionSlot>,
+    agents: Vec<SlotAgent>,
+    scans: Vec<ScanFrame>,
+    features: Vec<FeatureFrame>,
+    commands: Vec<MotorCommand>,
+    poses: Vec<PoseFrame>,
+}
+
+impl Slots {
+    /// Builds the world and the agents of `slots`; each trial runs `episodes` episodes.
+    #[allow(clippy::too_many_arguments)]
+    pub fn new(
+        map: Arc<Map>,
+        sim: &SimConfig,
+        agent: &AgentConfig,
+        run_id: u64,
+        run_seed: u64,
+        slots: Vec<SlotSpec>,
+        episodes: u32,
+    ) -> Result<Self, RunError> {
+        let trials: Vec<u64> = slots.iter().map(|s| s.trial).collect();
+        let world = World::new(map, sim, run_id, run_seed, &trials)?;
+        let mut agents = Vec::with_capacity(slots.len());
+        let mut perception = Vec::with_capacity(slots.len());
+        for (k, s) in slots.into_iter().enumerate() {
+            let a = SlotAgent::try_new(s.kind, agent, sim, run_seed, s.trial, episodes)
+                .map_err(|source| RunError::Agent { slot: k, source })?;
+            agents.push(a);
+            perception.push(s.perception);
+        }
+        let n = agents.len();
+        Ok(Self {
+            world,
+            perception,
+            agents,
+            scans: vec![ScanFrame::default(); n],
+            features: vec![FeatureFrame::default(); n],
+            commands: vec![MotorCommand::default(); n],
+            poses: vec![PoseFrame::default(); n],
+        })
+    }
+
+    /// Steps every slot until every agent is done; returns the last tick stepped.
+    pub fn run(&mut self, watch: &mut impl Watch) -> u64 {
+        let Self { world, perception, agents, scans, features, commands, poses } = self;
+        world.observe(scans);
+        world.write_poses(poses);
+        loop {
+            for k in 0..agents.len() {
+                perception[k].process(&scans[k], &mut features[k]);
+                if let Some(rec) = agents[k].act(&features[k], &poses[k], &mut commands[k]) {
+                    watch.record(&rec);
+                }
+            }
+            watch.tick(&TickState { tick: world.tick(), scans, features, commands, poses, agents });
+            if agents.iter().all(SlotAgent::done) {
+                break;
+            }
+            world.step(commands, scans);
+            world.write_poses(poses);
+        }
+        world.tick()
+    }
+
+    /// The perception slots (a training slot holds its network).
+    pub fn perception(&self) -> &[PerceptionSlot] {
+        &self.perception
+    }
+
+    /// The agents (their learned tables, their episode counters).
+    pub fn agents(&self) -> &[SlotAgent] {
+        &self.agents
+    }
 }
 
 /// How a run ended.
@@ -50,8 +166,8 @@ pub struct RunEnd {
     pub ticks: u64,
 }
 
-/// Runs every slot for `episodes` episodes, calling `on_record` with each finished episode
-/// (in slot order within a tick), until every agent is done.
+/// Runs every slot for `episodes` episodes in one world, handing each finished episode to
+/// `on_record`, until every agent is done.
 #[allow(clippy::too_many_arguments)]
 pub fn run(
     map: Arc<Map>,
@@ -61,40 +177,11 @@ pub fn run(
     run_seed: u64,
     slots: Vec<SlotSpec>,
     episodes: u32,
-    mut on_record: impl FnMut(&EpisodeRecord),
+    on_record: impl FnMut(&EpisodeRecord),
 ) -> Result<RunEnd, RunError> {
-    let trials: Vec<u64> = slots.iter().map(|s| s.trial).collect();
-    let mut world = World::new(map, sim, run_id, run_seed, &trials)?;
-    let mut agents = Vec::with_capacity(slots.len());
-    let mut perception = Vec::with_capacity(slots.len());
-    for (k, s) in slots.into_iter().enumerate() {
-        agents.push(
-            SlotAgent::try_new(s.kind, agent, sim, run_seed, s.trial, episodes).map_err(|source| RunError::Agent { slot: k, source })?,
-        );
-        perception.push(s.perception);
-    }
-    let n = agents.len();
-    let mut scans = vec![ScanFrame::default(); n];
-    let mut feats = vec![FeatureFrame::default(); n];
-    let mut cmds = vec![MotorCommand::default(); n];
-    let mut poses = vec![PoseFrame::default(); n];
-
-    world.observe(&mut scans);
-    world.write_poses(&mut poses);
-    loop {
-        for k in 0..n {
-            perception[k].process(&scans[k], &mut feats[k]);
-            if let Some(rec) = agents[k].act(&feats[k], &poses[k], &mut cmds[k]) {
-                on_record(&rec);
-            }
-        }
-        if agents.iter().all(SlotAgent::done) {
-            break;
-        }
-        world.step(&cmds, &mut scans);
-        world.write_poses(&mut poses);
-    }
-    Ok(RunEnd { perception, ticks: world.tick() })
+    let mut s = Slots::new(map, sim, agent, run_id, run_seed, slots, episodes)?;
+    let ticks = s.run(&mut Records(on_record));
+    Ok(RunEnd { perception: s.perception, ticks })
 }
 
 /// Babbles one robot for `steps` primitive steps (`steps + 1` scans, the first at the start
@@ -117,6 +204,5 @@ pub fn babble(
     cfg.nav.timeout = steps.max(1);
     let spec = SlotSpec { trial, kind: AgentKind::Babble(kind), perception: PerceptionSlot::train(gng) };
     let end = run(map, sim, &cfg, 0, run_seed, vec![spec], 1, |_| {})?;
-    let slot = end.perception.into_iter().next().expect("one slot");
-    Ok(slot.gng().expect("a training slot keeps its network").clone())
+    end.perception.into_iter().next().and_then(|p| p.gng().cloned()).ok_or(RunError::Untrained { slot: 0 })
 }

@@ -103,35 +103,11 @@ fn through_pipeline(spec: &RunSpec) -> Result<(u64, Duration)> {
 }
 
 /// Trial-steps per second of the in-process runner: one thread per pipeline of the spec.
-fn in_process(spec: &RunSpec, model: &Path) -> Result<(u64, Duration)> {
-    let map = Arc::new(soda_sim::Map::open(&spec.map)?);
-    let fm = soda_perception::FeatureMap::from_gng(&soda_perception::load_model(model)?);
+fn in_process(spec: &RunSpec) -> Result<(u64, Duration)> {
     let t0 = Instant::now();
-    let steps: Vec<u64> = std::thread::scope(|s| {
-        let handles: Vec<_> = spec
-            .pipelines
-            .iter()
-            .map(|p| {
-                let map = map.clone();
-                let fm = fm.clone();
-                s.spawn(move || {
-                    let slots = p
-                        .iter()
-                        .map(|x| soda_runner::SlotSpec {
-                            trial: x.trial,
-                            kind: soda_agent::AgentKind::Primitive,
-                            perception: soda_perception::PerceptionSlot::serve(fm.clone()),
-                        })
-                        .collect();
-                    let mut n = 0u64;
-                    soda_runner::run(map, &spec.sim, &spec.agent, 1, spec.seed, slots, 1, |r| n += r.steps)
-                        .map(|_| n)
-                })
-            })
-            .collect();
-        handles.into_iter().map(|h| h.join().expect("runner thread").map_err(|e| anyhow!("{e}"))).collect::<Result<_>>()
-    })?;
-    Ok((steps.iter().sum(), t0.elapsed()))
+    let mut steps = 0u64;
+    soda_runner::run_spec(spec, |r| steps += r.steps)?;
+    Ok((steps, t0.elapsed()))
 }
 
 fn ring_names(run: RunId) -> PipelineNames {
@@ -256,7 +232,7 @@ pub fn run(a: Args) -> Result<()> {
     let batched = steps as f64 / t.as_secs_f64();
 
     eprintln!("in-process runner, the same trials on {} threads ...", a.pipelines);
-    let (steps, t) = in_process(&batched_spec, &model)?;
+    let (steps, t) = in_process(&batched_spec)?;
     let inproc = steps as f64 / t.as_secs_f64();
 
     eprintln!("bare three-process ring, {} rounds ...", a.rounds);

@@ -1,10 +1,9 @@
 //! `soda ctl RUN pause|resume|step N|rtf X|stop` and `soda runs`.
 
-use crate::clock::{self, op};
 use crate::ipc;
 use crate::registry;
 use anyhow::{Result, anyhow, bail};
-use soda_shared::msg::{ClockControl, ClockMode, ClockState};
+use soda_shared::msg::{ClockControl, ClockMode, ClockOp, ClockState};
 use soda_shared::names::{PipelineNames, RunId};
 use std::time::{Duration, Instant};
 
@@ -23,13 +22,13 @@ pub struct RunsArgs {}
 fn parse_request(run_id: u64, req: &[String]) -> Result<ClockControl> {
     let arg = |what: &str| req.get(1).ok_or_else(|| anyhow!("`{}` needs {what}", req[0]));
     Ok(match req[0].as_str() {
-        "pause" => clock::control(run_id, op::PAUSE, 0, 0.0),
-        "resume" => clock::control(run_id, op::RESUME, 0, 0.0),
-        "stop" => clock::control(run_id, op::STOP, 0, 0.0),
+        "pause" => ClockControl::new(run_id, ClockOp::Pause, 0, 0.0),
+        "resume" => ClockControl::new(run_id, ClockOp::Resume, 0, 0.0),
+        "stop" => ClockControl::new(run_id, ClockOp::Stop, 0, 0.0),
         "step" => {
             let n: u64 =
                 arg("a number of ticks")?.parse().map_err(|_| anyhow!("step N: N must be a whole number of ticks"))?;
-            clock::control(run_id, op::STEP, n, 0.0)
+            ClockControl::new(run_id, ClockOp::Step, n, 0.0)
         }
         "rtf" => {
             let x: f32 =
@@ -37,7 +36,7 @@ fn parse_request(run_id: u64, req: &[String]) -> Result<ClockControl> {
             if !x.is_finite() || x < 0.0 {
                 bail!("rtf X: X must be 0 (headless) or positive");
             }
-            clock::control(run_id, op::RTF, 0, x)
+            ClockControl::new(run_id, ClockOp::Rtf, 0, x)
         }
         other => bail!("unknown request `{other}`: use pause, resume, step N, rtf X or stop"),
     })
@@ -46,15 +45,15 @@ fn parse_request(run_id: u64, req: &[String]) -> Result<ClockControl> {
 /// True once a clock state shows that request `c` took effect (`before`: the state before).
 fn reflects(c: &ClockControl, before: &ClockState, now: &ClockState) -> bool {
     let mode = ClockMode::from_u8(now.mode);
-    match c.op {
-        op::PAUSE => mode == Some(ClockMode::Paused),
-        op::RESUME => mode != Some(ClockMode::Paused),
-        op::STEP => {
+    match c.op() {
+        Ok(ClockOp::Pause) => mode == Some(ClockMode::Paused),
+        Ok(ClockOp::Resume) => mode != Some(ClockMode::Paused),
+        Ok(ClockOp::Step) => {
             now.granted >= before.granted.saturating_add(c.arg).min(before.tick + c.arg)
                 || now.tick >= before.tick + c.arg
         }
-        op::RTF => (c.rtf <= 0.0 && now.rtf == 0.0) || now.rtf == c.rtf,
-        op::STOP => mode == Some(ClockMode::Stopped),
+        Ok(ClockOp::Rtf) => (c.rtf <= 0.0 && now.rtf == 0.0) || now.rtf == c.rtf,
+        Ok(ClockOp::Stop) => mode == Some(ClockMode::Stopped),
         _ => true,
     }
 }
@@ -208,9 +207,9 @@ mod tests {
     #[test]
     fn requests_parse_and_bad_ones_say_why() {
         assert_eq!(parse_request(1, &req("step 5")).unwrap().arg, 5);
-        assert_eq!(parse_request(1, &req("step 5")).unwrap().op, op::STEP);
+        assert_eq!(parse_request(1, &req("step 5")).unwrap().op(), Ok(ClockOp::Step));
         assert_eq!(parse_request(1, &req("rtf 2.5")).unwrap().rtf, 2.5);
-        assert_eq!(parse_request(1, &req("pause")).unwrap().op, op::PAUSE);
+        assert_eq!(parse_request(1, &req("pause")).unwrap().op(), Ok(ClockOp::Pause));
         assert!(parse_request(1, &req("step")).unwrap_err().to_string().contains("needs"));
         assert!(parse_request(1, &req("rtf -1")).is_err());
         assert!(parse_request(1, &req("jump")).unwrap_err().to_string().contains("unknown request"));

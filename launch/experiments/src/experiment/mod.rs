@@ -36,7 +36,6 @@ use soda_shared::config::{AgentConfig, GngParams, SimConfig};
 use soda_shared::msg::EpisodeRecord;
 use std::collections::{BTreeMap, HashMap};
 use std::path::{Path, PathBuf};
-use std::sync::Arc;
 use std::time::Instant;
 
 /// The file names of an experiment folder.
@@ -399,57 +398,8 @@ fn run_stage(
     let failed = |message: String| ExperimentError::Pipeline { stage: stage.into(), folder: folder.clone(), message };
     match settings.backend {
         Backend::Pipeline => soda_pipeline::run::run_pipeline(&spec, on_record).map(|_| ()).map_err(|e| failed(format!("{e:#}"))),
-        Backend::InProcess => in_process(&spec, on_record).map_err(failed),
+        Backend::InProcess => soda_runner::run_spec(&spec, on_record).map_err(|e| failed(e.to_string())),
     }
-}
-
-/// The in-process reference (`soda_runner::run`), bit-identical to the pipeline by contract:
-/// every pipeline's slots run in one thread each, records are handed on as they come.
-fn in_process(spec: &RunSpec, mut on_record: impl FnMut(&EpisodeRecord)) -> Result<(), String> {
-    use soda_runner as runner;
-    let map = Arc::new(soda_sim::Map::open(&spec.map).map_err(|e| e.to_string())?);
-    let (tx, rx) = std::sync::mpsc::channel::<EpisodeRecord>();
-    std::thread::scope(|scope| {
-        let handles: Vec<_> = spec
-            .pipelines
-            .iter()
-            .map(|slots| {
-                let tx = tx.clone();
-                let map = map.clone();
-                scope.spawn(move || -> Result<(), String> {
-                    let mut rslots = Vec::with_capacity(slots.len());
-                    let mut saves = Vec::new();
-                    for (k, s) in slots.iter().enumerate() {
-                        let perception = match &s.perception {
-                            PerceptionSpec::Train { save_to } => {
-                                saves.push((k, save_to.clone()));
-                                soda_perception::PerceptionSlot::train(spec.gng.clone())
-                            }
-                            PerceptionSpec::Serve { model } => {
-                                let g = soda_perception::load_model(model).map_err(|e| e.to_string())?;
-                                soda_perception::PerceptionSlot::serve(soda_perception::FeatureMap::from_gng(&g))
-                            }
-                        };
-                        rslots.push(runner::SlotSpec { trial: s.trial, kind: s.agent.kind().map_err(|e| e.to_string())?, perception });
-                    }
-                    let end = runner::run(map, &spec.sim, &spec.agent, spec.run_id, spec.seed, rslots, spec.episodes, |r| {
-                        let _ = tx.send(*r);
-                    })
-                    .map_err(|e| e.to_string())?;
-                    for (k, path) in saves {
-                        let g = end.perception[k].gng().ok_or_else(|| format!("slot {k} trained no network"))?;
-                        soda_perception::save_model(&path, g).map_err(|e| e.to_string())?;
-                    }
-                    Ok(())
-                })
-            })
-            .collect();
-        drop(tx);
-        for r in rx {
-            on_record(&r);
-        }
-        handles.into_iter().try_for_each(|h| h.join().map_err(|_| "an in-process run panicked".to_owned())?)
-    })
 }
 
 /// Splits the rows already on disk into those of complete units (kept) and the units to

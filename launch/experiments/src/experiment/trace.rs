@@ -3,17 +3,17 @@
 //!
 //! The pipeline's agent keeps its learned tables in its own process, so the trace comes from a
 //! replay: the unit's whole trial is run again in this process with the same library calls in
-//! the order of `soda_runner::run` (observe; then per tick perceive, act, step), keyed by the
+//! `soda_runner::Slots::run`, the one tick loop, keyed by the
 //! same trial id and seed. Results are bit-identical by contract, and the replay checks it:
 //! every episode record it produces is compared with the pipeline's rows of that unit.
 
 use super::rows::ExpRow;
 use super::{ExperimentError, RunConfig, Unit};
 use crate::plot::Route;
-use soda_agent::{AgentKind, SlotAgent};
 use soda_perception::{FeatureMap, PerceptionSlot};
-use soda_shared::msg::{EpisodeRecord, FeatureFrame, MotorCommand, PoseFrame, ResetKind, ScanFrame};
-use soda_sim::{Map, World};
+use soda_runner::{SlotSpec, Slots, TickState, Watch};
+use soda_shared::msg::{EpisodeRecord, ResetKind};
+use soda_sim::Map;
 use std::path::Path;
 use std::sync::Arc;
 
@@ -38,49 +38,46 @@ fn same(rec: &EpisodeRecord, row: &ExpRow) -> bool {
         && rec.max_feature.to_bits() == row.max_feature.to_bits()
 }
 
+/// Records the route of the traced episode as the replay goes.
+struct Tracer {
+    last: u32,
+    route: Route,
+    records: Vec<EpisodeRecord>,
+}
+
+impl Watch for Tracer {
+    fn record(&mut self, rec: &EpisodeRecord) {
+        self.records.push(*rec);
+    }
+    fn tick(&mut self, t: &TickState<'_>) {
+        let (agent, cmd, p) = (&t.agents[0], &t.commands[0], &t.poses[0]);
+        // Driving (no reset) in the last episode: no episode ended at this tick.
+        if agent.episode() == self.last && cmd.reset_kind() == Some(ResetKind::None) && !agent.done() {
+            self.route.path.push((p.x, p.y));
+            if cmd.new_decision == 1 {
+                self.route.decisions.push((p.x, p.y, p.theta));
+            }
+        }
+    }
+}
+
 /// Replays `unit` (a navigation unit) on `network` and traces its last episode.
 pub fn replay(config: &RunConfig, unit: &Unit, network: &Path, rows: &[ExpRow]) -> Result<Trace, ExperimentError> {
     let map = Arc::new(Map::open(&config.map)?);
     let gng = soda_perception::load_model(network)?;
-    let kind = match unit.agent.as_str() {
-        "primitive" => AgentKind::Primitive,
-        "macros" => AgentKind::Macros,
-        _ => AgentKind::Options,
-    };
     let bad = |message: String| ExperimentError::Pipeline { stage: "route trace".into(), folder: network.to_owned(), message };
-    let mut world = World::new(map, &config.sim, 0, config.seed, &[unit.trial_id]).map_err(|e| bad(e.to_string()))?;
-    let mut perception = PerceptionSlot::serve(FeatureMap::from_gng(&gng));
-    let mut agent = SlotAgent::try_new(kind, &config.agent, &config.sim, config.seed, unit.trial_id, unit.episodes)
+    let kind = unit.spec.kind()?;
+    let slot = SlotSpec { trial: unit.trial_id, kind, perception: PerceptionSlot::serve(FeatureMap::from_gng(&gng)) };
+    let mut slots = Slots::new(map, &config.sim, &config.agent, 0, config.seed, vec![slot], unit.episodes)
         .map_err(|e| bad(e.to_string()))?;
-    let mut scans = [ScanFrame::default()];
-    let mut feat = FeatureFrame::default();
-    let mut cmds = [MotorCommand::default()];
-    let mut poses = [PoseFrame::default()];
-    let last = unit.episodes.saturating_sub(1);
-    let mut route = Route { label: format!("{} agent, network {}, trial {}", unit.agent, unit.gng, unit.trial), path: Vec::new(), decisions: Vec::new() };
-    let mut records = Vec::with_capacity(unit.episodes as usize);
-    world.observe(&mut scans);
-    world.write_poses(&mut poses);
-    loop {
-        let episode = agent.episode();
-        perception.process(&scans[0], &mut feat);
-        if let Some(rec) = agent.act(&feat, &poses[0], &mut cmds[0]) {
-            records.push(rec);
-        }
-        let driving = cmds[0].reset_kind() == Some(ResetKind::None);
-        if episode == last && driving && !agent.done() {
-            let p = &poses[0];
-            route.path.push((p.x, p.y));
-            if cmds[0].new_decision == 1 {
-                route.decisions.push((p.x, p.y, p.theta));
-            }
-        }
-        if agent.done() {
-            break;
-        }
-        world.step(&cmds, &mut scans);
-        world.write_poses(&mut poses);
-    }
+    let label = format!("{} agent, network {}, trial {}", unit.agent, unit.gng, unit.trial);
+    let mut tracer = Tracer {
+        last: unit.episodes.saturating_sub(1),
+        route: Route { label, path: Vec::new(), decisions: Vec::new() },
+        records: Vec::with_capacity(unit.episodes as usize),
+    };
+    slots.run(&mut tracer);
+    let Tracer { mut route, records, .. } = tracer;
     // The end of the path: where the last episode's record says the robot stopped.
     if let Some(r) = records.last() {
         route.path.push((f64::from(r.end_pose[0]), f64::from(r.end_pose[1])));

@@ -1,0 +1,85 @@
+//! A whole [`RunSpec`] in this process: the reference backend that `soda experiment
+//! --backend in-process`, `soda bench` and the pipeline tests hold the pipeline against.
+//!
+//! Each pipeline of the spec is one world stepped by [`Slots::run`] in a thread of its own, as
+//! the pipeline steps it in three processes of its own; records are handed on as they come.
+
+use crate::run::{Records, RunError, SlotSpec, Slots};
+use crate::spec::{self, PerceptionSpec, RunSpec};
+use soda_perception::{FeatureMap, PerceptionSlot};
+use soda_shared::msg::EpisodeRecord;
+use soda_sim::Map;
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+use std::sync::Arc;
+
+/// The in-process slots of `slots` (a pipeline of `spec`, or any selection of its slots), and
+/// for each training slot where its network is to be saved. Each model file is read once.
+pub fn slot_specs(
+    spec: &RunSpec,
+    slots: &[spec::SlotSpec],
+) -> Result<(Vec<SlotSpec>, Vec<(usize, PathBuf)>), RunError> {
+    let mut models: BTreeMap<&PathBuf, FeatureMap> = BTreeMap::new();
+    let mut out = Vec::with_capacity(slots.len());
+    let mut saves = Vec::new();
+    for (k, s) in slots.iter().enumerate() {
+        let perception = match &s.perception {
+            PerceptionSpec::Train { save_to } => {
+                saves.push((k, save_to.clone()));
+                PerceptionSlot::train(spec.gng.clone())
+            }
+            PerceptionSpec::Serve { model } => {
+                if !models.contains_key(model) {
+                    models.insert(model, FeatureMap::from_gng(&soda_perception::load_model(model)?));
+                }
+                PerceptionSlot::serve(models[model].clone())
+            }
+        };
+        out.push(SlotSpec { trial: s.trial, kind: s.agent.kind()?, perception });
+    }
+    Ok((out, saves))
+}
+
+/// Runs `slots` in one world to the end; saves what training slots learned.
+pub fn run_slots(
+    spec: &RunSpec,
+    map: Arc<Map>,
+    slots: &[spec::SlotSpec],
+    on_record: impl FnMut(&EpisodeRecord),
+) -> Result<u64, RunError> {
+    let (specs, saves) = slot_specs(spec, slots)?;
+    let mut world = Slots::new(map, &spec.sim, &spec.agent, spec.run_id, spec.seed, specs, spec.episodes)?;
+    let ticks = world.run(&mut Records(on_record));
+    for (k, path) in saves {
+        let g = world.perception()[k].gng().ok_or(RunError::Untrained { slot: k })?;
+        soda_perception::save_model(&path, g)?;
+    }
+    Ok(ticks)
+}
+
+/// Runs every pipeline of `spec` in a thread of its own; `on_record` sees each finished
+/// episode as it arrives (in order within a pipeline, interleaved across pipelines).
+pub fn run_spec(spec: &RunSpec, mut on_record: impl FnMut(&EpisodeRecord)) -> Result<(), RunError> {
+    let map = Arc::new(Map::open(&spec.map)?);
+    let (tx, rx) = std::sync::mpsc::channel::<EpisodeRecord>();
+    std::thread::scope(|scope| {
+        let handles: Vec<_> = spec
+            .pipelines
+            .iter()
+            .map(|slots| {
+                let tx = tx.clone();
+                let map = map.clone();
+                scope.spawn(move || {
+                    run_slots(spec, map, slots, |r| {
+                        let _ = tx.send(*r);
+                    })
+                })
+            })
+            .collect();
+        drop(tx);
+        for r in rx {
+            on_record(&r);
+        }
+        handles.into_iter().try_for_each(|h| h.join().map_err(|_| RunError::Panicked)?.map(|_| ()))
+    })
+}
