@@ -27,7 +27,9 @@ use crate::options::{HcMacro, HcOption, TfMacro, TfOption, feature, hc_pseudo_re
 use crate::skill::{Skill, SmdpPolicy};
 use rand::RngExt;
 use soda_shared::config::{AgentConfig, HcConfig, Invalid, NavConfig, SimConfig, Validate};
-use soda_shared::msg::{EpisodeRecord, FeatureFrame, MAX_TOP_N, MAX_UNITS, MotorCommand, NO_UNIT, Outcome, PoseFrame, ResetKind};
+use soda_shared::msg::{
+    EpisodeRecord, FeatureFrame, MAX_TOP_N, MAX_UNITS, MotorCommand, NO_UNIT, Outcome, PoseFrame, ResetKind,
+};
 use soda_shared::seed::{Purpose, SodaRng, stream};
 
 /// What a slot's agent does.
@@ -45,7 +47,11 @@ pub enum AgentKind {
     /// §4.2: each episode, reset to `place` (x, y m, θ rad) and run the TF option with
     /// progress action `A⁰[progress]` of the winner there (learned, or the open-loop macro)
     /// to termination.
-    TfExperiment { place: [f32; 3], learned: bool, progress: u8 },
+    TfExperiment {
+        place: [f32; 3],
+        learned: bool,
+        progress: u8,
+    },
     /// §4.3: each episode, reset to random free poses until `feature` wins (those ticks are
     /// not steps), then run `HC_feature` (learned over Top-`top_n`, or the macro) to
     /// termination.
@@ -100,8 +106,17 @@ pub struct NavKey {
 
 impl NavKey {
     pub fn of(f: &FeatureFrame, use_tile: bool) -> Self {
-        let tile = if use_tile && f.tile.present != 0 { (f.tile.x, f.tile.y) } else { (0, 0) };
-        Self { stall: f.stall, compass: f.compass, winner: f.winner, tile }
+        let tile = if use_tile && f.tile.present != 0 {
+            (f.tile.x, f.tile.y)
+        } else {
+            (0, 0)
+        };
+        Self {
+            stall: f.stall,
+            compass: f.compass,
+            winner: f.winner,
+            tile,
+        }
     }
 }
 
@@ -127,7 +142,11 @@ struct Stats {
 
 /// What a brain wants at this frame.
 enum Tick {
-    Drive { action: Action, label: u16, new_decision: bool },
+    Drive {
+        action: Action,
+        label: u16,
+        new_decision: bool,
+    },
     /// Place the robot; not a step of any episode.
     Place(ResetKind, [f32; 3]),
     /// The episode ended at this frame; the next one starts after this reset.
@@ -155,7 +174,11 @@ fn tf_bank(progress: impl Fn(usize) -> usize, per_unit: usize, cfg: &AgentConfig
     (0..(MAX_UNITS + 1) * per_unit)
         .map(|n| {
             let j = (n / per_unit) as u16;
-            TfOption::new(progress(n % per_unit), if j as usize == MAX_UNITS { NO_UNIT } else { j }, &cfg.tf)
+            TfOption::new(
+                progress(n % per_unit),
+                if j as usize == MAX_UNITS { NO_UNIT } else { j },
+                &cfg.tf,
+            )
         })
         .collect()
 }
@@ -179,7 +202,9 @@ struct Nav {
 impl Nav {
     fn new(level: Level, cfg: &AgentConfig) -> Self {
         let (tf, hc) = if level == Level::Options {
-            let hc = (0..=MAX_UNITS).map(|i| HcOption::new(if i == MAX_UNITS { NO_UNIT } else { i as u16 }, &cfg.hc)).collect();
+            let hc = (0..=MAX_UNITS)
+                .map(|i| HcOption::new(if i == MAX_UNITS { NO_UNIT } else { i as u16 }, &cfg.hc))
+                .collect();
             (tf_bank(|i| i, A0.len(), cfg), hc)
         } else {
             (Vec::new(), Vec::new())
@@ -217,7 +242,11 @@ impl Nav {
                 self.tf[A0.len() * unit_slot(j) + o].start(f, rng)
             }
             Level::Macros => {
-                let mut m = TfMacro { progress: o, prototype: j, stall_terminates: self.stall_terminates };
+                let mut m = TfMacro {
+                    progress: o,
+                    prototype: j,
+                    stall_terminates: self.stall_terminates,
+                };
                 let a = m.start(f, rng);
                 self.running = Running::TfMacro(m);
                 self.label = option_label(o, j);
@@ -280,7 +309,11 @@ impl Nav {
             let o = self.policy.begin(self.key(f), rng);
             st.decisions += 1;
             let action = self.launch(o, f, rng);
-            return Tick::Drive { action, label: self.label, new_decision: true };
+            return Tick::Drive {
+                action,
+                label: self.label,
+                new_decision: true,
+            };
         }
         let r = nav_reward(f, &self.nav);
         st.steps += 1;
@@ -295,12 +328,20 @@ impl Nav {
             return Tick::End(outcome, ResetKind::Start, [0.0; 3]);
         }
         if let Some(action) = self.proceed(f, rng) {
-            return Tick::Drive { action, label: self.label, new_decision: false };
+            return Tick::Drive {
+                action,
+                label: self.label,
+                new_decision: false,
+            };
         }
         let o = self.policy.decide(self.key(f), rng);
         st.decisions += 1;
         let action = self.launch(o, f, rng);
-        Tick::Drive { action, label: self.label, new_decision: true }
+        Tick::Drive {
+            action,
+            label: self.label,
+            new_decision: true,
+        }
     }
 }
 
@@ -328,7 +369,11 @@ impl Babble {
             timeout: cfg.nav.timeout,
             held: 0,
             hold_left: 0,
-            tf: if kind == BabbleKind::TfOptions { tf_bank(|i| i, A0.len(), cfg) } else { Vec::new() },
+            tf: if kind == BabbleKind::TfOptions {
+                tf_bank(|i| i, A0.len(), cfg)
+            } else {
+                Vec::new()
+            },
             running: None,
             fresh: true,
         }
@@ -351,10 +396,18 @@ impl Babble {
             let k = A0.len() * unit_slot(f.winner) + i;
             self.running = Some(k);
             let action = self.tf[k].start(f, rng);
-            return Tick::Drive { action, label: option_label(i, f.winner), new_decision: true };
+            return Tick::Drive {
+                action,
+                label: option_label(i, f.winner),
+                new_decision: true,
+            };
         }
         let (action, new) = self.walk(f.stall != 0, rng);
-        Tick::Drive { action, label: self.held as u16, new_decision: new }
+        Tick::Drive {
+            action,
+            label: self.held as u16,
+            new_decision: new,
+        }
     }
 
     fn tick(&mut self, f: &FeatureFrame, st: &mut Stats, rng: &mut SodaRng) -> Tick {
@@ -376,7 +429,11 @@ impl Babble {
         if let Some(k) = self.running {
             if let Some(action) = self.tf[k].step(f, rng) {
                 let t = &self.tf[k];
-                return Tick::Drive { action, label: option_label(t.progress, t.prototype), new_decision: false };
+                return Tick::Drive {
+                    action,
+                    label: option_label(t.progress, t.prototype),
+                    new_decision: false,
+                };
             }
             self.running = None;
         }
@@ -422,7 +479,11 @@ struct Experiment {
 
 impl Experiment {
     fn reset(&self) -> (ResetKind, [f32; 3]) {
-        if self.tf_mode { (ResetKind::Pose, self.place) } else { (ResetKind::RandomFree, [0.0; 3]) }
+        if self.tf_mode {
+            (ResetKind::Pose, self.place)
+        } else {
+            (ResetKind::RandomFree, [0.0; 3])
+        }
     }
 
     fn start(&mut self, f: &FeatureFrame, st: &mut Stats, rng: &mut SodaRng) -> Tick {
@@ -435,7 +496,11 @@ impl Experiment {
                 self.running = Running::Tf { i: self.progress, j };
                 self.tf[unit_slot(j)].start(f, rng)
             } else {
-                let mut m = TfMacro { progress: self.progress, prototype: j, stall_terminates: self.stall_terminates };
+                let mut m = TfMacro {
+                    progress: self.progress,
+                    prototype: j,
+                    stall_terminates: self.stall_terminates,
+                };
                 let a = m.start(f, rng);
                 self.running = Running::TfMacro(m);
                 a
@@ -455,7 +520,11 @@ impl Experiment {
             };
             (a, self.feature)
         };
-        Tick::Drive { action, label, new_decision: true }
+        Tick::Drive {
+            action,
+            label,
+            new_decision: true,
+        }
     }
 
     fn tick(&mut self, f: &FeatureFrame, st: &mut Stats, rng: &mut SodaRng) -> Tick {
@@ -512,8 +581,16 @@ impl Experiment {
         }
         match next {
             Some(action) => {
-                let label = if self.tf_mode { option_label(self.progress, self.proto) } else { self.feature };
-                Tick::Drive { action, label, new_decision: false }
+                let label = if self.tf_mode {
+                    option_label(self.progress, self.proto)
+                } else {
+                    self.feature
+                };
+                Tick::Drive {
+                    action,
+                    label,
+                    new_decision: false,
+                }
             }
             None => {
                 self.running = Running::Nothing;
@@ -569,7 +646,11 @@ impl SlotAgent {
             AgentKind::Macros => Brain::Nav(Box::new(Nav::new(Level::Macros, cfg))),
             AgentKind::Options => Brain::Nav(Box::new(Nav::new(Level::Options, cfg))),
             AgentKind::Babble(b) => Brain::Babble(Box::new(Babble::new(b, cfg))),
-            AgentKind::TfExperiment { place, learned, progress } => {
+            AgentKind::TfExperiment {
+                place,
+                learned,
+                progress,
+            } => {
                 if progress as usize >= A0.len() {
                     return Err(AgentError::Progress(progress));
                 }
@@ -592,14 +673,21 @@ impl SlotAgent {
                     seeks: 0,
                 }))
             }
-            AgentKind::HcExperiment { feature, learned, top_n } => {
+            AgentKind::HcExperiment {
+                feature,
+                learned,
+                top_n,
+            } => {
                 if top_n == 0 || top_n as usize > MAX_TOP_N {
                     return Err(AgentError::TopN(top_n));
                 }
                 if feature as usize >= MAX_UNITS {
                     return Err(AgentError::Feature(feature));
                 }
-                let hc_cfg = HcConfig { top_n: top_n as usize, ..cfg.hc.clone() };
+                let hc_cfg = HcConfig {
+                    top_n: top_n as usize,
+                    ..cfg.hc.clone()
+                };
                 Brain::Experiment(Box::new(Experiment {
                     tf_mode: false,
                     learned,
@@ -619,7 +707,11 @@ impl SlotAgent {
                 }))
             }
         };
-        let purpose = if matches!(kind, AgentKind::Babble(_)) { Purpose::Babble } else { Purpose::Agent };
+        let purpose = if matches!(kind, AgentKind::Babble(_)) {
+            Purpose::Babble
+        } else {
+            Purpose::Agent
+        };
         Ok(Self {
             kind,
             brain,
@@ -658,7 +750,13 @@ impl SlotAgent {
     /// Answers frame `f` with `cmd`; returns the record of an episode that ended at `f`.
     /// `pose` is ground truth, copied into the record's `end_pose` and never learned from.
     pub fn act(&mut self, f: &FeatureFrame, pose: &PoseFrame, cmd: &mut MotorCommand) -> Option<EpisodeRecord> {
-        *cmd = MotorCommand { run_id: f.run_id, tick: f.tick, slot: f.slot, episode: self.episode, ..MotorCommand::default() };
+        *cmd = MotorCommand {
+            run_id: f.run_id,
+            tick: f.tick,
+            slot: f.slot,
+            episode: self.episode,
+            ..MotorCommand::default()
+        };
         if self.done {
             cmd.reset = ResetKind::Halt as u8;
             return None;
@@ -670,7 +768,11 @@ impl SlotAgent {
             Brain::Experiment(b) => b.tick(f, st, &mut self.rng),
         };
         match t {
-            Tick::Drive { action, label, new_decision } => {
+            Tick::Drive {
+                action,
+                label,
+                new_decision,
+            } => {
                 let (v, omega) = self.basis.command(action);
                 cmd.v = v;
                 cmd.omega = omega;
@@ -720,7 +822,12 @@ mod tests {
     use super::*;
 
     fn frame(tick: u64, acts: &[f32]) -> FeatureFrame {
-        FeatureFrame { tick, run_id: 7, slot: 2, ..crate::test_frames::from_activations(acts) }
+        FeatureFrame {
+            tick,
+            run_id: 7,
+            slot: 2,
+            ..crate::test_frames::from_activations(acts)
+        }
     }
 
     fn cfg(timeout: u64) -> AgentConfig {
@@ -733,7 +840,12 @@ mod tests {
     fn episodes_time_out_reset_to_start_and_the_trial_ends_halted() {
         let sim = SimConfig::default();
         let mut a = SlotAgent::new(AgentKind::Primitive, &cfg(5), &sim, 1, 0, 2);
-        let pose = PoseFrame { x: 1.5, y: 2.5, theta: 0.25, ..Default::default() };
+        let pose = PoseFrame {
+            x: 1.5,
+            y: 2.5,
+            theta: 0.25,
+            ..Default::default()
+        };
         let mut cmd = MotorCommand::default();
         let mut records = vec![];
         let mut t = 0;
@@ -754,15 +866,25 @@ mod tests {
         // Episode 0: frames 0..=5 (5 steps), reset at 5; episode 1: frames 6..=11.
         assert_eq!(records.len(), 2);
         let (r0, c0) = records[0];
-        assert_eq!((r0.episode, r0.steps, r0.decisions, r0.end_tick, r0.outcome), (0, 5, 5, 5, Outcome::Timeout as u8));
+        assert_eq!(
+            (r0.episode, r0.steps, r0.decisions, r0.end_tick, r0.outcome),
+            (0, 5, 5, 5, Outcome::Timeout as u8)
+        );
         assert_eq!(r0.ret, -5.0);
         assert_eq!(r0.end_pose, [1.5, 2.5, 0.25]);
         assert_eq!((c0.reset, c0.episode), (ResetKind::Start as u8, 1));
         let (r1, c1) = records[1];
         assert_eq!((r1.episode, r1.end_tick), (1, 11));
-        assert_eq!((c1.reset, c1.v, c1.omega, c1.episode), (ResetKind::Halt as u8, 0.0, 0.0, 1), "done: halt");
+        assert_eq!(
+            (c1.reset, c1.v, c1.omega, c1.episode),
+            (ResetKind::Halt as u8, 0.0, 0.0, 1),
+            "done: halt"
+        );
         a.act(&frame(12, &[0.9, 0.1]), &pose, &mut cmd);
-        assert_eq!((cmd.v, cmd.omega, cmd.reset, cmd.new_decision), (0.0, 0.0, ResetKind::Halt as u8, 0));
+        assert_eq!(
+            (cmd.v, cmd.omega, cmd.reset, cmd.new_decision),
+            (0.0, 0.0, ResetKind::Halt as u8, 0)
+        );
     }
 
     #[test]
@@ -773,9 +895,15 @@ mod tests {
         let mut cmd = MotorCommand::default();
         assert!(a.act(&frame(0, &[0.9, 0.1]), &pose, &mut cmd).is_none());
         assert!(a.act(&frame(1, &[0.9, 0.1]), &pose, &mut cmd).is_none());
-        let stalled = FeatureFrame { stall: 1, ..frame(2, &[0.9, 0.1]) };
+        let stalled = FeatureFrame {
+            stall: 1,
+            ..frame(2, &[0.9, 0.1])
+        };
         assert!(a.act(&stalled, &pose, &mut cmd).is_none());
-        let goal = FeatureFrame { in_goal: 1, ..frame(3, &[0.9, 0.1]) };
+        let goal = FeatureFrame {
+            in_goal: 1,
+            ..frame(3, &[0.9, 0.1])
+        };
         let r = a.act(&goal, &pose, &mut cmd).expect("the goal ends the episode");
         assert_eq!((r.steps, r.outcome, r.ret), (3, Outcome::Goal as u8, -1.0 - 6.0 + 0.0));
         assert!(a.done());
@@ -824,9 +952,16 @@ mod tests {
         a.act(&frame(0, &[0.2, 0.9]), &pose, &mut cmd);
         let i = (cmd.action % 4) as usize;
         assert_eq!((cmd.new_decision, cmd.action / 4), (1, 1));
-        assert_eq!((cmd.v, cmd.omega), basis.command(A0[i]), "the macro repeats a pure A⁰ action");
+        assert_eq!(
+            (cmd.v, cmd.omega),
+            basis.command(A0[i]),
+            "the macro repeats a pure A⁰ action"
+        );
         a.act(&frame(1, &[0.3, 0.8]), &pose, &mut cmd);
-        assert_eq!((cmd.v, cmd.omega, cmd.new_decision), (basis.command(A0[i]).0, basis.command(A0[i]).1, 0));
+        assert_eq!(
+            (cmd.v, cmd.omega, cmd.new_decision),
+            (basis.command(A0[i]).0, basis.command(A0[i]).1, 0)
+        );
         // Prototype 0 wins: the HC macro of 0 starts probing with A⁰[0], then its inverse.
         a.act(&frame(2, &[0.8, 0.3]), &pose, &mut cmd);
         assert_eq!(((cmd.v, cmd.omega), cmd.new_decision), (basis.command(A0[0]), 0));
@@ -847,18 +982,33 @@ mod tests {
         let sim = SimConfig::default();
         let mut c = cfg(1000);
         c.hc.c_w = 2;
-        let kind = AgentKind::HcExperiment { feature: 1, learned: true, top_n: 4 };
+        let kind = AgentKind::HcExperiment {
+            feature: 1,
+            learned: true,
+            top_n: 4,
+        };
         let mut a = SlotAgent::new(kind, &c, &sim, 3, 0, 2);
         let pose = PoseFrame::default();
         let mut cmd = MotorCommand::default();
         a.act(&frame(0, &[0.9, 0.2]), &pose, &mut cmd);
-        assert_eq!(cmd.reset, ResetKind::RandomFree as u8, "every episode starts at a random pose");
+        assert_eq!(
+            cmd.reset,
+            ResetKind::RandomFree as u8,
+            "every episode starts at a random pose"
+        );
         a.act(&frame(1, &[0.9, 0.2]), &pose, &mut cmd);
-        assert_eq!(cmd.reset, ResetKind::RandomFree as u8, "feature 1 does not win: try again");
+        assert_eq!(
+            cmd.reset,
+            ResetKind::RandomFree as u8,
+            "feature 1 does not win: try again"
+        );
         a.act(&frame(2, &[0.2, 0.5]), &pose, &mut cmd);
         assert_eq!((cmd.reset, cmd.new_decision), (ResetKind::None as u8, 1));
         assert!(a.act(&frame(3, &[0.2, 0.7]), &pose, &mut cmd).is_none());
-        assert!(a.act(&frame(4, &[0.2, 0.701]), &pose, &mut cmd).is_none(), "window (0.2, 0.001): mean ≥ c_stop");
+        assert!(
+            a.act(&frame(4, &[0.2, 0.701]), &pose, &mut cmd).is_none(),
+            "window (0.2, 0.001): mean ≥ c_stop"
+        );
         let r = a.act(&frame(5, &[0.2, 0.702]), &pose, &mut cmd).expect("Eq. 4 ends it");
         assert_eq!((r.steps, r.decisions, r.outcome), (3, 1, Outcome::Goal as u8));
         assert_eq!(r.max_feature, 0.702);
@@ -873,7 +1023,11 @@ mod tests {
     fn tf_experiment_places_then_follows_until_the_winner_changes() {
         let sim = SimConfig::default();
         for learned in [false, true] {
-            let kind = AgentKind::TfExperiment { place: [0.6, 5.0, 0.0], learned, progress: 0 };
+            let kind = AgentKind::TfExperiment {
+                place: [0.6, 5.0, 0.0],
+                learned,
+                progress: 0,
+            };
             let mut a = SlotAgent::new(kind, &cfg(1000), &sim, 3, 0, 1);
             let pose = PoseFrame::default();
             let mut cmd = MotorCommand::default();
@@ -886,9 +1040,14 @@ mod tests {
                 assert_eq!(cmd.omega, 0.0, "the macro never corrects");
             }
             assert!(a.act(&frame(2, &[0.2, 0.8]), &pose, &mut cmd).is_none());
-            let r = a.act(&frame(3, &[0.8, 0.3]), &pose, &mut cmd).expect("prototype 1 lost");
+            let r = a
+                .act(&frame(3, &[0.8, 0.3]), &pose, &mut cmd)
+                .expect("prototype 1 lost");
             assert_eq!(r.steps, 2);
-            assert!((r.ret - 0.8f32 as f64).abs() < 1e-12, "Eq. 2: f_j, then 0 at termination");
+            assert!(
+                (r.ret - 0.8f32 as f64).abs() < 1e-12,
+                "Eq. 2: f_j, then 0 at termination"
+            );
             assert!(a.done());
         }
     }
@@ -897,7 +1056,10 @@ mod tests {
     fn babbling_holds_actions_and_redraws_on_a_stall() {
         let sim = SimConfig::default();
         let mut c = cfg(10_000);
-        c.babble = soda_shared::config::BabbleConfig { min_hold: 50, max_hold: 50 };
+        c.babble = soda_shared::config::BabbleConfig {
+            min_hold: 50,
+            max_hold: 50,
+        };
         let mut a = SlotAgent::new(AgentKind::Babble(BabbleKind::Primitive), &c, &sim, 3, 0, 1);
         let pose = PoseFrame::default();
         let mut cmd = MotorCommand::default();
@@ -909,7 +1071,14 @@ mod tests {
         }
         a.act(&frame(50, &[]), &pose, &mut cmd);
         assert_eq!(cmd.new_decision, 1, "the hold ran out");
-        a.act(&FeatureFrame { stall: 1, ..frame(51, &[]) }, &pose, &mut cmd);
+        a.act(
+            &FeatureFrame {
+                stall: 1,
+                ..frame(51, &[])
+            },
+            &pose,
+            &mut cmd,
+        );
         assert_eq!(cmd.new_decision, 1, "a stall redraws at once");
     }
 
@@ -934,13 +1103,39 @@ mod tests {
     #[test]
     fn bad_kinds_are_refused_with_the_fix() {
         let sim = SimConfig::default();
-        let e = SlotAgent::try_new(AgentKind::TfExperiment { place: [0.0; 3], learned: true, progress: 4 }, &cfg(9), &sim, 0, 0, 1)
+        let e = SlotAgent::try_new(
+            AgentKind::TfExperiment {
+                place: [0.0; 3],
+                learned: true,
+                progress: 4,
+            },
+            &cfg(9),
+            &sim,
+            0,
+            0,
+            1,
+        )
+        .err()
+        .unwrap();
+        assert!(e.to_string().contains("fix"), "{e}");
+        let e = SlotAgent::try_new(
+            AgentKind::HcExperiment {
+                feature: 0,
+                learned: true,
+                top_n: 9,
+            },
+            &cfg(9),
+            &sim,
+            0,
+            0,
+            1,
+        )
+        .err()
+        .unwrap();
+        assert!(matches!(e, AgentError::TopN(9)));
+        let e = SlotAgent::try_new(AgentKind::Primitive, &cfg(0), &sim, 0, 0, 1)
             .err()
             .unwrap();
-        assert!(e.to_string().contains("fix"), "{e}");
-        let e = SlotAgent::try_new(AgentKind::HcExperiment { feature: 0, learned: true, top_n: 9 }, &cfg(9), &sim, 0, 0, 1).err().unwrap();
-        assert!(matches!(e, AgentError::TopN(9)));
-        let e = SlotAgent::try_new(AgentKind::Primitive, &cfg(0), &sim, 0, 0, 1).err().unwrap();
         assert!(e.to_string().contains("nav.timeout"), "{e}");
     }
 }
