@@ -2,7 +2,7 @@
 //! navigation agent on a fixed cycle of synthetic feature frames (100 units, Top-8).
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use soda_agent::sarsa::{Next, Sarsa};
+use soda_agent::sarsa::Sarsa;
 use soda_agent::{AgentKind, SlotAgent};
 use soda_shared::config::{AgentConfig, SarsaParams, SimConfig};
 use soda_shared::msg::{FeatureFrame, MotorCommand, PoseFrame};
@@ -41,7 +41,7 @@ fn bench(c: &mut Criterion) {
     c.bench_function("sarsa_update_top3", |b| {
         b.iter(|| {
             s = (s + 1) % 300;
-            black_box(l.update(0.5, 1, Next::Continue([s / 100, s % 7, s % 11]), &mut rng))
+            black_box(l.update(0.5, 1, [s / 100, s % 7, s % 11], &mut rng))
         })
     });
 

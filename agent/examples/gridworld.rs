@@ -6,7 +6,7 @@
 //! `cargo run -p soda-agent --example gridworld`
 
 use soda_agent::actions::{A0, Action};
-use soda_agent::sarsa::{Next, Sarsa};
+use soda_agent::sarsa::{End, Sarsa};
 use soda_agent::skill::{Skill, SmdpPolicy};
 use soda_shared::config::SarsaParams;
 use soda_shared::seed::{Purpose, SodaRng, stream};
@@ -73,14 +73,14 @@ fn flat(rng: &mut SodaRng) -> Vec<u32> {
                 let (n, bump) = apply(p, A0[a]);
                 p = n;
                 if p == GOAL {
-                    l.update(reward(p, bump), 1, Next::Terminal, rng);
+                    l.end(reward(p, bump), 1, End::Terminal, rng);
                     return t;
                 }
                 if t == TIMEOUT {
-                    l.update(reward(p, bump), 1, Next::Truncated(p), rng);
+                    l.end(reward(p, bump), 1, End::Truncated(p), rng);
                     break;
                 }
-                a = l.update(reward(p, bump), 1, Next::Continue(p), rng).expect("continue");
+                a = l.update(reward(p, bump), 1, p, rng);
             }
             TIMEOUT
         })
@@ -101,7 +101,7 @@ fn with_options(rng: &mut SodaRng) -> Vec<u32> {
                 pol.reward(reward(p, bump));
                 if p == GOAL || t == TIMEOUT {
                     skills[o].interrupt(&p, rng);
-                    pol.end(p, p == GOAL, rng);
+                    pol.end(if p == GOAL { End::Terminal } else { End::Truncated(p) }, rng);
                     return t;
                 }
                 a = match skills[o].step(&p, rng) {

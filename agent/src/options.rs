@@ -4,7 +4,7 @@
 //! values `f_i(y)` and the stall bit.
 
 use crate::actions::{A0, Action, TF_ACTIONS, inverse, tf_actions};
-use crate::sarsa::{Next, Sarsa};
+use crate::sarsa::{End, Sarsa};
 use crate::skill::Skill;
 use soda_shared::config::{HcConfig, TfConfig};
 use soda_shared::msg::{FeatureFrame, MAX_TOP_N, NO_UNIT};
@@ -142,18 +142,15 @@ impl Skill<FeatureFrame> for TfOption {
         let terminal = tf_terminates(f, self.prototype, self.stall_terminates);
         let r = tf_pseudo_reward(f, self.prototype, terminal);
         if terminal {
-            self.learner.update(r, 1, Next::Terminal, rng);
+            self.learner.end(r, 1, End::Terminal, rng);
             return None;
         }
-        self.last = self
-            .learner
-            .update(r, 1, Next::Continue(top_key(f, self.top_n)), rng)
-            .expect("Continue");
+        self.last = self.learner.update(r, 1, top_key(f, self.top_n), rng);
         Some(self.actions[self.last])
     }
     fn interrupt(&mut self, f: &FeatureFrame, rng: &mut SodaRng) {
         let r = tf_pseudo_reward(f, self.prototype, false);
-        self.learner.update(r, 1, Next::Truncated(top_key(f, self.top_n)), rng);
+        self.learner.end(r, 1, End::Truncated(top_key(f, self.top_n)), rng);
     }
 }
 
@@ -218,27 +215,22 @@ impl Skill<FeatureFrame> for HcOption {
         let terminal = self.window.terminates(self.cfg.c_stop);
         let r = hc_pseudo_reward(now, delta, terminal, self.cfg.c_r1, self.cfg.c_r2);
         if terminal {
-            self.learner.update(r, 1, Next::Terminal, rng);
+            self.learner.end(r, 1, End::Terminal, rng);
             return None;
         }
         self.steps += 1;
         if self.cfg.max_steps.is_some_and(|m| self.steps >= m) {
             // Cut off, not terminated: the window says the climb is not over.
-            self.learner
-                .update(r, 1, Next::Truncated(top_key(f, self.cfg.top_n)), rng);
+            self.learner.end(r, 1, End::Truncated(top_key(f, self.cfg.top_n)), rng);
             return None;
         }
-        self.last = self
-            .learner
-            .update(r, 1, Next::Continue(top_key(f, self.cfg.top_n)), rng)
-            .expect("Continue");
+        self.last = self.learner.update(r, 1, top_key(f, self.cfg.top_n), rng);
         Some(A0[self.last])
     }
     fn interrupt(&mut self, f: &FeatureFrame, rng: &mut SodaRng) {
         let now = feature(f, self.feature);
         let r = hc_pseudo_reward(now, now - self.prev, false, self.cfg.c_r1, self.cfg.c_r2);
-        self.learner
-            .update(r, 1, Next::Truncated(top_key(f, self.cfg.top_n)), rng);
+        self.learner.end(r, 1, End::Truncated(top_key(f, self.cfg.top_n)), rng);
     }
 }
 

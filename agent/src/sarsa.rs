@@ -13,8 +13,9 @@
 //!
 //! with `d_k = λγ^k` ([`TraceDecay::PerDecision`], the default) or `(λγ)^k`
 //! ([`TraceDecay::PerStep`]). With `k = 1` at every decision this is exactly flat
-//! Sarsa(λ). A terminal state is never bootstrapped; a timeout ([`Next::Truncated`]) is
-//! not terminal: it bootstraps from `Q(s', a')`, then clears the traces.
+//! Sarsa(λ). [`Sarsa::update`] reports a decision the episode goes on from, [`Sarsa::end`]
+//! one that ended it. A terminal state ([`End::Terminal`]) is never bootstrapped; a timeout
+//! ([`End::Truncated`]) is not terminal: it bootstraps from `Q(s', a')`, then clears the traces.
 //!
 //! Actions are picked ε-greedily with `ε = SarsaParams::epsilon(t)`, `t` the learner's own
 //! count of primitive steps (the sum of the `k`s it was given). Ties for the greedy action
@@ -26,7 +27,7 @@
 //! `std`'s hasher. Q rows live in one arena; only meeting a new state allocates.
 //!
 //! ```
-//! use soda_agent::sarsa::{Next, Sarsa};
+//! use soda_agent::sarsa::{End, Sarsa};
 //! use soda_shared::config::SarsaParams;
 //! use soda_shared::seed::{stream, Purpose};
 //!
@@ -42,10 +43,10 @@
 //!         s = if a == 1 { s + 1 } else { s.saturating_sub(1) };
 //!         steps += 1;
 //!         if s == 4 {
-//!             learner.update(0.0, 1, Next::Terminal, &mut rng);
+//!             learner.end(0.0, 1, End::Terminal, &mut rng);
 //!             break;
 //!         }
-//!         a = learner.update(-1.0, 1, Next::Continue(s), &mut rng).unwrap();
+//!         a = learner.update(-1.0, 1, s, &mut rng);
 //!     }
 //!     last = steps;
 //! }
@@ -109,15 +110,13 @@ impl Hasher for KeyHasher {
     }
 }
 
-/// What followed a decision.
+/// How the episode of a decision ended (see [`Sarsa::end`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Next<S> {
-    /// The episode goes on from this state: bootstrap, pick and return the next action.
-    Continue(S),
-    /// The episode reached a terminal state: no bootstrap; the traces are cleared.
+pub enum End<S> {
+    /// The episode reached a terminal state: no bootstrap.
     Terminal,
     /// The episode was cut off (a timeout) in this state, which is not terminal: bootstrap
-    /// from the policy's action there, then clear the traces. No action is returned.
+    /// from the policy's action there.
     Truncated(S),
 }
 
@@ -139,7 +138,7 @@ pub struct Sarsa<S> {
     traces: Vec<Trace>,
     /// Primitive steps learned from (drives ε).
     steps: u64,
-    /// The pair whose outcome the next `update` reports.
+    /// The pair whose outcome the next `update` or `end` reports.
     current: Option<(u32, u32)>,
 }
 
@@ -183,7 +182,7 @@ impl<S: Copy + Eq + Hash> Sarsa<S> {
     pub fn traces(&self) -> usize {
         self.traces.len()
     }
-    /// True between `begin` and the update that ends the episode.
+    /// True between [`Sarsa::begin`] and [`Sarsa::end`].
     pub fn in_episode(&self) -> bool {
         self.current.is_some()
     }
@@ -271,61 +270,84 @@ impl<S: Copy + Eq + Hash> Sarsa<S> {
         a as usize
     }
 
-    /// Reports the outcome of the current decision: it lasted `k ≥ 1` primitive steps and
-    /// earned the discounted reward `reward = Σ_{i<k} γ^i r_i` (see [`SmdpReturn`]).
-    /// Returns the next action for [`Next::Continue`], else `None`.
+    /// Reports the outcome of the current decision, after which the episode goes on from
+    /// `next`: it lasted `k ≥ 1` primitive steps and earned the discounted reward
+    /// `reward = Σ_{i<k} γ^i r_i` (see [`SmdpReturn`]). Returns the next action, picked in
+    /// `next`, which becomes the current decision.
     ///
     /// # Panics
     /// If no decision is current (call [`Sarsa::begin`] first) or `k` is 0.
-    pub fn update(&mut self, reward: f64, k: u32, next: Next<S>, rng: &mut SodaRng) -> Option<usize> {
-        let (row, action) = self
-            .current
-            .take()
-            .expect("Sarsa::update: no current decision; call begin first");
-        assert!(k > 0, "Sarsa::update: a decision lasts at least one step");
+    pub fn update(&mut self, reward: f64, k: u32, next: S, rng: &mut SodaRng) -> usize {
+        let taken = self.take_current(k);
+        let following = self.pick(next, rng);
+        let gamma_k = self.params.gamma.powi(k as i32);
+        self.learn(taken, reward + gamma_k * self.q_of(following));
         let p = &self.params;
-        let (gamma, lambda, alpha, threshold, decay_kind) =
-            (p.gamma, p.lambda, p.alpha, p.trace_threshold, p.trace_decay);
-        let gamma_k = gamma.powi(k as i32);
-        self.steps += k as u64;
-        let n = self.n_actions;
+        let d = match p.trace_decay {
+            TraceDecay::PerStep => (p.lambda * p.gamma).powi(k as i32),
+            TraceDecay::PerDecision => p.lambda * gamma_k,
+        };
+        let threshold = p.trace_threshold;
+        self.traces.retain_mut(|t| {
+            t.e *= d;
+            t.e >= threshold
+        });
+        self.current = Some(following);
+        following.1 as usize
+    }
 
-        let (target, following) = match next {
-            Next::Terminal => (reward, None),
-            Next::Continue(s) | Next::Truncated(s) => {
-                let r2 = self.row_of(s);
-                let a2 = self.select_row(r2, rng);
-                (reward + gamma_k * self.q[r2 as usize * n + a2 as usize], Some((r2, a2)))
+    /// Reports the outcome of the current decision, which ended the episode as `end` says,
+    /// like [`Sarsa::update`]; then clears the traces. No decision is current afterwards.
+    ///
+    /// # Panics
+    /// If no decision is current (call [`Sarsa::begin`] first) or `k` is 0.
+    pub fn end(&mut self, reward: f64, k: u32, end: End<S>, rng: &mut SodaRng) {
+        let taken = self.take_current(k);
+        let target = match end {
+            End::Terminal => reward,
+            End::Truncated(s) => {
+                let following = self.pick(s, rng);
+                reward + self.params.gamma.powi(k as i32) * self.q_of(following)
             }
         };
-        let delta = target - self.q[row as usize * n + action as usize];
+        self.learn(taken, target);
+        self.traces.clear();
+    }
 
+    /// Takes the current decision, which lasted `k` steps, and counts those steps (before
+    /// the next selection: they drive its ε).
+    fn take_current(&mut self, k: u32) -> (u32, u32) {
+        let pair = self
+            .current
+            .take()
+            .expect("Sarsa: no current decision; call begin first");
+        assert!(k > 0, "Sarsa: a decision lasts at least one step");
+        self.steps += k as u64;
+        pair
+    }
+
+    /// The policy's (row, action) pair in `s` (a new `s` gets a row).
+    fn pick(&mut self, s: S, rng: &mut SodaRng) -> (u32, u32) {
+        let r = self.row_of(s);
+        (r, self.select_row(r, rng))
+    }
+
+    fn q_of(&self, (row, action): (u32, u32)) -> f64 {
+        self.q[row as usize * self.n_actions + action as usize]
+    }
+
+    /// `δ = target − Q(taken)`, applied along every trace after a replacing trace on `taken`.
+    fn learn(&mut self, taken: (u32, u32), target: f64) {
+        let (row, action) = taken;
+        let delta = target - self.q_of(taken);
         match self.traces.iter_mut().find(|t| t.row == row && t.action == action) {
             Some(t) => t.e = 1.0,
             None => self.traces.push(Trace { row, action, e: 1.0 }),
         }
-        let step = alpha * delta;
+        let step = self.params.alpha * delta;
+        let n = self.n_actions;
         for t in &self.traces {
             self.q[t.row as usize * n + t.action as usize] += step * t.e;
-        }
-
-        match (next, following) {
-            (Next::Continue(_), Some(pair)) => {
-                let d = match decay_kind {
-                    TraceDecay::PerStep => (lambda * gamma).powi(k as i32),
-                    TraceDecay::PerDecision => lambda * gamma_k,
-                };
-                self.traces.retain_mut(|t| {
-                    t.e *= d;
-                    t.e >= threshold
-                });
-                self.current = Some(pair);
-                Some(pair.1 as usize)
-            }
-            _ => {
-                self.traces.clear();
-                None
-            }
         }
     }
 
@@ -410,9 +432,10 @@ mod tests {
         let expected = [(1.22, 1.0), (1.92, 1.5)];
         for (qa, qb) in expected {
             l.begin('A', &mut r);
-            assert_eq!(l.update(1.0, 1, Next::Continue('B'), &mut r), Some(0));
+            assert_eq!(l.update(1.0, 1, 'B', &mut r), 0);
             assert_eq!(l.traces(), 1);
-            assert_eq!(l.update(2.0, 1, Next::Terminal, &mut r), None);
+            l.end(2.0, 1, End::Terminal, &mut r);
+            assert!(!l.in_episode());
             assert!((l.value(&'A', 0) - qa).abs() < 1e-12, "Q_A {}", l.value(&'A', 0));
             assert!((l.value(&'B', 0) - qb).abs() < 1e-12, "Q_B {}", l.value(&'B', 0));
             assert_eq!(l.traces(), 0);
@@ -427,8 +450,8 @@ mod tests {
         let mut l: Sarsa<char> = Sarsa::new(greedy_params(0.5, 1.0, 1.0), 1);
         let mut r = rng();
         l.begin('A', &mut r);
-        l.update(0.0, 1, Next::Continue('A'), &mut r);
-        l.update(1.0, 1, Next::Terminal, &mut r);
+        l.update(0.0, 1, 'A', &mut r);
+        l.end(1.0, 1, End::Terminal, &mut r);
         assert!((l.value(&'A', 0) - 0.5).abs() < 1e-12, "{}", l.value(&'A', 0));
     }
 
@@ -442,7 +465,7 @@ mod tests {
         l.begin(0, &mut r);
         let mut counts = vec![];
         for s in 1..8 {
-            l.update(0.0, 1, Next::Continue(s), &mut r);
+            l.update(0.0, 1, s, &mut r);
             counts.push(l.traces());
         }
         assert_eq!(counts, [1, 2, 3, 3, 3, 3, 3]);
@@ -461,8 +484,8 @@ mod tests {
             let mut l: Sarsa<u8> = Sarsa::new(p, 1);
             let mut r = rng();
             l.begin(0, &mut r);
-            l.update(0.0, 3, Next::Continue(1), &mut r); // δ = 0: nothing moves
-            l.update(1.0, 1, Next::Terminal, &mut r); // δ = 1
+            l.update(0.0, 3, 1, &mut r); // δ = 0: nothing moves
+            l.end(1.0, 1, End::Terminal, &mut r); // δ = 1
             assert!(
                 (l.value(&0, 0) - 0.5 * d3).abs() < 1e-12,
                 "{kind:?}: {}",
@@ -487,10 +510,10 @@ mod tests {
             let a = l.begin(0, &mut r);
             if a == 0 {
                 // long: 10 steps of reward 0 (R = 0), then the one-step action from s1.
-                l.update(0.0, 10, Next::Continue(1), &mut r);
-                l.update(10.0, 1, Next::Terminal, &mut r);
+                l.update(0.0, 10, 1, &mut r);
+                l.end(10.0, 1, End::Terminal, &mut r);
             } else {
-                l.update(5.0, 1, Next::Terminal, &mut r);
+                l.end(5.0, 1, End::Terminal, &mut r);
             }
         }
         let long = l.value(&0, 0);
@@ -511,12 +534,12 @@ mod tests {
         );
         let mut r = rng();
         l.begin(0, &mut r);
-        assert_eq!(l.update(-1.0, 1, Next::Truncated(1), &mut r), None);
+        l.end(-1.0, 1, End::Truncated(1), &mut r);
         // δ = −1 + 2 − 2 = −1 → 1.5
         assert_eq!(l.value(&0, 0), 1.5);
         assert!(!l.in_episode());
         l.begin(0, &mut r);
-        l.update(-1.0, 1, Next::Terminal, &mut r);
+        l.end(-1.0, 1, End::Terminal, &mut r);
         // δ = −1 − 1.5 → 1.5 − 1.25
         assert_eq!(l.value(&0, 0), 0.25);
     }
@@ -532,8 +555,8 @@ mod tests {
         assert!(seen.iter().all(|&c| c > 60), "ties spread over all actions: {seen:?}");
         // A unique maximum draws nothing from the rng.
         l.begin(0, &mut r);
-        let a = l.update(0.0, 1, Next::Continue(9), &mut r).unwrap();
-        l.update(1.0, 1, Next::Terminal, &mut r);
+        let a = l.update(0.0, 1, 9, &mut r);
+        l.end(1.0, 1, End::Terminal, &mut r);
         let (mut r1, mut r2) = (rng(), rng());
         assert_eq!(l.greedy(9, &mut r1), a);
         assert_eq!(l.value(&9, a), 0.5);
@@ -546,7 +569,7 @@ mod tests {
         let mut l: Sarsa<u8> = Sarsa::new(SarsaParams::trajectory_following(), 3);
         let mut r = rng();
         l.begin(0, &mut r);
-        l.update(0.0, 400, Next::Continue(0), &mut r);
+        l.update(0.0, 400, 0, &mut r);
         assert_eq!(l.steps(), 400);
         let p = SarsaParams::trajectory_following();
         assert_eq!(l.epsilon(), p.epsilon(400));

@@ -11,7 +11,7 @@
 //! lasts one step makes this exactly flat Sarsa(λ) (tested below).
 
 use crate::actions::Action;
-use crate::sarsa::{Next, Sarsa, SmdpReturn};
+use crate::sarsa::{End, Sarsa, SmdpReturn};
 use soda_shared::config::SarsaParams;
 use soda_shared::seed::SodaRng;
 use std::hash::Hash;
@@ -98,15 +98,12 @@ impl<S: Copy + Eq + Hash> SmdpPolicy<S> {
     /// If no step was rewarded since the last decision.
     pub fn decide(&mut self, s: S, rng: &mut SodaRng) -> usize {
         let (r, k) = self.ret.take();
-        let a = self
-            .learner
-            .update(r, k, Next::Continue(s), rng)
-            .expect("Continue returns an action");
+        let a = self.learner.update(r, k, s, rng);
         self.current = Some(a);
         a
     }
-    /// The episode ended: at a terminal state (`terminal`), or cut off in `s` (a timeout).
-    pub fn end(&mut self, s: S, terminal: bool, rng: &mut SodaRng) {
+    /// The episode ended: at a terminal state, or cut off in a state (a timeout).
+    pub fn end(&mut self, end: End<S>, rng: &mut SodaRng) {
         let (r, k) = self.ret.take();
         self.current = None;
         if k == 0 {
@@ -114,8 +111,7 @@ impl<S: Copy + Eq + Hash> SmdpPolicy<S> {
             self.learner.abandon();
             return;
         }
-        let next = if terminal { Next::Terminal } else { Next::Truncated(s) };
-        self.learner.update(r, k, next, rng);
+        self.learner.end(r, k, end, rng);
     }
 }
 
@@ -162,14 +158,14 @@ mod tests {
                 n += 1;
                 s = s2;
                 if s == (3, 3) {
-                    flat.update(0.0, 1, Next::Terminal, &mut rng);
+                    flat.end(0.0, 1, End::Terminal, &mut rng);
                     break;
                 }
                 if n == 200 {
-                    flat.update(r, 1, Next::Truncated(s), &mut rng);
+                    flat.end(r, 1, End::Truncated(s), &mut rng);
                     break;
                 }
-                a = flat.update(r, 1, Next::Continue(s), &mut rng).unwrap();
+                a = flat.update(r, 1, s, &mut rng);
             }
             flat_steps.push(n);
         }
@@ -190,13 +186,13 @@ mod tests {
                 s = s2;
                 if s == (3, 3) {
                     pol.reward(0.0);
-                    pol.end(s, true, &mut rng);
+                    pol.end(End::Terminal, &mut rng);
                     break;
                 }
                 pol.reward(r);
                 if n == 200 {
                     skills[o].interrupt(&s, &mut rng);
-                    pol.end(s, false, &mut rng);
+                    pol.end(End::Truncated(s), &mut rng);
                     break;
                 }
                 act = skills[o].step(&s, &mut rng);

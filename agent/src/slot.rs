@@ -24,6 +24,7 @@
 
 use crate::actions::{A0, Action, MotorBasis};
 use crate::options::{HcMacro, HcOption, TfMacro, TfOption, feature, hc_pseudo_reward, tf_pseudo_reward};
+use crate::sarsa::End;
 use crate::skill::{Skill, SmdpPolicy};
 use rand::RngExt;
 use soda_shared::config::{AgentConfig, HcConfig, Invalid, NavConfig, SimConfig, Validate};
@@ -322,7 +323,14 @@ impl Nav {
         let goal = f.in_goal != 0;
         if goal || st.steps >= self.nav.timeout {
             self.interrupt(f, rng);
-            self.policy.end(self.key(f), goal, rng);
+            self.policy.end(
+                if goal {
+                    End::Terminal
+                } else {
+                    End::Truncated(self.key(f))
+                },
+                rng,
+            );
             self.fresh = true;
             let outcome = if goal { Outcome::Goal } else { Outcome::Timeout };
             return Tick::End(outcome, ResetKind::Start, [0.0; 3]);
