@@ -4,6 +4,7 @@
 use criterion::{Criterion, criterion_group, criterion_main};
 use soda_agent::sarsa::Sarsa;
 use soda_agent::{AgentKind, SlotAgent};
+use soda_shared::NavAgent;
 use soda_shared::config::{AgentConfig, SarsaParams, SimConfig};
 use soda_shared::msg::{FeatureFrame, MotorCommand, PoseFrame};
 use soda_shared::seed::{Purpose, stream};
@@ -50,9 +51,9 @@ fn bench(c: &mut Criterion) {
     let mut cfg = AgentConfig::default();
     cfg.nav.timeout = u64::MAX / 2;
     for (name, kind) in [
-        ("act_primitive", AgentKind::Primitive),
-        ("act_macros", AgentKind::Macros),
-        ("act_options", AgentKind::Options),
+        ("act_primitive", AgentKind::Nav(NavAgent::Primitive)),
+        ("act_macros", AgentKind::Nav(NavAgent::Macros)),
+        ("act_options", AgentKind::Nav(NavAgent::Options)),
     ] {
         let mut a = SlotAgent::new(kind, &cfg, &sim, 1, 0, 1);
         let pose = PoseFrame::default();

@@ -27,27 +27,14 @@ use soda_shared::seed::{Purpose, SodaRng, stream};
 /// What a slot's agent does.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum AgentKind {
-    /// Navigation over the primitive actions A⁰.
-    Primitive,
-    /// Navigation over macro pairs: the open-loop TF macro, then the hard-coded HC macro.
-    Macros,
-    /// Navigation over the A¹ options (TF_ij, then the HC of the winner where TF ends),
-    /// learned concurrently with the navigation policy (§3.5, §4.4).
-    Options,
+    /// Navigation (§4.4) over primitives, macro pairs or A¹ options.
+    Nav(NavAgent),
     /// A random walk that trains the GNG (the caller's `PerceptionSlot::train`).
     Babble(BabbleKind),
-    /// §4.2: each episode, reset to `place` (x, y m, θ rad) and run the TF option with
-    /// progress action `A⁰[progress]` of the winner there (learned, or the open-loop macro)
-    /// to termination.
-    TfExperiment {
-        place: [f32; 3],
-        learned: bool,
-        progress: u8,
-    },
-    /// §4.3: each episode, reset to random free poses until `feature` wins (those ticks are
-    /// not steps), then run `HC_feature` (learned over Top-`top_n`, or the macro) to
-    /// termination.
-    HcExperiment { feature: u16, learned: bool, top_n: u8 },
+    /// The TF experiment of §4.2.
+    Tf(TfExperiment),
+    /// The HC experiment of §4.3.
+    Hc(HcExperiment),
 }
 
 /// A slot agent that cannot be built: which parameter, and the fix.
@@ -125,34 +112,10 @@ impl SlotAgent {
     ) -> Result<Self, AgentError> {
         cfg.validate().map_err(AgentError::Config)?;
         let brain = match kind {
-            AgentKind::Primitive => Brain::Nav(Box::new(Nav::new(NavAgent::Primitive, cfg))),
-            AgentKind::Macros => Brain::Nav(Box::new(Nav::new(NavAgent::Macros, cfg))),
-            AgentKind::Options => Brain::Nav(Box::new(Nav::new(NavAgent::Options, cfg))),
+            AgentKind::Nav(agent) => Brain::Nav(Box::new(Nav::new(agent, cfg))),
             AgentKind::Babble(b) => Brain::Babble(Box::new(Babble::new(b, cfg))),
-            AgentKind::TfExperiment {
-                place,
-                learned,
-                progress,
-            } => Brain::Tf(Box::new(TfProtocol::new(
-                TfExperiment {
-                    place,
-                    learned,
-                    progress,
-                },
-                cfg,
-            )?)),
-            AgentKind::HcExperiment {
-                feature,
-                learned,
-                top_n,
-            } => Brain::Hc(Box::new(HcProtocol::new(
-                HcExperiment {
-                    feature,
-                    learned,
-                    top_n,
-                },
-                cfg,
-            )?)),
+            AgentKind::Tf(x) => Brain::Tf(Box::new(TfProtocol::new(x, cfg)?)),
+            AgentKind::Hc(x) => Brain::Hc(Box::new(HcProtocol::new(x, cfg)?)),
         };
         let purpose = if matches!(kind, AgentKind::Babble(_)) {
             Purpose::Babble

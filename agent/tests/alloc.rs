@@ -1,6 +1,7 @@
 //! Once its tables have met every state, `SlotAgent::act` allocates nothing.
 
 use soda_agent::{AgentKind, SlotAgent};
+use soda_shared::NavAgent;
 use soda_shared::config::{AgentConfig, SimConfig};
 use soda_shared::msg::{FeatureFrame, MotorCommand, PoseFrame};
 use std::alloc::{GlobalAlloc, Layout, System};
@@ -55,7 +56,7 @@ fn act_allocates_nothing_once_warm() {
     let sim = SimConfig::default();
     let mut cfg = AgentConfig::default();
     cfg.nav.timeout = 300;
-    for kind in [AgentKind::Primitive, AgentKind::Macros, AgentKind::Options] {
+    for kind in NavAgent::ALL.map(AgentKind::Nav) {
         let mut a = SlotAgent::new(kind, &cfg, &sim, 1, 0, u32::MAX);
         let (pose, mut cmd) = (PoseFrame::default(), MotorCommand::default());
         // Warm up until a full pass meets no new state (tables and trace lists stop growing).

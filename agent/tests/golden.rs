@@ -5,7 +5,8 @@
 //! `SODA_GOLDEN_DUMP=path cargo test -p soda-agent --test golden` writes every hashed line,
 //! to find where two versions part.
 
-use soda_agent::{AgentKind, BabbleKind, SlotAgent};
+use soda_agent::{AgentKind, BabbleKind, HcExperiment, SlotAgent, TfExperiment};
+use soda_shared::NavAgent;
 use soda_shared::config::{AgentConfig, BabbleConfig, SimConfig};
 use soda_shared::msg::{EpisodeRecord, FeatureFrame, MAX_TOP_N, MotorCommand, NO_UNIT, PoseFrame};
 use std::fmt::Write as _;
@@ -85,48 +86,32 @@ fn configs() -> [AgentConfig; 2] {
 }
 
 fn kinds() -> Vec<AgentKind> {
-    vec![
-        AgentKind::Primitive,
-        AgentKind::Macros,
-        AgentKind::Options,
+    let tf = |place, learned, progress| {
+        AgentKind::Tf(TfExperiment {
+            place,
+            learned,
+            progress,
+        })
+    };
+    let hc = |feature, learned, top_n| {
+        AgentKind::Hc(HcExperiment {
+            feature,
+            learned,
+            top_n,
+        })
+    };
+    let mut kinds = NavAgent::ALL.map(AgentKind::Nav).to_vec();
+    kinds.extend([
         AgentKind::Babble(BabbleKind::Primitive),
         AgentKind::Babble(BabbleKind::TfOptions),
-        AgentKind::TfExperiment {
-            place: [0.5, 1.5, 0.25],
-            learned: true,
-            progress: 0,
-        },
-        AgentKind::TfExperiment {
-            place: [2.0, 1.0, -1.0],
-            learned: true,
-            progress: 2,
-        },
-        AgentKind::TfExperiment {
-            place: [0.5, 1.5, 0.25],
-            learned: false,
-            progress: 1,
-        },
-        AgentKind::HcExperiment {
-            feature: 4,
-            learned: true,
-            top_n: 4,
-        },
-        AgentKind::HcExperiment {
-            feature: 10,
-            learned: true,
-            top_n: 2,
-        },
-        AgentKind::HcExperiment {
-            feature: 4,
-            learned: false,
-            top_n: 4,
-        },
-        AgentKind::HcExperiment {
-            feature: 11,
-            learned: false,
-            top_n: 3,
-        },
-    ]
+    ]);
+    kinds.extend([
+        tf([0.5, 1.5, 0.25], true, 0),
+        tf([2.0, 1.0, -1.0], true, 2),
+        tf([0.5, 1.5, 0.25], false, 1),
+    ]);
+    kinds.extend([hc(4, true, 4), hc(10, true, 2), hc(4, false, 4), hc(11, false, 3)]);
+    kinds
 }
 
 fn record_line(r: &EpisodeRecord) -> String {

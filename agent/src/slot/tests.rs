@@ -19,7 +19,7 @@ fn cfg(timeout: u64) -> AgentConfig {
 #[test]
 fn episodes_time_out_reset_to_start_and_the_trial_ends_halted() {
     let sim = SimConfig::default();
-    let mut a = SlotAgent::new(AgentKind::Primitive, &cfg(5), &sim, 1, 0, 2);
+    let mut a = SlotAgent::new(AgentKind::Nav(NavAgent::Primitive), &cfg(5), &sim, 1, 0, 2);
     let pose = PoseFrame {
         x: 1.5,
         y: 2.5,
@@ -70,7 +70,7 @@ fn episodes_time_out_reset_to_start_and_the_trial_ends_halted() {
 #[test]
 fn the_goal_is_terminal_and_stalls_cost_six() {
     let sim = SimConfig::default();
-    let mut a = SlotAgent::new(AgentKind::Primitive, &cfg(100), &sim, 1, 0, 1);
+    let mut a = SlotAgent::new(AgentKind::Nav(NavAgent::Primitive), &cfg(100), &sim, 1, 0, 1);
     let pose = PoseFrame::default();
     let mut cmd = MotorCommand::default();
     assert!(a.act(&frame(0, &[0.9, 0.1]), &pose, &mut cmd).is_none());
@@ -99,7 +99,7 @@ fn options_run_tf_then_the_winners_hc_as_one_decision() {
     let sim = SimConfig::default();
     let mut c = cfg(1000);
     c.hc.c_w = 3;
-    let mut a = SlotAgent::new(AgentKind::Options, &c, &sim, 5, 0, 1);
+    let mut a = SlotAgent::new(AgentKind::Nav(NavAgent::Options), &c, &sim, 5, 0, 1);
     let pose = PoseFrame::default();
     let mut cmd = MotorCommand::default();
     a.act(&frame(0, &[0.2, 0.9, 0.1]), &pose, &mut cmd);
@@ -125,7 +125,7 @@ fn options_run_tf_then_the_winners_hc_as_one_decision() {
 #[test]
 fn macros_run_the_open_loop_tf_then_the_probing_hc() {
     let sim = SimConfig::default();
-    let mut a = SlotAgent::new(AgentKind::Macros, &cfg(1000), &sim, 8, 0, 1);
+    let mut a = SlotAgent::new(AgentKind::Nav(NavAgent::Macros), &cfg(1000), &sim, 8, 0, 1);
     let pose = PoseFrame::default();
     let mut cmd = MotorCommand::default();
     let basis = MotorBasis::from_sim(&sim);
@@ -162,11 +162,11 @@ fn hc_experiment_seeks_its_feature_with_uncounted_resets() {
     let sim = SimConfig::default();
     let mut c = cfg(1000);
     c.hc.c_w = 2;
-    let kind = AgentKind::HcExperiment {
+    let kind = AgentKind::Hc(HcExperiment {
         feature: 1,
         learned: true,
         top_n: 4,
-    };
+    });
     let mut a = SlotAgent::new(kind, &c, &sim, 3, 0, 2);
     let pose = PoseFrame::default();
     let mut cmd = MotorCommand::default();
@@ -203,11 +203,11 @@ fn hc_experiment_seeks_its_feature_with_uncounted_resets() {
 fn tf_experiment_places_then_follows_until_the_winner_changes() {
     let sim = SimConfig::default();
     for learned in [false, true] {
-        let kind = AgentKind::TfExperiment {
+        let kind = AgentKind::Tf(TfExperiment {
             place: [0.6, 5.0, 0.0],
             learned,
             progress: 0,
-        };
+        });
         let mut a = SlotAgent::new(kind, &cfg(1000), &sim, 3, 0, 1);
         let pose = PoseFrame::default();
         let mut cmd = MotorCommand::default();
@@ -266,7 +266,7 @@ fn babbling_holds_actions_and_redraws_on_a_stall() {
 fn same_seed_same_commands() {
     let sim = SimConfig::default();
     let run = |seed| {
-        let mut a = SlotAgent::new(AgentKind::Options, &cfg(50), &sim, seed, 4, 3);
+        let mut a = SlotAgent::new(AgentKind::Nav(NavAgent::Options), &cfg(50), &sim, seed, 4, 3);
         let mut out = vec![];
         let mut cmd = MotorCommand::default();
         for t in 0..200u64 {
@@ -284,11 +284,11 @@ fn same_seed_same_commands() {
 fn bad_kinds_are_refused_with_the_fix() {
     let sim = SimConfig::default();
     let e = SlotAgent::try_new(
-        AgentKind::TfExperiment {
+        AgentKind::Tf(TfExperiment {
             place: [0.0; 3],
             learned: true,
             progress: 4,
-        },
+        }),
         &cfg(9),
         &sim,
         0,
@@ -299,11 +299,11 @@ fn bad_kinds_are_refused_with_the_fix() {
     .unwrap();
     assert!(e.to_string().contains("fix"), "{e}");
     let e = SlotAgent::try_new(
-        AgentKind::HcExperiment {
+        AgentKind::Hc(HcExperiment {
             feature: 0,
             learned: true,
             top_n: 9,
-        },
+        }),
         &cfg(9),
         &sim,
         0,
@@ -313,7 +313,7 @@ fn bad_kinds_are_refused_with_the_fix() {
     .err()
     .unwrap();
     assert!(matches!(e, AgentError::TopN(9)));
-    let e = SlotAgent::try_new(AgentKind::Primitive, &cfg(0), &sim, 0, 0, 1)
+    let e = SlotAgent::try_new(AgentKind::Nav(NavAgent::Primitive), &cfg(0), &sim, 0, 0, 1)
         .err()
         .unwrap();
     assert!(e.to_string().contains("nav.timeout"), "{e}");
