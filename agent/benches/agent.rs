@@ -2,8 +2,9 @@
 //! navigation agent on a fixed cycle of synthetic feature frames (100 units, Top-8).
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use soda_agent::sarsa::{Next, Sarsa};
+use soda_agent::sarsa::Sarsa;
 use soda_agent::{AgentKind, SlotAgent};
+use soda_shared::NavAgent;
 use soda_shared::config::{AgentConfig, SarsaParams, SimConfig};
 use soda_shared::msg::{FeatureFrame, MotorCommand, PoseFrame};
 use soda_shared::seed::{Purpose, stream};
@@ -13,7 +14,13 @@ use std::hint::black_box;
 fn frames() -> Vec<FeatureFrame> {
     (0..500u64)
         .map(|t| {
-            let mut f = FeatureFrame { tick: t, units: 100, top_n_len: 8, compass: (t / 60 % 8) as u8, ..Default::default() };
+            let mut f = FeatureFrame {
+                tick: t,
+                units: 100,
+                top_n_len: 8,
+                compass: (t / 60 % 8) as u8,
+                ..Default::default()
+            };
             let c = (t as f32 * 0.05).sin() * 45.0 + 50.0;
             for i in 0..100 {
                 f.activations[i] = (-((i as f32 - c) / 6.0).powi(2)).exp();
@@ -35,7 +42,7 @@ fn bench(c: &mut Criterion) {
     c.bench_function("sarsa_update_top3", |b| {
         b.iter(|| {
             s = (s + 1) % 300;
-            black_box(l.update(0.5, 1, Next::Continue([s / 100, s % 7, s % 11]), &mut rng))
+            black_box(l.update(0.5, 1, [s / 100, s % 7, s % 11], &mut rng))
         })
     });
 
@@ -43,7 +50,11 @@ fn bench(c: &mut Criterion) {
     let sim = SimConfig::default();
     let mut cfg = AgentConfig::default();
     cfg.nav.timeout = u64::MAX / 2;
-    for (name, kind) in [("act_primitive", AgentKind::Primitive), ("act_macros", AgentKind::Macros), ("act_options", AgentKind::Options)] {
+    for (name, kind) in [
+        ("act_primitive", AgentKind::Nav(NavAgent::Primitive)),
+        ("act_macros", AgentKind::Nav(NavAgent::Macros)),
+        ("act_options", AgentKind::Nav(NavAgent::Options)),
+    ] {
         let mut a = SlotAgent::new(kind, &cfg, &sim, 1, 0, 1);
         let pose = PoseFrame::default();
         let mut cmd = MotorCommand::default();

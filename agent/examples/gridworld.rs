@@ -6,7 +6,7 @@
 //! `cargo run -p soda-agent --example gridworld`
 
 use soda_agent::actions::{A0, Action};
-use soda_agent::sarsa::{Next, Sarsa};
+use soda_agent::sarsa::{End, Sarsa};
 use soda_agent::skill::{Skill, SmdpPolicy};
 use soda_shared::config::SarsaParams;
 use soda_shared::seed::{Purpose, SodaRng, stream};
@@ -28,7 +28,13 @@ fn apply(p: (i32, i32), a: Action) -> ((i32, i32), bool) {
 }
 
 fn reward(p: (i32, i32), bump: bool) -> f64 {
-    if p == GOAL { 0.0 } else if bump { -2.0 } else { -1.0 }
+    if p == GOAL {
+        0.0
+    } else if bump {
+        -2.0
+    } else {
+        -1.0
+    }
 }
 
 /// An option: repeat one move until the next one would bump (or the goal is reached).
@@ -49,7 +55,12 @@ impl Skill<(i32, i32)> for RunUntilBlocked {
 }
 
 fn params() -> SarsaParams {
-    SarsaParams { epsilon_0: 0.2, epsilon_inf: 0.01, half_life: 2_000.0, ..SarsaParams::navigation() }
+    SarsaParams {
+        epsilon_0: 0.2,
+        epsilon_inf: 0.01,
+        half_life: 2_000.0,
+        ..SarsaParams::navigation()
+    }
 }
 
 fn flat(rng: &mut SodaRng) -> Vec<u32> {
@@ -62,14 +73,14 @@ fn flat(rng: &mut SodaRng) -> Vec<u32> {
                 let (n, bump) = apply(p, A0[a]);
                 p = n;
                 if p == GOAL {
-                    l.update(reward(p, bump), 1, Next::Terminal, rng);
+                    l.end(reward(p, bump), 1, End::Terminal, rng);
                     return t;
                 }
                 if t == TIMEOUT {
-                    l.update(reward(p, bump), 1, Next::Truncated(p), rng);
+                    l.end(reward(p, bump), 1, End::Truncated(p), rng);
                     break;
                 }
-                a = l.update(reward(p, bump), 1, Next::Continue(p), rng).expect("continue");
+                a = l.update(reward(p, bump), 1, p, rng);
             }
             TIMEOUT
         })
@@ -90,7 +101,7 @@ fn with_options(rng: &mut SodaRng) -> Vec<u32> {
                 pol.reward(reward(p, bump));
                 if p == GOAL || t == TIMEOUT {
                     skills[o].interrupt(&p, rng);
-                    pol.end(p, p == GOAL, rng);
+                    pol.end(if p == GOAL { End::Terminal } else { End::Truncated(p) }, rng);
                     return t;
                 }
                 a = match skills[o].step(&p, rng) {
@@ -112,7 +123,13 @@ fn main() {
     println!("episodes   flat Sarsa(λ)   options (SMDP Sarsa(λ))");
     for k in 0..EPISODES / 10 {
         let mean = |v: &[u32]| v[k * 10..k * 10 + 10].iter().sum::<u32>() as f64 / 10.0;
-        println!("{:>3}-{:<3}    {:>8.1}        {:>8.1}", k * 10, k * 10 + 9, mean(&a), mean(&b));
+        println!(
+            "{:>3}-{:<3}    {:>8.1}        {:>8.1}",
+            k * 10,
+            k * 10 + 9,
+            mean(&a),
+            mean(&b)
+        );
     }
     println!("shortest path: 10 steps");
 }
