@@ -42,7 +42,7 @@ pub fn short_agent(timeout: u64) -> AgentConfig {
 
 /// The agent kind of trial `t` in the mixed runs: primitive, macros, options in turn.
 pub fn mixed_kind(t: u64) -> AgentSpec {
-    [AgentSpec::Primitive, AgentSpec::Macros, AgentSpec::Options][t as usize % 3].clone()
+    AgentSpec::Nav(soda_shared::NavAgent::ALL[t as usize % 3])
 }
 
 /// A training spec over `trials` trials laid out on `pipelines` x `slots`.

@@ -14,6 +14,7 @@
 use soda_runner::{SlotSpec, babble, run};
 use soda_agent::{AgentKind, BabbleKind};
 use soda_perception::{FeatureMap, PerceptionSlot};
+use soda_shared::NavAgent;
 use soda_shared::config::{AgentConfig, GngParams, SimConfig};
 use soda_shared::msg::Outcome;
 use soda_sim::Map;
@@ -51,7 +52,7 @@ fn main() {
     println!("babbled {babble_steps} steps: {} units, {:.1} s", gng.units(), t0.elapsed().as_secs_f64());
     let features = FeatureMap::from_gng(&gng);
 
-    let all = [("primitive", AgentKind::Primitive), ("macros", AgentKind::Macros), ("options", AgentKind::Options)];
+    let all = [("primitive", AgentKind::Nav(NavAgent::Primitive)), ("macros", AgentKind::Nav(NavAgent::Macros)), ("options", AgentKind::Nav(NavAgent::Options))];
     for name in agents.split(',') {
         let kind = all.iter().find(|(n, _)| *n == name).unwrap_or_else(|| panic!("unknown agent {name:?}")).1;
         let t0 = Instant::now();

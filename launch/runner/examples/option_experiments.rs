@@ -6,7 +6,7 @@
 //! (defaults 400, 30000, 1).
 
 use soda_runner::{SlotSpec, babble, run};
-use soda_agent::{AgentKind, BabbleKind};
+use soda_agent::{AgentKind, BabbleKind, TfExperiment, HcExperiment};
 use soda_perception::{FeatureMap, PerceptionSlot};
 use soda_shared::config::{AgentConfig, GngParams, SimConfig};
 use soda_shared::msg::{EpisodeRecord, FeatureFrame, ScanFrame};
@@ -46,7 +46,7 @@ fn main() {
     for (name, pose) in map.places.iter() {
         let place = [pose.x as f32, pose.y as f32, pose.theta as f32];
         for learned in [false, true] {
-            let kind = AgentKind::TfExperiment { place, learned, progress: 0 };
+            let kind = AgentKind::Tf(TfExperiment { place, learned, progress: 0 });
             let mut recs = vec![];
             let slots = vec![SlotSpec { trial: 0, kind, perception: PerceptionSlot::serve(features.clone()) }];
             run(map.clone(), &sim, &cfg, 0, seed, slots, episodes, |r| recs.push(*r)).expect("run");
@@ -76,7 +76,7 @@ fn main() {
     picked.truncate(3);
     for feature in picked {
         for learned in [false, true] {
-            let kind = AgentKind::HcExperiment { feature, learned, top_n: 4 };
+            let kind = AgentKind::Hc(HcExperiment { feature, learned, top_n: 4 });
             let mut recs = vec![];
             let slots = vec![SlotSpec { trial: 0, kind, perception: PerceptionSlot::serve(features.clone()) }];
             run(map.clone(), &sim, &cfg, 0, seed, slots, episodes, |r| recs.push(*r)).expect("run");

@@ -6,6 +6,7 @@
 //! only on the run seed and the trial ids, never on the layout (`soda_shared::seed`).
 
 use serde::{Deserialize, Serialize};
+use soda_shared::NavAgent;
 use soda_shared::config::{AgentConfig, GngParams, SimConfig};
 use std::path::{Path, PathBuf};
 
@@ -14,16 +15,12 @@ pub const SPEC_FILE: &str = "spec.json";
 /// The file name of the per-episode results inside a run folder.
 pub const EPISODES_FILE: &str = "episodes.csv";
 
-/// What one slot's agent does. It mirrors `soda_agent::AgentKind` in a serialisable form.
+/// What one slot's agent does: `soda_agent::AgentKind` in a serialisable form.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case", deny_unknown_fields)]
 pub enum AgentSpec {
-    /// Navigation over the primitive actions A⁰ (§4.4).
-    Primitive,
-    /// Navigation over the hard-coded macros of the earlier SODA (§4.4).
-    Macros,
-    /// Navigation over learned TF+HC pair options (§4.4).
-    Options,
+    /// Navigation over primitives, macros or options (§4.4).
+    Nav(NavAgent),
     /// A random walk over A⁰ while the GNG learns (babbling, §2.1).
     BabblePrimitive,
     /// A random walk over TF options of the current winner, learning them (the ACES variant, §4.4).
@@ -37,34 +34,22 @@ pub enum AgentSpec {
 }
 
 impl AgentSpec {
-    /// The navigation agent named on the command line (`--agent`).
-    pub fn navigation(name: &str) -> Option<Self> {
-        match name {
-            "primitive" => Some(Self::Primitive),
-            "macros" => Some(Self::Macros),
-            "options" => Some(Self::Options),
-            _ => None,
-        }
-    }
-
     /// The agent library's kind; an index too large for it is an error.
     pub fn kind(&self) -> Result<soda_agent::AgentKind, SpecError> {
-        use soda_agent::{AgentKind as K, BabbleKind as B};
+        use soda_agent::{AgentKind as K, BabbleKind as B, HcExperiment, TfExperiment};
         let small = |what: &str, v: usize| {
             u8::try_from(v)
                 .map_err(|_| invalid(format!("{what} {v} is out of range"), format!("use a {what} below 256")))
         };
         Ok(match *self {
-            Self::Primitive => K::Primitive,
-            Self::Macros => K::Macros,
-            Self::Options => K::Options,
+            Self::Nav(a) => K::Nav(a),
             Self::BabblePrimitive => K::Babble(B::Primitive),
             Self::BabbleOptions => K::Babble(B::TfOptions),
             Self::TfExperiment { place, learned, progress } => {
-                K::TfExperiment { place, learned, progress: small("progress action", progress as usize)? }
+                K::Tf(TfExperiment { place, learned, progress: small("progress action", progress as usize)? })
             }
             Self::HcExperiment { feature, learned, top_n } => {
-                K::HcExperiment { feature, learned, top_n: small("top_n", top_n)? }
+                K::Hc(HcExperiment { feature, learned, top_n: small("top_n", top_n)? })
             }
         })
     }
@@ -267,7 +252,7 @@ mod tests {
     use super::*;
 
     fn slot(trial: u64) -> SlotSpec {
-        SlotSpec { trial, agent: AgentSpec::Options, perception: PerceptionSpec::Serve { model: "g.gng".into() } }
+        SlotSpec { trial, agent: AgentSpec::Nav(NavAgent::Options), perception: PerceptionSpec::Serve { model: "g.gng".into() } }
     }
 
     fn spec(pipelines: Vec<Vec<SlotSpec>>) -> RunSpec {

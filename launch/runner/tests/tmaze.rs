@@ -1,8 +1,9 @@
 //! Short in-process runs on the T-maze with a GNG babbled in-process.
 
 use soda_runner::{SlotSpec, babble, run};
-use soda_agent::{AgentKind, BabbleKind};
+use soda_agent::{AgentKind, BabbleKind, TfExperiment, HcExperiment};
 use soda_perception::{FeatureMap, PerceptionSlot};
+use soda_shared::NavAgent;
 use soda_shared::config::{AgentConfig, GngParams, SimConfig};
 use soda_shared::msg::EpisodeRecord;
 use soda_sim::Map;
@@ -56,7 +57,7 @@ fn mean_steps(r: &[EpisodeRecord]) -> f64 {
 fn options_agent_episodes_get_shorter() {
     let mut cfg = AgentConfig::default();
     cfg.nav.timeout = 3_000;
-    let recs = run_records(tmaze_near_goal(), &cfg, &[(0, AgentKind::Options), (1, AgentKind::Options)], 60);
+    let recs = run_records(tmaze_near_goal(), &cfg, &[(0, AgentKind::Nav(NavAgent::Options)), (1, AgentKind::Nav(NavAgent::Options))], 60);
     let (mut first, mut last) = (vec![], vec![]);
     for r in &recs {
         if r.episode < 15 {
@@ -78,13 +79,13 @@ fn options_agent_episodes_get_shorter() {
 fn same_seed_same_records_whatever_the_slot_layout() {
     let mut cfg = AgentConfig::default();
     cfg.nav.timeout = 1_500;
-    let kinds = [(3, AgentKind::Options), (4, AgentKind::Macros), (5, AgentKind::Primitive)];
+    let kinds = [(3, AgentKind::Nav(NavAgent::Options)), (4, AgentKind::Nav(NavAgent::Macros)), (5, AgentKind::Nav(NavAgent::Primitive))];
     let a = run_records(tmaze(), &cfg, &kinds, 3);
     let b = run_records(tmaze(), &cfg, &kinds, 3);
     assert_eq!(a, b);
     assert_eq!(a.len(), 9);
     // Trial 4 alone in its world gives the records it gave beside the others.
-    let alone = run_records(tmaze(), &cfg, &[(4, AgentKind::Macros)], 3);
+    let alone = run_records(tmaze(), &cfg, &[(4, AgentKind::Nav(NavAgent::Macros))], 3);
     let mut beside: Vec<EpisodeRecord> = a.iter().filter(|r| r.trial == 4).copied().collect();
     for r in beside.iter_mut() {
         r.slot = 0;
@@ -97,7 +98,7 @@ fn tf_and_hc_experiments_run_their_protocols() {
     let map = tmaze();
     let place = map.places["tf_top_left"];
     let cfg = AgentConfig::default();
-    let tf = AgentKind::TfExperiment { place: [place.x as f32, place.y as f32, place.theta as f32], learned: true, progress: 0 };
+    let tf = AgentKind::Tf(TfExperiment { place: [place.x as f32, place.y as f32, place.theta as f32], learned: true, progress: 0 });
     let recs = run_records(map.clone(), &cfg, &[(0, tf)], 20);
     assert_eq!(recs.len(), 20);
     for r in &recs {
@@ -110,7 +111,7 @@ fn tf_and_hc_experiments_run_their_protocols() {
     let mut scan = [soda_shared::msg::ScanFrame::default()];
     world.observe(&mut scan);
     features().compute(&scan[0].ranges, &mut probe);
-    let hc = AgentKind::HcExperiment { feature: probe.winner, learned: true, top_n: 4 };
+    let hc = AgentKind::Hc(HcExperiment { feature: probe.winner, learned: true, top_n: 4 });
     let recs = run_records(map, &cfg, &[(0, hc)], 10);
     assert_eq!(recs.len(), 10);
     for r in &recs {

@@ -75,7 +75,7 @@ fn spec(dir: &Path, model: &Path, trials: u64, pipelines: usize, ticks: u64) -> 
     let slots = (0..trials)
         .map(|t| SlotSpec {
             trial: t,
-            agent: AgentSpec::Primitive,
+            agent: AgentSpec::Nav(soda_shared::NavAgent::Primitive),
             perception: PerceptionSpec::Serve { model: model.to_owned() },
         })
         .collect();

@@ -3,6 +3,7 @@
 use crate::run::{RunOutcome, run_pipeline};
 use crate::spec::{AgentSpec, ClockStart, PerceptionSpec, RunSpec, SlotSpec};
 use anyhow::{Context, Result, bail};
+use soda_shared::NavAgent;
 use soda_shared::config::{AgentConfig, GngParams, SimConfig};
 use std::path::{Path, PathBuf};
 
@@ -57,9 +58,9 @@ pub struct BabbleArgs {
     /// How many networks to babble, one robot (trial) each.
     #[arg(long, default_value_t = 1)]
     pub gngs: usize,
-    /// The walk: `primitive` (random A⁰) or `options` (random TF options, the ACES variant).
-    #[arg(long, default_value = "primitive", value_parser = ["primitive", "options"])]
-    pub walk: String,
+    /// The walk.
+    #[arg(long, value_enum, default_value_t = Walk::Primitive)]
+    pub walk: Walk,
     /// GNG preset (`fritzke`, `soda-laser`) ...
     #[arg(long, default_value = "soda-laser")]
     pub gng_preset: String,
@@ -68,13 +69,22 @@ pub struct BabbleArgs {
     pub gng_config: Option<PathBuf>,
 }
 
+/// How a babbling robot walks.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Walk {
+    /// Random primitive actions A⁰, each held for a random number of ticks.
+    Primitive,
+    /// Random TF options of the current winner, learning them (the ACES variant, §4.4).
+    Options,
+}
+
 #[derive(Debug, clap::Args)]
 pub struct TrainArgs {
     #[command(flatten)]
     pub common: Common,
     /// The navigation agent.
-    #[arg(long, value_parser = ["primitive", "macros", "options"])]
-    pub agent: String,
+    #[arg(long, value_enum)]
+    pub agent: NavAgent,
     /// Trained networks; trial t uses network t mod (their number).
     #[arg(long, value_delimiter = ',', required = true)]
     pub gng: Vec<PathBuf>,
@@ -137,7 +147,10 @@ pub fn babble_spec(a: &BabbleArgs) -> Result<RunSpec> {
         None => GngParams::preset(&a.gng_preset)
             .with_context(|| format!("unknown GNG preset `{}`: use fritzke or soda-laser", a.gng_preset))?,
     };
-    let walk = if a.walk == "options" { AgentSpec::BabbleOptions } else { AgentSpec::BabblePrimitive };
+    let walk = match a.walk {
+        Walk::Primitive => AgentSpec::BabblePrimitive,
+        Walk::Options => AgentSpec::BabbleOptions,
+    };
     let slots: Vec<SlotSpec> = (0..a.gngs)
         .map(|k| SlotSpec {
             trial: k as u64,
@@ -166,7 +179,7 @@ pub fn babble_spec(a: &BabbleArgs) -> Result<RunSpec> {
 /// The spec of `soda train`.
 pub fn train_spec(a: &TrainArgs) -> Result<RunSpec> {
     let (sim, agent) = configs(&a.common)?;
-    let kind = AgentSpec::navigation(&a.agent).expect("clap checked the agent name");
+    let kind = AgentSpec::Nav(a.agent);
     for g in &a.gng {
         if !g.exists() {
             bail!("network {} does not exist: babble one with `soda babble --out {}`", g.display(), g.display());

@@ -575,7 +575,7 @@ mod tests {
     use super::*;
 
     fn unit(id: u64, episodes: u32) -> Unit {
-        Unit { trial_id: id, agent: "options".into(), condition: "-".into(), gng: 0, trial: id as u32, episodes, spec: AgentSpec::Options }
+        Unit { trial_id: id, agent: "options".into(), condition: "-".into(), gng: 0, trial: id as u32, episodes, spec: AgentSpec::Nav(soda_shared::NavAgent::Options) }
     }
 
     fn row(id: u64, episode: u32) -> ExpRow {

@@ -7,6 +7,7 @@ use super::rows::ExpRow;
 use super::{Context, ExperimentError, Kind, RunConfig, Unit, rows_by_unit};
 use crate::plot::{self, Curve, LearningCurves, Written};
 use soda_runner::spec::AgentSpec;
+use soda_shared::NavAgent;
 use crate::stats::{Summary, learning_curve, summarize, tail_summary};
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -16,13 +17,13 @@ pub fn plan(config: &RunConfig, networks: &[PathBuf]) -> Vec<Unit> {
     let p = &config.protocol;
     let g_count = networks.len() as u32;
     let mut units = Vec::new();
-    for agent in &p.agents {
-        let spec = AgentSpec::navigation(agent).unwrap_or(AgentSpec::Primitive);
+    for &agent in &p.agents {
+        let spec = AgentSpec::Nav(agent);
         for g in 0..g_count {
             for t in 0..p.trials {
                 units.push(Unit {
                     trial_id: u64::from(g_count) + units.len() as u64,
-                    agent: agent.clone(),
+                    agent: agent.name().into(),
                     condition: "-".into(),
                     gng: g,
                     trial: t,
@@ -36,18 +37,18 @@ pub fn plan(config: &RunConfig, networks: &[PathBuf]) -> Vec<Unit> {
 }
 
 /// Steps per episode of each trial of `agent`, in plan order.
-fn series(ctx: &Context, rows: &[ExpRow], agent: &str) -> Vec<Vec<f64>> {
+fn series(ctx: &Context, rows: &[ExpRow], agent: NavAgent) -> Vec<Vec<f64>> {
     ctx.units
         .iter()
         .zip(rows_by_unit(rows, ctx.units))
-        .filter(|(u, _)| u.agent == agent)
+        .filter(|(u, _)| u.spec == AgentSpec::Nav(agent))
         .map(|(_, rs)| rs.iter().map(|r| r.steps as f64).collect())
         .collect()
 }
 
 /// Per agent: the mean over its first and last 10 % of episodes, and over all, across trials.
 struct AgentResult {
-    agent: String,
+    agent: NavAgent,
     trials: usize,
     first: Option<Summary>,
     last: Option<Summary>,
@@ -61,12 +62,12 @@ fn results(ctx: &Context, rows: &[ExpRow]) -> Vec<AgentResult> {
     let p = &ctx.config.protocol;
     p.agents
         .iter()
-        .map(|a| {
+        .map(|&a| {
             let s = series(ctx, rows, a);
             let per_trial_all: Vec<f64> = s.iter().filter_map(|t| crate::stats::mean(t)).collect();
             let first: Vec<Vec<f64>> = s.iter().map(|t| t[..(t.len() / 10).max(1).min(t.len())].to_vec()).collect();
             let units: Vec<&[ExpRow]> =
-                ctx.units.iter().zip(rows_by_unit(rows, ctx.units)).filter(|(u, _)| &u.agent == a).map(|(_, r)| r).collect();
+                ctx.units.iter().zip(rows_by_unit(rows, ctx.units)).filter(|(u, _)| u.spec == AgentSpec::Nav(a)).map(|(_, r)| r).collect();
             let tail = |rs: &'_ [ExpRow]| -> Vec<ExpRow> {
                 let k = ((rs.len() as f64 * 0.1).round() as usize).clamp(1, rs.len().max(1));
                 rs[rs.len().saturating_sub(k)..].to_vec()
@@ -75,7 +76,7 @@ fn results(ctx: &Context, rows: &[ExpRow]) -> Vec<AgentResult> {
             let goals = tails.iter().filter(|r| r.outcome == soda_shared::msg::Outcome::Goal as u8).count();
             let dec: Vec<f64> = tails.iter().map(|r| r.decisions as f64).collect();
             AgentResult {
-                agent: a.clone(),
+                agent: a,
                 trials: s.len(),
                 first: tail_summary(&first, 1.0),
                 last: tail_summary(&s, 0.1),
@@ -95,7 +96,7 @@ pub fn report(ctx: &Context, rows: &[ExpRow]) -> Result<(Vec<Written>, String), 
     let cfg = ctx.config;
     let p = &cfg.protocol;
     let curves: Vec<Curve> =
-        p.agents.iter().map(|a| Curve { label: a.clone(), points: learning_curve(&series(ctx, rows, a), p.curve_window) }).collect();
+        p.agents.iter().map(|&a| Curve { label: a.to_string(), points: learning_curve(&series(ctx, rows, a), p.curve_window) }).collect();
     let (title, fig_name) = match cfg.experiment {
         Kind::Aces => ("ACES navigation (cf. Fig. 9)", "fig9_learning_curves"),
         _ => ("T-maze navigation (cf. Fig. 6)", "fig6_learning_curves"),
@@ -168,15 +169,15 @@ pub fn report(ctx: &Context, rows: &[ExpRow]) -> Result<(Vec<Written>, String), 
         );
     }
     let _ = writeln!(s);
-    let get = |a: &str| res.iter().find(|r| r.agent == a).and_then(|r| r.last);
-    let get_all = |a: &str| res.iter().find(|r| r.agent == a).and_then(|r| r.all);
-    let compare_all = |s: &mut String, a: &str, b: &str| {
+    let get = |a: NavAgent| res.iter().find(|r| r.agent == a).and_then(|r| r.last);
+    let get_all = |a: NavAgent| res.iter().find(|r| r.agent == a).and_then(|r| r.all);
+    let compare_all = |s: &mut String, a: NavAgent, b: NavAgent| {
         if let (Some(x), Some(y)) = (get_all(a), get_all(b)) {
             let sep = if x.separated_from(&y) { "±1 s.e. apart" } else { "±1 s.e. intervals overlap" };
             let _ = writeln!(s, "- Over all episodes (how fast it learns): {a} {:.1} vs {b} {:.1} steps per episode ({:.2}×; {sep}).", x.mean, y.mean, x.mean / y.mean);
         }
     };
-    let compare = |s: &mut String, a: &str, b: &str| {
+    let compare = |s: &mut String, a: NavAgent, b: NavAgent| {
         if let (Some(x), Some(y)) = (get(a), get(b)) {
             let verdict = if x.mean < y.mean {
                 "fewer"
@@ -203,8 +204,8 @@ pub fn report(ctx: &Context, rows: &[ExpRow]) -> Result<(Vec<Written>, String), 
                 "Paper: \"the SODA agents are able to learn the navigation task within the allotted time-out period, \
                  while the agents using primitive actions are not.\"\n"
             );
-            compare(&mut s, "options", "primitive");
-            compare_all(&mut s, "options", "primitive");
+            compare(&mut s, NavAgent::Options, NavAgent::Primitive);
+            compare_all(&mut s, NavAgent::Options, NavAgent::Primitive);
             for r in &res {
                 let _ = writeln!(s, "- {}: {:.0} % of the last 10 % of episodes reached the goal before the timeout.", r.agent, 100.0 * r.goal_rate_last);
             }
@@ -217,12 +218,12 @@ pub fn report(ctx: &Context, rows: &[ExpRow]) -> Result<(Vec<Written>, String), 
                  than that of the agents using macros, and to a lower asymptote.\" A learned route of hundreds of primitive \
                  steps takes about ten high-level actions (Fig. 7).\n"
             );
-            compare(&mut s, "options", "macros");
-            compare(&mut s, "macros", "primitive");
-            compare(&mut s, "options", "primitive");
-            compare_all(&mut s, "options", "macros");
-            compare_all(&mut s, "macros", "primitive");
-            let ordered = match (get("options"), get("macros"), get("primitive")) {
+            compare(&mut s, NavAgent::Options, NavAgent::Macros);
+            compare(&mut s, NavAgent::Macros, NavAgent::Primitive);
+            compare(&mut s, NavAgent::Options, NavAgent::Primitive);
+            compare_all(&mut s, NavAgent::Options, NavAgent::Macros);
+            compare_all(&mut s, NavAgent::Macros, NavAgent::Primitive);
+            let ordered = match (get(NavAgent::Options), get(NavAgent::Macros), get(NavAgent::Primitive)) {
                 (Some(o), Some(m), Some(p)) => Some(o.mean < m.mean && m.mean < p.mean),
                 _ => None,
             };
@@ -235,7 +236,7 @@ pub fn report(ctx: &Context, rows: &[ExpRow]) -> Result<(Vec<Written>, String), 
                 }
                 None => {}
             }
-            if let Some(d) = res.iter().find(|r| r.agent == "options").and_then(|r| r.mean_decisions_last) {
+            if let Some(d) = res.iter().find(|r| r.agent == NavAgent::Options).and_then(|r| r.mean_decisions_last) {
                 let _ = writeln!(s, "- Options agent, last 10 %: {d:.1} high-level decisions per episode (the paper: about ten).");
             }
             if let Some(t) = &trace {
@@ -262,7 +263,7 @@ pub fn report(ctx: &Context, rows: &[ExpRow]) -> Result<(Vec<Written>, String), 
 /// is the one whose last episode reached the goal in the fewest steps (the first options trial
 /// if none did): the paper shows a learned route.
 fn route_trace(ctx: &Context, rows: &[ExpRow], figures: &mut Vec<Written>) -> Result<Option<super::trace::Trace>, ExperimentError> {
-    let options = ctx.units.iter().zip(rows_by_unit(rows, ctx.units)).filter(|(u, _)| u.agent == "options");
+    let options = ctx.units.iter().zip(rows_by_unit(rows, ctx.units)).filter(|(u, _)| u.spec == AgentSpec::Nav(NavAgent::Options));
     let goal = soda_shared::msg::Outcome::Goal as u8;
     let best = options
         .clone()

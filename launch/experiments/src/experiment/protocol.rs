@@ -2,6 +2,7 @@
 
 use super::Kind;
 use serde::{Deserialize, Serialize};
+use soda_shared::NavAgent;
 
 /// The size of a run.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
@@ -37,7 +38,7 @@ pub struct Protocol {
     /// Babble over TF options (ACES) instead of primitive actions.
     pub babble_options: bool,
     /// Navigation: the agents compared, in plot order.
-    pub agents: Vec<String>,
+    pub agents: Vec<NavAgent>,
     /// Navigation: T, trials of each agent on each network.
     pub trials: u32,
     /// Episodes of each navigation trial, or of each learned TF / HC option.
@@ -62,10 +63,10 @@ pub struct Protocol {
 
 impl Protocol {
     pub fn new(kind: Kind, scale: Scale) -> Self {
-        let nav_agents = |k: Kind| -> Vec<String> {
+        let nav_agents = |k: Kind| -> Vec<NavAgent> {
             match k {
-                Kind::Aces => vec!["primitive".into(), "options".into()],
-                _ => vec!["primitive".into(), "macros".into(), "options".into()],
+                Kind::Aces => vec![NavAgent::Primitive, NavAgent::Options],
+                _ => NavAgent::ALL.to_vec(),
             }
         };
         let base = Protocol {
