@@ -1,4 +1,4 @@
-//! SODA's perception, as a pure, deterministic library (paper §2.1, §3.1, §3.2; DESIGN §5).
+//! SODA's perception, as a pure, deterministic library (paper §2.1, §3.1, §3.2).
 //!
 //! - [`Gng`]: a Growing Neural Gas trained online on laser scans (or any vectors), every
 //!   disputed implementation choice a field of [`GngParams`](soda_shared::config::GngParams).

@@ -17,7 +17,7 @@ pub enum ConfigError {
     Invalid { path: PathBuf, field: String, problem: String, fix: String },
 }
 
-/// A violation of the lockstep invariants of DESIGN §2. Always a hard error.
+/// A violation of the lockstep invariants (`ARCHITECTURE.md`, "The tick"). Always a hard error.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 pub enum LockstepError {
     #[error("{stage}: expected tick {expected}, got tick {got}: a tick was {kind}")]

@@ -7,7 +7,7 @@
 //! A tick's worth of one kind of message travels as one sample: a [`BatchHeader`] user
 //! header and a slice of `S` records, one per slot, in slot order.
 //!
-//! The tick protocol (DESIGN §2): `Scan[t]` is what each robot senses after `Command[t-1]`
+//! The tick protocol (`ARCHITECTURE.md`, "The tick"): `Scan[t]` is what each robot senses after `Command[t-1]`
 //! was applied; `Features[t]` answers `Scan[t]`; `Command[t]` answers `Features[t]`.
 //! `Scan[0]` follows the reset that every slot starts with.
 

@@ -1,4 +1,4 @@
-//! Laser scans and world steps (DESIGN §9). `cargo bench -p soda-sim`.
+//! Laser scans and world steps. `cargo bench -p soda-sim`.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use soda_shared::config::SimConfig;

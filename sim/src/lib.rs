@@ -1,4 +1,4 @@
-//! The SODA robot's world, as a pure, deterministic library (paper §4.1, DESIGN §4).
+//! The SODA robot's world, as a pure, deterministic library (paper §4.1).
 //!
 //! A [`Map`] (native TOML or a ROS map_server occupancy grid, both turned into wall
 //! segments) and a [`World`] of `S` independent robots in it: differential drive with the

@@ -1,4 +1,4 @@
-//! `S` independent robots ("slots") in one map, stepped together (DESIGN §2, §4).
+//! `S` independent robots ("slots") in one map, stepped together (`ARCHITECTURE.md`, "The tick").
 //!
 //! Slot `k` serves trial `trials[k]` and draws from the streams
 //! `seed::stream(run_seed, trials[k], Motor | Laser | Reset)`, so what a robot does depends

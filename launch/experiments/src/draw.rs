@@ -1,9 +1,11 @@
-//! Drawing maps, to scale, on any plotters backend (SVG, PNG).
+//! Drawing maps, to scale, on any plotters backend (SVG, PNG): the one home of map drawing.
 //!
-//! [`draw_map`] draws a map's walls, goal regions, start pose and named places into a
-//! drawing area and returns the [`MapFrame`] it used: the world-to-pixel transform, so
-//! callers can overlay end points ([`draw_points`]), routes ([`draw_path`]), decision
-//! triangles ([`draw_triangle`]) and poses ([`draw_arrow`]) on the same map.
+//! [`draw_map_layers`] draws a map's position tiles, goal regions, walls, named places and
+//! start pose through any world-to-pixel [`Project`]ion: a [`MapFrame`] fitted to a bare
+//! picture ([`draw_map`], for `soda map render` and `soda observe`) or a chart's axes (the
+//! experiments' figures, `plot::map_overlay`). Callers overlay end points ([`draw_points`]),
+//! routes ([`draw_path`]), decision triangles ([`draw_triangle`]) and poses ([`draw_arrow`])
+//! through the same projection.
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -30,6 +32,14 @@ pub struct MapFrame {
     pub bounds: (f64, f64, f64, f64),
 }
 
+/// World metres (y up) to an area's pixels (y down).
+pub trait Project {
+    /// The pixel of world point `(x, y)`.
+    fn px(&self, x: f64, y: f64) -> (i32, i32);
+    /// A length in metres as pixels (at least 1).
+    fn len(&self, metres: f64) -> i32;
+}
+
 impl MapFrame {
     /// Fits `bounds` into a `w × h` pixel area, leaving `margin` pixels on every side and
     /// centring the map.
@@ -43,14 +53,15 @@ impl MapFrame {
         Self { k, left, bottom, bounds }
     }
 
-    /// The pixel of world point `(x, y)`.
-    pub fn px(&self, x: f64, y: f64) -> (i32, i32) {
+}
+
+impl Project for MapFrame {
+    fn px(&self, x: f64, y: f64) -> (i32, i32) {
         let (x0, y0, _, _) = self.bounds;
         ((self.left + (x - x0) * self.k).round() as i32, (self.bottom - (y - y0) * self.k).round() as i32)
     }
 
-    /// A length in metres as pixels.
-    pub fn len(&self, metres: f64) -> i32 {
+    fn len(&self, metres: f64) -> i32 {
         (metres * self.k).round().max(1.0) as i32
     }
 }
@@ -63,16 +74,27 @@ pub fn picture_size(map: &Map, width: u32) -> (u32, u32) {
     (width, ((y1 - y0) * k + 2.0 * margin + 30.0).round() as u32)
 }
 
-/// Draws `map` onto `area` (filled white): a title, dashed position-tile lines if the map
-/// has tiles, goal regions (green), walls (black), named places (blue circle, heading tick and
-/// label) and the start pose (red arrow). Returns the frame for overlays.
+/// Draws `map` onto `area` (filled white) with a title, fitted with a 40 px margin
+/// ([`draw_map_layers`]). Returns the frame for overlays.
 pub fn draw_map<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, map: &Map) -> DrawResult<MapFrame, DB> {
     area.fill(&WHITE)?;
-    let dim = area.dim_in_pixel();
-    let f = MapFrame::fit(map.bounds(), dim, 40);
+    let f = MapFrame::fit(map.bounds(), area.dim_in_pixel(), 40);
     let (x0, y0, x1, y1) = map.bounds();
     let title = format!("{}: {:.0} m × {:.0} m", map.name, x1 - x0, y1 - y0);
     area.draw(&Text::new(title, (10, 8), (FONT, 16).into_font().color(&BLACK)))?;
+    draw_map_layers(area, map, &f)?;
+    Ok(f)
+}
+
+/// Draws what a map holds through `f`: dashed position-tile lines if the map has tiles, goal
+/// regions (green), walls (black), named places (blue circle, heading tick and label) and the
+/// start pose (red arrow).
+pub fn draw_map_layers<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    map: &Map,
+    f: &impl Project,
+) -> DrawResult<(), DB> {
+    let (x0, y0, x1, y1) = map.bounds();
     if let Some(t) = map.tile_size {
         let grey = RGBColor(180, 180, 180);
         let mut x = x0 + t;
@@ -112,12 +134,11 @@ pub fn draw_map<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, map: &Map) ->
         area.draw(&PathElement::new(vec![c, tip], PLACE.stroke_width(2)))?;
         area.draw(&Text::new(name.clone(), (c.0 + dx, c.1 + 12), label))?;
     }
-    draw_arrow(area, &f, map.start, f.len(0.8).max(24), START)?;
-    Ok(f)
+    draw_arrow(area, f, map.start, f.len(0.8).max(24), START)
 }
 
 /// An arrow `length_px` long from the pose's position along its heading, with a dot at its tail.
-pub fn draw_arrow<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, f: &MapFrame, pose: Pose2, length_px: i32, colour: RGBColor) -> DrawResult<(), DB> {
+pub fn draw_arrow<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, f: &impl Project, pose: Pose2, length_px: i32, colour: RGBColor) -> DrawResult<(), DB> {
     let c = f.px(pose.x, pose.y);
     let l = length_px as f64;
     let (s, co) = pose.theta.sin_cos();
@@ -129,7 +150,7 @@ pub fn draw_arrow<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, f: &MapFram
 }
 
 /// Crosses at world points, e.g. trajectory end points (Fig. 4).
-pub fn draw_points<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, f: &MapFrame, points: &[(f64, f64)], colour: RGBColor) -> DrawResult<(), DB> {
+pub fn draw_points<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, f: &impl Project, points: &[(f64, f64)], colour: RGBColor) -> DrawResult<(), DB> {
     for &(x, y) in points {
         area.draw(&Cross::new(f.px(x, y), 4, colour.stroke_width(2)))?;
     }
@@ -137,13 +158,13 @@ pub fn draw_points<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, f: &MapFra
 }
 
 /// A polyline through world points, e.g. a route (Fig. 7).
-pub fn draw_path<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, f: &MapFrame, path: &[(f64, f64)], colour: RGBColor) -> DrawResult<(), DB> {
+pub fn draw_path<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, f: &impl Project, path: &[(f64, f64)], colour: RGBColor) -> DrawResult<(), DB> {
     area.draw(&PathElement::new(path.iter().map(|&(x, y)| f.px(x, y)).collect::<Vec<_>>(), colour.stroke_width(2)))
 }
 
 /// A filled triangle at a pose pointing along its heading, `size_px` from centre to tip
 /// (the start of a high-level action in Fig. 7).
-pub fn draw_triangle<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, f: &MapFrame, pose: Pose2, size_px: i32, colour: RGBColor) -> DrawResult<(), DB> {
+pub fn draw_triangle<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, f: &impl Project, pose: Pose2, size_px: i32, colour: RGBColor) -> DrawResult<(), DB> {
     let c = f.px(pose.x, pose.y);
     let r = size_px as f64;
     let pt = |a: f64, d: f64| (c.0 + (d * (pose.theta + a).cos()).round() as i32, c.1 - (d * (pose.theta + a).sin()).round() as i32);

@@ -90,8 +90,10 @@ pub fn retire_domain(names: &PipelineNames) -> bool {
     if nodes > 0 {
         return false;
     }
-    // SAFETY: no node of this domain is left, and run ids are never reused, so no process
-    // uses the domain.
+    // iceoryx2 0.10 offers no public call that drops a domain's global management segment
+    // (its node counter) once the domain is empty; its `testing` module's is the only one, so
+    // it is used here and nowhere else. SAFETY: no node of this domain is left, and run ids
+    // are never reused, so no process uses the domain.
     let _ = unsafe { iceoryx2::testing::remove_global_mgmt_segment::<Ipc>(&config) };
     true
 }

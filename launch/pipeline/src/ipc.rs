@@ -82,14 +82,13 @@ fn service_name(name: &str) -> Result<ServiceName, IpcError> {
 }
 
 fn open_error(service: &str, e: PublishSubscribeOpenOrCreateError) -> IpcError {
-    let text = format!("{e:?}");
-    if text.contains("IncompatibleTypes") {
-        IpcError::Layout {
+    use iceoryx2::service::builder::publish_subscribe::PublishSubscribeOpenError as Open;
+    match e {
+        PublishSubscribeOpenOrCreateError::PublishSubscribeOpenError(Open::IncompatibleTypes) => IpcError::Layout {
             service: service.to_owned(),
             what: "payload or header type name, size or alignment differ".into(),
-        }
-    } else {
-        IpcError::Service { service: service.to_owned(), what: text }
+        },
+        other => IpcError::Service { service: service.to_owned(), what: format!("{other:?}") },
     }
 }
 

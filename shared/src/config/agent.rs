@@ -1,4 +1,4 @@
-//! Learning parameters of the options and the navigation agents (paper §4.2–§4.4, DESIGN §6).
+//! Learning parameters of the options and the navigation agents (paper §4.2–§4.4).
 
 use super::{Invalid, Validate, non_negative, positive, within};
 use serde::{Deserialize, Serialize};

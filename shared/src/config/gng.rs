@@ -1,4 +1,4 @@
-//! Growing Neural Gas parameters (Fritzke 1995; paper §2.1; DESIGN §5).
+//! Growing Neural Gas parameters (Fritzke 1995; paper §2.1).
 //!
 //! Every choice that published GNGs disagree on is a field here, so two implementations can
 //! be compared like for like. `Default` is Fritzke's paper; [`GngParams::soda_laser`] holds
@@ -130,7 +130,7 @@ impl Default for GngParams {
 
 impl GngParams {
     /// Provost's toolkit on laser scans: ε_b 0.05, ε_n 0.0006, λ 200, α 0.5, β 0.0005,
-    /// max age 100 (DESIGN §5, NOTES). Max units 100: the paper's features go past 65.
+    /// max age 100. Max units 100: the paper's features go past 65.
     pub fn soda_laser() -> Self {
         Self {
             epsilon_b: 0.05,

@@ -1,6 +1,6 @@
 //! Configuration: serde structs whose defaults are the paper's values.
 //!
-//! Every field says where in the paper (or DESIGN.md) its default comes from. Files are
+//! Every field says where in the paper (or, where the paper is silent, why we chose it) its default comes from. Files are
 //! TOML; an unknown key is an error (`deny_unknown_fields`), so a typo never silently
 //! falls back to a default. Every run saves the config it used next to its results.
 

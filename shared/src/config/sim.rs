@@ -1,4 +1,4 @@
-//! The robot and its world (paper §4.1, DESIGN §4).
+//! The robot and its world (paper §4.1).
 
 use super::{Invalid, Validate, non_negative, positive};
 use serde::{Deserialize, Serialize};
@@ -8,7 +8,7 @@ use serde::{Deserialize, Serialize};
 #[serde(default, deny_unknown_fields)]
 pub struct SimConfig {
     /// Radius of the robot's disc footprint, m. A Pioneer 2DX (0.44 × 0.38 m, Stage's
-    /// `pioneer.inc`) fits a 0.2 m disc closely enough (DESIGN §4).
+    /// `pioneer.inc`) fits a 0.2 m disc closely enough.
     pub robot_radius: f64,
     /// u¹, the forward motor basis, m/s: 250 mm/s in the T-maze, 500 mm/s in ACES (§4.1, §4.4).
     pub forward_speed: f64,

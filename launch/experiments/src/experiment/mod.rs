@@ -1,4 +1,4 @@
-//! The paper's four experiments (§4.2–4.4, DESIGN §7), each from one call: `tf`, `hc`,
+//! The paper's four experiments (§4.2–4.4), each from one call: `tf`, `hc`,
 //! `tmaze`, `aces`.
 //!
 //! An experiment runs in stages, each through the multi-process pipeline

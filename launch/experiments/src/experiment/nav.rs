@@ -274,12 +274,15 @@ fn route_trace(ctx: &Context, rows: &[ExpRow], figures: &mut Vec<Written>) -> Re
     };
     let trace = super::trace::replay(ctx.config, unit, &ctx.networks[unit.gng as usize], unit_rows)?;
     let map = super::tf::open_map(ctx.config)?;
-    let mut panel = super::tf::map_panel(
-        &map,
+    // The route alone: the named places of other experiments would only clutter it.
+    let mut bare = map;
+    bare.places.clear();
+    let bare = std::sync::Arc::new(bare);
+    let mut panel = plot::MapPanel::new(
+        bare,
         format!("Last episode: {} primitive steps, {} high-level actions (triangles)", trace.steps, trace.route.decisions.len()),
     );
     panel.routes = vec![trace.route.clone()];
-    panel.places = vec![(map.start.x, map.start.y)];
     figures.push(plot::map_overlay(
         &ctx.out.join("fig7_route"),
         &plot::MapOverlay { title: "Navigation using SODA (cf. Fig. 7)".into(), panels: vec![panel] },

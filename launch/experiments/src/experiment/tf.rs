@@ -7,6 +7,7 @@ use crate::plot::{self, BarChart, BarPanel, BarSeries, MapOverlay, MapPanel, Poi
 use soda_runner::spec::AgentSpec;
 use crate::stats::{Summary, pairwise_distance_summary, summarize};
 use soda_sim::Map;
+use std::sync::Arc;
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
@@ -69,35 +70,22 @@ fn ends(rs: &[ExpRow]) -> Vec<[f64; 2]> {
     rs.iter().map(|r| [f64::from(r.end_pose[0]), f64::from(r.end_pose[1])]).collect()
 }
 
-/// The map as a panel with nothing over it yet.
-pub(super) fn map_panel(map: &Map, title: String) -> MapPanel {
-    let walls = map.walls().iter().map(|(a, b)| [(a.x, a.y), (b.x, b.y)]).collect();
-    let goals = map
-        .goals
-        .iter()
-        .map(|g| match *g {
-            soda_sim::Region::Rect { min_x, min_y, max_x, max_y } => (min_x, min_y, max_x, max_y),
-            soda_sim::Region::Circle { x, y, r } => (x - r, y - r, x + r, y + r),
-        })
-        .collect();
-    MapPanel { title, walls, bounds: map.bounds(), places: Vec::new(), goals, point_sets: Vec::new(), routes: Vec::new() }
-}
-
 pub fn report(ctx: &Context, rows: &[ExpRow]) -> Result<(Vec<Written>, String), ExperimentError> {
     let p = &ctx.config.protocol;
     let map = open_map(ctx.config)?;
-    let places: Vec<(f64, f64)> = PLACES.iter().filter_map(|(n, _)| map.places.get(*n)).map(|q| (q.x, q.y)).collect();
+    // The navigation goal is not part of trajectory following: the panels leave it out.
+    let mut bare = map.clone();
+    bare.goals.clear();
+    let bare = Arc::new(bare);
     let agents = [("macro", "open-loop TF macro"), ("learned", "learned TF option")];
 
     // Fig. 4: end points, macro on top, learned below.
     let mut panels = Vec::new();
     for (agent, label) in agents {
-        let mut panel = map_panel(
-            &map,
+        let mut panel = MapPanel::new(
+            bare.clone(),
             if agent == "learned" { format!("{label}: end points of the last {} runs", p.compare_last) } else { format!("{label}: end points of {} runs", p.macro_runs) },
         );
-        panel.goals.clear();
-        panel.places = places.clone();
         panel.point_sets = PLACES
             .iter()
             .map(|(n, nice)| PointSet {
