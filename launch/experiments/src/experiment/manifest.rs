@@ -1,0 +1,42 @@
+//! The manifest (`manifest.json`): what fixes a run's results, written before any stage and
+//! compared on `--resume`, so a folder is never continued with another config.
+
+use super::{ExperimentError, Manifest, RunConfig, io_err};
+use std::path::Path;
+
+pub(super) fn read_manifest(path: &Path) -> Result<Manifest, ExperimentError> {
+    let text = std::fs::read_to_string(path).map_err(io_err(path))?;
+    serde_json::from_str(&text)
+        .map_err(|e| ExperimentError::Mismatch { path: path.to_owned(), problem: format!("the manifest does not parse ({e})") })
+}
+
+pub(super) fn write_manifest(path: &Path, m: &Manifest) -> Result<(), ExperimentError> {
+    let text = serde_json::to_string_pretty(m).map_err(|e| ExperimentError::Io { path: path.to_owned(), source: e.into() })?;
+    let tmp = path.with_extension("json.tmp");
+    std::fs::write(&tmp, text).map_err(io_err(&tmp))?;
+    std::fs::rename(&tmp, path).map_err(io_err(path))
+}
+
+/// Refuses to resume a folder made with another config, naming the first part that differs.
+pub(super) fn check_same_config(path: &Path, old: &RunConfig, new: &RunConfig) -> Result<(), ExperimentError> {
+    let a = serde_json::to_value(old).unwrap_or_default();
+    let b = serde_json::to_value(new).unwrap_or_default();
+    if a == b {
+        return Ok(());
+    }
+    let what = match (&a, &b) {
+        (serde_json::Value::Object(x), serde_json::Value::Object(y)) => {
+            x.keys().find(|k| x.get(*k) != y.get(*k)).cloned().unwrap_or_else(|| "config".into())
+        }
+        _ => "config".into(),
+    };
+    Err(ExperimentError::Mismatch {
+        path: path.to_owned(),
+        problem: format!("its `{what}` differs from this command's (it was {}, now {})", short(a.get(&what)), short(b.get(&what))),
+    })
+}
+
+fn short(v: Option<&serde_json::Value>) -> String {
+    let s = v.map(|v| v.to_string()).unwrap_or_else(|| "absent".into());
+    if s.len() > 80 { format!("{}…", &s[..s.char_indices().nth(80).map_or(s.len(), |(i, _)| i)]) } else { s }
+}

@@ -1,0 +1,250 @@
+//! The stages of an experiment: babbling the networks, running the units (resumably,
+//! appending rows as episodes finish), and putting the rows in plan order.
+
+use super::rows::ExpRow;
+use super::{Backend, ExperimentError, RunConfig, Settings, Unit, io_err};
+use soda_runner::results::{CsvWriter, read_rows};
+use soda_runner::spec::{AgentSpec, ClockStart, PerceptionSpec, RunSpec, SlotSpec};
+use soda_shared::config::AgentConfig;
+use soda_shared::msg::EpisodeRecord;
+use std::collections::{BTreeMap, HashMap};
+use std::path::{Path, PathBuf};
+
+/// The path of network `g`.
+pub fn network_path(out: &Path, g: u32) -> PathBuf {
+    out.join("gng").join(format!("gng-{g}.gng"))
+}
+
+/// Stage 1: babbles every network not yet saved; returns the paths of all.
+pub(super) fn babble(config: &RunConfig, settings: &Settings) -> Result<Vec<PathBuf>, ExperimentError> {
+    let p = &config.protocol;
+    let dir = settings.out.join("gng");
+    std::fs::create_dir_all(&dir).map_err(io_err(&dir))?;
+    let paths: Vec<PathBuf> = (0..p.networks).map(|g| network_path(&settings.out, g)).collect();
+    let agent = if p.babble_options { AgentSpec::BabbleOptions } else { AgentSpec::BabblePrimitive };
+    let slots: Vec<SlotSpec> = (0..p.networks)
+        .filter(|&g| !paths[g as usize].exists())
+        .map(|g| SlotSpec { trial: u64::from(g), agent: agent.clone(), perception: PerceptionSpec::Train { save_to: paths[g as usize].clone() } })
+        .collect();
+    if !slots.is_empty() {
+        let bar = spinner(settings, format!("babbling {} network(s) for {} steps", slots.len(), p.babble_steps));
+        // A babbling walk is one episode of `nav.timeout` steps.
+        let mut agent = config.agent.clone();
+        agent.nav.timeout = p.babble_steps;
+        run_stage(config, &agent, settings, "babble", slots, 1, |_| {})?;
+        bar.finish_and_clear();
+        if let Some(missing) = paths.iter().find(|p| !p.exists()) {
+            return Err(ExperimentError::Pipeline {
+                stage: "babble".into(),
+                folder: settings.out.join("runs").join("babble"),
+                message: format!("the run ended without saving {}", missing.display()),
+            });
+        }
+    }
+    Ok(paths)
+}
+
+/// Runs one stage's slots. The one place that knows how a stage is executed.
+fn run_stage(
+    config: &RunConfig,
+    agent: &AgentConfig,
+    settings: &Settings,
+    stage: &str,
+    slots: Vec<SlotSpec>,
+    episodes: u32,
+    on_record: impl FnMut(&EpisodeRecord),
+) -> Result<(), ExperimentError> {
+    let folder = settings.out.join("runs").join(stage);
+    // The stage folder is scratch: its own episodes.csv would otherwise keep an interrupted
+    // attempt's rows beside the rerun's.
+    if folder.exists() {
+        std::fs::remove_dir_all(&folder).map_err(io_err(&folder))?;
+    }
+    let spec = RunSpec {
+        run_id: 0,
+        seed: config.seed,
+        map: config.map.clone(),
+        sim: config.sim.clone(),
+        agent: agent.clone(),
+        gng: config.gng.clone(),
+        episodes,
+        max_ticks: None,
+        pipelines: RunSpec::layout(slots, settings.pipelines.max(1), None)?,
+        out: folder.clone(),
+        trace: None,
+        clock: ClockStart::Headless,
+    };
+    let failed = |message: String| ExperimentError::Pipeline { stage: stage.into(), folder: folder.clone(), message };
+    match settings.backend {
+        Backend::Pipeline => soda_pipeline::run::run_pipeline(&spec, on_record).map(|_| ()).map_err(|e| failed(format!("{e:#}"))),
+        Backend::InProcess => soda_runner::run_spec(&spec, on_record).map_err(|e| failed(e.to_string())),
+    }
+}
+
+/// Splits the rows already on disk into those of complete units (kept) and the units to
+/// (re)run. A unit is complete when it has exactly episodes `0..episodes`, each once, with
+/// its labels. Rows of no unit of the plan are an error: the file belongs to another plan.
+pub fn split_complete(rows: Vec<ExpRow>, units: &[Unit], path: &Path) -> Result<(Vec<ExpRow>, Vec<usize>), ExperimentError> {
+    let index: HashMap<u64, usize> = units.iter().enumerate().map(|(i, u)| (u.trial_id, i)).collect();
+    let mut by_unit: Vec<Vec<ExpRow>> = vec![Vec::new(); units.len()];
+    for r in rows {
+        let Some(&i) = index.get(&r.trial_id) else {
+            return Err(ExperimentError::Mismatch {
+                path: path.to_owned(),
+                problem: format!("it has rows of trial id {}, which this experiment's plan does not have", r.trial_id),
+            });
+        };
+        by_unit[i].push(r);
+    }
+    let mut kept = Vec::new();
+    let mut pending = Vec::new();
+    for (i, (u, mut rs)) in units.iter().zip(by_unit).enumerate() {
+        rs.sort_by_key(|r| r.episode);
+        let complete = rs.len() == u.episodes as usize
+            && rs.iter().enumerate().all(|(e, r)| r.episode as usize == e && r.agent == u.agent && r.condition == u.condition);
+        if complete {
+            kept.extend(rs);
+        } else {
+            pending.push(i);
+        }
+    }
+    Ok((kept, pending))
+}
+
+/// Rewrites `path` with exactly `rows` (atomically: a temporary file, then a rename).
+pub(super) fn rewrite(path: &Path, rows: &[ExpRow]) -> Result<(), ExperimentError> {
+    let tmp = path.with_extension("csv.tmp");
+    if tmp.exists() {
+        std::fs::remove_file(&tmp).map_err(io_err(&tmp))?;
+    }
+    let mut w = CsvWriter::append_rows::<ExpRow>(&tmp)?;
+    for r in rows {
+        w.write(r)?;
+    }
+    drop(w);
+    std::fs::rename(&tmp, path).map_err(io_err(path))
+}
+
+/// Stage 2: runs every unit without a complete set of rows, appending rows as episodes finish.
+pub(super) fn run_units(config: &RunConfig, settings: &Settings, units: &[Unit], csv: &Path) -> Result<(), ExperimentError> {
+    let existing = if csv.exists() { read_rows::<ExpRow>(csv)? } else { Vec::new() };
+    let had = existing.len();
+    let (kept, pending) = split_complete(existing, units, csv)?;
+    if kept.len() != had || !csv.exists() {
+        rewrite(csv, &kept)?;
+    }
+    if pending.is_empty() {
+        return Ok(());
+    }
+    let total: u64 = pending.iter().map(|&i| u64::from(units[i].episodes)).sum();
+    let bar = progress(settings, total, units.len(), units.len() - pending.len());
+    let mut writer = CsvWriter::append_rows::<ExpRow>(csv)?;
+    // Units with the same episode count share one run (a run has one episode count).
+    let mut groups: BTreeMap<u32, Vec<usize>> = BTreeMap::new();
+    for &i in &pending {
+        groups.entry(units[i].episodes).or_default().push(i);
+    }
+    let index: HashMap<u64, usize> = units.iter().enumerate().map(|(i, u)| (u.trial_id, i)).collect();
+    let mut done_units = units.len() - pending.len();
+    for (episodes, members) in groups {
+        let slots: Vec<SlotSpec> = members
+            .iter()
+            .map(|&i| {
+                let u = &units[i];
+                SlotSpec {
+                    trial: u.trial_id,
+                    agent: u.spec.clone(),
+                    perception: PerceptionSpec::Serve { model: network_path(&settings.out, u.gng) },
+                }
+            })
+            .collect();
+        let mut failure: Option<ExperimentError> = None;
+        let stage = format!("units-{episodes}");
+        run_stage(config, &config.agent, settings, &stage, slots, episodes, |rec| {
+            if failure.is_some() {
+                return;
+            }
+            let Some(u) = index.get(&u64::from(rec.trial)).map(|&i| &units[i]) else {
+                failure = Some(ExperimentError::Pipeline {
+                    stage: stage.clone(),
+                    folder: settings.out.join("runs").join(&stage),
+                    message: format!("an episode record of trial {}, which no unit has", rec.trial),
+                });
+                return;
+            };
+            let row = ExpRow::from_record(config.experiment.name(), &u.agent, &u.condition, u.gng, u.trial, rec);
+            if let Err(e) = writer.write(&row) {
+                failure = Some(e.into());
+                return;
+            }
+            bar.inc(1);
+            if rec.episode + 1 == u.episodes {
+                done_units += 1;
+                bar.set_message(format!("trials {done_units}/{}", units.len()));
+            }
+        })?;
+        if let Some(e) = failure {
+            return Err(e);
+        }
+    }
+    bar.finish_and_clear();
+    Ok(())
+}
+
+/// Stage 2's end: checks every unit is complete and rewrites the file in plan order.
+pub(super) fn canonicalise(csv: &Path, units: &[Unit]) -> Result<Vec<ExpRow>, ExperimentError> {
+    let rows = read_rows::<ExpRow>(csv)?;
+    let (kept, pending) = split_complete(rows, units, csv)?;
+    if let Some(&i) = pending.first() {
+        let u = &units[i];
+        return Err(ExperimentError::Pipeline {
+            stage: format!("units-{}", u.episodes),
+            folder: csv.parent().unwrap_or(Path::new(".")).join("runs"),
+            message: format!(
+                "the run ended but unit {} ({} {} gng {} trial {}) has not all its {} episodes: rerun with --resume",
+                u.trial_id, u.agent, u.condition, u.gng, u.trial, u.episodes
+            ),
+        });
+    }
+    let order: HashMap<u64, usize> = units.iter().enumerate().map(|(i, u)| (u.trial_id, i)).collect();
+    let mut rows = kept;
+    rows.sort_by_key(|r| (order[&r.trial_id], r.episode));
+    rewrite(csv, &rows)?;
+    Ok(rows)
+}
+
+fn progress(settings: &Settings, total: u64, units: usize, done: usize) -> indicatif::ProgressBar {
+    if !settings.progress {
+        return indicatif::ProgressBar::hidden();
+    }
+    let bar = indicatif::ProgressBar::new(total);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} episodes, {elapsed} elapsed, ETA {eta}")
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
+            .progress_chars("=> "),
+    );
+    bar.set_message(format!("trials {done}/{units}"));
+    bar
+}
+
+fn spinner(settings: &Settings, message: String) -> indicatif::ProgressBar {
+    if !settings.progress {
+        return indicatif::ProgressBar::hidden();
+    }
+    let bar = indicatif::ProgressBar::new_spinner();
+    bar.set_message(message);
+    bar.enable_steady_tick(std::time::Duration::from_millis(200));
+    bar
+}
+
+/// The rows of each unit, in plan order (rows are in plan order after [`canonicalise`]).
+pub fn rows_by_unit<'r>(rows: &'r [ExpRow], units: &[Unit]) -> Vec<&'r [ExpRow]> {
+    let mut out = Vec::with_capacity(units.len());
+    let mut at = 0;
+    for u in units {
+        let n = rows[at..].iter().take_while(|r| r.trial_id == u.trial_id).count();
+        out.push(&rows[at..at + n]);
+        at += n;
+    }
+    out
+}
