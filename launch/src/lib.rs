@@ -1,7 +1,8 @@
-//! The `soda` command: the pipeline over iceoryx2, the launcher, and every user-facing command.
+//! The `soda` command and the three worker binaries: parsing and dispatch only.
 //!
-//! Only this crate knows about processes and shared memory; the libraries it drives
-//! (`soda-sim`, `soda-perception`, `soda-agent`) are pure and deterministic.
+//! Each subcommand ([`cmd`]) parses its flags and calls a library: `soda-experiments` for the
+//! experiments and figures, `soda-pipeline` for runs, clocks and observers, `soda-runner` for
+//! specs and the in-process reference, `soda-sim` and `soda-perception` for maps and networks.
 
 pub mod cmd;
 pub use soda_runner::{results, spec};

@@ -278,9 +278,10 @@ impl ClockMode {
 #[type_name("soda::ClockState/v1")]
 pub struct ClockState {
     pub run_id: u64,
-    /// The sim may publish every tick `t < granted`.
+    /// Headless: `u64::MAX`; paused: `tick` plus the ticks a `step N` still grants; paced or
+    /// stopped: `tick` (a paced clock grants the next tick by time, not by this count).
     pub granted: u64,
-    /// The last tick the sim reported done.
+    /// Ticks handed to the chain so far: the next tick the sim will publish.
     pub tick: u64,
     /// Simulated time of `tick`, nanoseconds (`tick × 100 ms`).
     pub sim_time_ns: u64,

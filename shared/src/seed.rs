@@ -22,13 +22,13 @@ pub enum Purpose {
     Laser = 2,
     /// Random free poses for resets, sim.
     Reset = 3,
-    /// GNG initialisation and sampling, perception.
+    /// Sampling order of `soda gng fit --shuffle` (online GNG training is deterministic).
     Gng = 4,
     /// Action selection (ε-greedy, ties), agent.
     Agent = 5,
     /// Random walks while babbling, agent.
     Babble = 6,
-    /// Experiment-level choices (which feature, which poses), launcher.
+    /// Launcher-level draws: fresh run ids, bench inputs (no experiment choice is random).
     Experiment = 7,
 }
 

@@ -8,6 +8,10 @@
 //!
 //! Runs go through `soda-pipeline` or, for reference, `soda-runner`'s in-process loop.
 
+/// The commit the binaries were built from (`-dirty` with uncommitted changes), when the
+/// build could ask git; recorded in every manifest.
+pub const GIT_COMMIT: Option<&str> = option_env!("SODA_GIT_COMMIT");
+
 pub mod draw;
 pub mod experiment;
 pub mod plot;

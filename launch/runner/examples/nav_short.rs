@@ -35,16 +35,10 @@ fn main() {
 
     let aces = std::env::var("SODA_MAP").is_ok_and(|m| m == "aces");
     let map = Arc::new(Map::builtin(if aces { "aces" } else { "tmaze" }).expect("built-in map"));
-    let mut sim = SimConfig::default();
-    let mut cfg = AgentConfig::default();
+    let (sim, mut cfg) =
+        if aces { (SimConfig::aces(), AgentConfig::aces()) } else { (SimConfig::default(), AgentConfig::default()) };
     cfg.hc.max_steps = (hc_max_steps > 0).then_some(hc_max_steps);
     cfg.hc.macro_min_gain = macro_min_gain;
-    if aces {
-        sim.forward_speed = 0.5;
-        sim.tile_size = Some(10.0);
-        cfg.nav.timeout = 30_000;
-        cfg.nav.use_tile = true;
-    }
     let babble_kind = if aces { BabbleKind::TfOptions } else { BabbleKind::Primitive };
     let t0 = Instant::now();
     let gng = babble(map.clone(), &sim, &cfg, GngParams { max_units, ..GngParams::soda_laser() }, babble_kind, seed, 1_000, babble_steps)

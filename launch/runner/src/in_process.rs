@@ -7,7 +7,7 @@
 use crate::run::{Records, RunError, SlotSpec, Slots};
 use crate::spec::{self, PerceptionSpec, RunSpec};
 use soda_perception::{FeatureMap, PerceptionSlot};
-use soda_shared::msg::EpisodeRecord;
+use soda_shared::msg::{BEAMS, EpisodeRecord};
 use soda_sim::Map;
 use std::collections::BTreeMap;
 use std::path::PathBuf;
@@ -30,7 +30,7 @@ pub fn slot_specs(
             }
             PerceptionSpec::Serve { model } => {
                 if !models.contains_key(model) {
-                    models.insert(model, FeatureMap::from_gng(&soda_perception::load_model(model)?));
+                    models.insert(model, FeatureMap::from_gng(&soda_perception::load_model_expecting(model, BEAMS)?));
                 }
                 PerceptionSlot::serve(models[model].clone())
             }

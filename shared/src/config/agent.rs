@@ -199,6 +199,16 @@ pub struct AgentConfig {
     pub babble: BabbleConfig,
 }
 
+impl AgentConfig {
+    /// The ACES navigation task (§4.4): a 30,000-step timeout, the position tile in the state.
+    pub fn aces() -> Self {
+        let mut a = Self::default();
+        a.nav.timeout = 30_000;
+        a.nav.use_tile = true;
+        a
+    }
+}
+
 /// The random walk over A⁰ that trains the GNG (§2.1): hold a uniformly random primitive
 /// for a uniformly random number of ticks in `min_hold..=max_hold`, and draw a new one at
 /// once on a stalled step. Not given in the paper: our choice.

@@ -37,6 +37,11 @@ impl Default for SimConfig {
 }
 
 impl SimConfig {
+    /// The ACES building's robot (§4.4): 500 mm/s forward, 10 m position tiles.
+    pub fn aces() -> Self {
+        Self { forward_speed: 0.5, tile_size: Some(10.0), ..Self::default() }
+    }
+
     /// u², rad/s.
     pub fn turn_rate(&self) -> f64 {
         self.turn_rate_deg.to_radians()

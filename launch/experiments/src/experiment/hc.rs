@@ -28,7 +28,7 @@ pub const VIEWS: [(&str, [f64; 3]); 3] =
 /// The features chosen by the rule of the module doc, one per view.
 pub fn choose_features(config: &RunConfig, network: &std::path::Path) -> Result<Vec<u16>, ExperimentError> {
     let map = open_map(config)?;
-    let gng = soda_perception::load_model(network)?;
+    let gng = soda_perception::load_model_expecting(network, soda_shared::msg::BEAMS)?;
     let laser = Laser::new(&config.sim.laser);
     let mut scratch = LaserScratch::new(&map);
     let mut ranges = [0f64; BEAMS];
@@ -141,7 +141,7 @@ pub fn report(ctx: &Context, rows: &[ExpRow]) -> Result<(Vec<Written>, String), 
     };
     let mut figures = vec![plot::bar_chart(&ctx.out.join("fig5_hill_climbing"), &bars)?];
 
-    let gng = soda_perception::load_model(&ctx.networks[0])?;
+    let gng = soda_perception::load_model_expecting(&ctx.networks[0], soda_shared::msg::BEAMS)?;
     let prototypes = feats
         .iter()
         .zip(&names)

@@ -157,18 +157,9 @@ pub struct RunConfig {
 impl RunConfig {
     /// The paper's configuration of experiment `kind` at `scale`.
     pub fn new(kind: Kind, scale: Scale, seed: u64) -> Self {
-        let mut sim = SimConfig::default();
-        let mut agent = AgentConfig::default();
-        let map = match kind {
-            Kind::Aces => {
-                // §4.4: 500 mm/s, 10 m position tiles, 30,000-step timeout.
-                sim.forward_speed = 0.5;
-                sim.tile_size = Some(10.0);
-                agent.nav.timeout = 30_000;
-                agent.nav.use_tile = true;
-                "aces"
-            }
-            _ => "tmaze",
+        let (map, sim, mut agent) = match kind {
+            Kind::Aces => ("aces", SimConfig::aces(), AgentConfig::aces()),
+            _ => ("tmaze", SimConfig::default(), AgentConfig::default()),
         };
         let protocol = Protocol::new(kind, scale);
         if let Some(t) = protocol.timeout_override {
@@ -250,7 +241,7 @@ pub fn run(settings: &Settings) -> Result<Outcome, ExperimentError> {
         config: config.clone(),
         command_line: settings.command_line.clone(),
         version: env!("CARGO_PKG_VERSION").into(),
-        git_commit: option_env!("SODA_GIT_COMMIT").map(str::to_owned),
+        git_commit: crate::GIT_COMMIT.map(str::to_owned),
         networks: Vec::new(),
         choices: BTreeMap::new(),
         units: Vec::new(),

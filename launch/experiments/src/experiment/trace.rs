@@ -64,7 +64,7 @@ impl Watch for Tracer {
 /// Replays `unit` (a navigation unit) on `network` and traces its last episode.
 pub fn replay(config: &RunConfig, unit: &Unit, network: &Path, rows: &[ExpRow]) -> Result<Trace, ExperimentError> {
     let map = Arc::new(Map::open(&config.map)?);
-    let gng = soda_perception::load_model(network)?;
+    let gng = soda_perception::load_model_expecting(network, soda_shared::msg::BEAMS)?;
     let bad = |message: String| ExperimentError::Pipeline { stage: "route trace".into(), folder: network.to_owned(), message };
     let kind = unit.spec.kind()?;
     let slot = SlotSpec { trial: unit.trial_id, kind, perception: PerceptionSlot::serve(FeatureMap::from_gng(&gng)) };

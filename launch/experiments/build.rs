@@ -20,7 +20,18 @@ fn main() {
     }
     // And when any source of the workspace changes, so that `-dirty` is never stale (cargo
     // scans a directory's files' mtimes).
-    for d in ["build.rs", "src", "../shared/src", "../sim/src", "../perception/src", "../agent/src", "../maps"] {
+    for d in [
+        "build.rs",
+        "src",
+        "../src",
+        "../runner/src",
+        "../pipeline/src",
+        "../../shared/src",
+        "../../sim/src",
+        "../../perception/src",
+        "../../agent/src",
+        "../../maps",
+    ] {
         println!("cargo:rerun-if-changed={d}");
     }
     if let Some(commit) = git(&["rev-parse", "HEAD"]) {
