@@ -109,7 +109,18 @@ fn babble(dir: &std::path::Path, steps: u64, extra: &[&str]) -> (Launcher, std::
 /// the test stops it.
 fn endless_train(model: &std::path::Path, out: &std::path::Path, pipelines: &str, stderr: Stdio) -> Launcher {
     let child = Command::new(soda())
-        .args(["train", "--quiet", "--agent", "primitive", "--trials", "2", "--pipelines", pipelines, "--episodes", "100000"])
+        .args([
+            "train",
+            "--quiet",
+            "--agent",
+            "primitive",
+            "--trials",
+            "2",
+            "--pipelines",
+            pipelines,
+            "--episodes",
+            "100000",
+        ])
         .arg("--gng")
         .arg(model)
         .arg("--out")

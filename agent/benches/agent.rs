@@ -14,13 +14,8 @@ use std::hint::black_box;
 fn frames() -> Vec<FeatureFrame> {
     (0..500u64)
         .map(|t| {
-            let mut f = FeatureFrame {
-                tick: t,
-                units: 100,
-                top_n_len: 8,
-                compass: (t / 60 % 8) as u8,
-                ..Default::default()
-            };
+            let mut f =
+                FeatureFrame { tick: t, units: 100, top_n_len: 8, compass: (t / 60 % 8) as u8, ..Default::default() };
             let c = (t as f32 * 0.05).sin() * 45.0 + 50.0;
             for i in 0..100 {
                 f.activations[i] = (-((i as f32 - c) / 6.0).powi(2)).exp();

@@ -55,12 +55,7 @@ impl Skill<(i32, i32)> for RunUntilBlocked {
 }
 
 fn params() -> SarsaParams {
-    SarsaParams {
-        epsilon_0: 0.2,
-        epsilon_inf: 0.01,
-        half_life: 2_000.0,
-        ..SarsaParams::navigation()
-    }
+    SarsaParams { epsilon_0: 0.2, epsilon_inf: 0.01, half_life: 2_000.0, ..SarsaParams::navigation() }
 }
 
 fn flat(rng: &mut SodaRng) -> Vec<u32> {
@@ -123,13 +118,7 @@ fn main() {
     println!("episodes   flat Sarsa(λ)   options (SMDP Sarsa(λ))");
     for k in 0..EPISODES / 10 {
         let mean = |v: &[u32]| v[k * 10..k * 10 + 10].iter().sum::<u32>() as f64 / 10.0;
-        println!(
-            "{:>3}-{:<3}    {:>8.1}        {:>8.1}",
-            k * 10,
-            k * 10 + 9,
-            mean(&a),
-            mean(&b)
-        );
+        println!("{:>3}-{:<3}    {:>8.1}        {:>8.1}", k * 10, k * 10 + 9, mean(&a), mean(&b));
     }
     println!("shortest path: 10 steps");
 }

@@ -34,12 +34,8 @@ impl Action {
 }
 
 /// Primitive actions `A⁰` (m = 2, so 2m = 4).
-pub const A0: [Action; 4] = [
-    Action::new(1.0, 0.0),
-    Action::new(-1.0, 0.0),
-    Action::new(0.0, 1.0),
-    Action::new(0.0, -1.0),
-];
+pub const A0: [Action; 4] =
+    [Action::new(1.0, 0.0), Action::new(-1.0, 0.0), Action::new(0.0, 1.0), Action::new(0.0, -1.0)];
 /// Names of the members of `A⁰`, by index.
 pub const A0_NAMES: [&str; 4] = ["forward", "backward", "left", "right"];
 /// Indices into `A⁰`.
@@ -84,17 +80,11 @@ pub struct MotorBasis {
 
 impl MotorBasis {
     pub fn from_sim(sim: &SimConfig) -> Self {
-        Self {
-            forward_speed: sim.forward_speed,
-            turn_rate: sim.turn_rate(),
-        }
+        Self { forward_speed: sim.forward_speed, turn_rate: sim.turn_rate() }
     }
     /// `(v, ω)` in m/s and rad/s.
     pub fn command(&self, a: Action) -> (f32, f32) {
-        (
-            (a.forward * self.forward_speed) as f32,
-            (a.turn * self.turn_rate) as f32,
-        )
+        ((a.forward * self.forward_speed) as f32, (a.turn * self.turn_rate) as f32)
     }
 }
 
@@ -104,26 +94,13 @@ mod tests {
 
     #[test]
     fn eq3_action_sets_are_progress_plus_small_orthogonal_corrections() {
-        assert_eq!(
-            tf_actions(FORWARD, 0.1),
-            [Action::new(1.0, 0.0), Action::new(1.0, 0.1), Action::new(1.0, -0.1)]
-        );
+        assert_eq!(tf_actions(FORWARD, 0.1), [Action::new(1.0, 0.0), Action::new(1.0, 0.1), Action::new(1.0, -0.1)]);
         assert_eq!(
             tf_actions(BACKWARD, 0.1),
             [Action::new(-1.0, 0.0), Action::new(-1.0, 0.1), Action::new(-1.0, -0.1)]
         );
-        assert_eq!(
-            tf_actions(LEFT, 0.1),
-            [
-                Action::new(0.0, 1.0),
-                Action::new(1.0 * 0.1, 1.0),
-                Action::new(-0.1, 1.0)
-            ]
-        );
-        assert_eq!(
-            tf_actions(RIGHT, 0.5),
-            [Action::new(0.0, -1.0), Action::new(0.5, -1.0), Action::new(-0.5, -1.0)]
-        );
+        assert_eq!(tf_actions(LEFT, 0.1), [Action::new(0.0, 1.0), Action::new(1.0 * 0.1, 1.0), Action::new(-0.1, 1.0)]);
+        assert_eq!(tf_actions(RIGHT, 0.5), [Action::new(0.0, -1.0), Action::new(0.5, -1.0), Action::new(-0.5, -1.0)]);
     }
 
     #[test]

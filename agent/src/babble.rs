@@ -75,18 +75,10 @@ impl Babble {
             let i = rng.random_range(0..A0.len());
             self.running = Some((i, f.winner));
             let action = bank.get_mut(i, f.winner).start(f, rng);
-            return Tick::Drive {
-                action,
-                label: option_label(i, f.winner),
-                new_decision: true,
-            };
+            return Tick::Drive { action, label: option_label(i, f.winner), new_decision: true };
         }
         let (action, new) = self.walk(f.stall != 0, rng);
-        Tick::Drive {
-            action,
-            label: self.held as u16,
-            new_decision: new,
-        }
+        Tick::Drive { action, label: self.held as u16, new_decision: new }
     }
 
     pub(crate) fn tick(&mut self, f: &FeatureFrame, st: &mut Stats, rng: &mut SodaRng) -> Tick {
@@ -107,11 +99,7 @@ impl Babble {
         }
         if let (Some(bank), Some((i, j))) = (&mut self.tf_option, self.running) {
             if let Some(action) = bank.get_mut(i, j).step(f, rng) {
-                return Tick::Drive {
-                    action,
-                    label: option_label(i, j),
-                    new_decision: false,
-                };
+                return Tick::Drive { action, label: option_label(i, j), new_decision: false };
             }
             self.running = None;
         }

@@ -30,17 +30,8 @@ pub struct NavKey {
 
 impl NavKey {
     pub fn of(f: &FeatureFrame, use_tile: bool) -> Self {
-        let tile = if use_tile && f.tile.present != 0 {
-            (f.tile.x, f.tile.y)
-        } else {
-            (0, 0)
-        };
-        Self {
-            stall: f.stall,
-            compass: f.compass,
-            winner: f.winner,
-            tile,
-        }
+        let tile = if use_tile && f.tile.present != 0 { (f.tile.x, f.tile.y) } else { (0, 0) };
+        Self { stall: f.stall, compass: f.compass, winner: f.winner, tile }
     }
 }
 
@@ -154,11 +145,7 @@ impl Nav {
         };
         self.skill.select(o);
         let action = self.skill.start(f, rng);
-        Tick::Drive {
-            action,
-            label: self.label,
-            new_decision: true,
-        }
+        Tick::Drive { action, label: self.label, new_decision: true }
     }
 
     pub(crate) fn tick(&mut self, f: &FeatureFrame, st: &mut Stats, rng: &mut SodaRng) -> Tick {
@@ -174,24 +161,13 @@ impl Nav {
         let goal = f.in_goal != 0;
         if goal || st.steps >= self.nav.timeout {
             self.skill.interrupt(f, rng);
-            self.policy.end(
-                if goal {
-                    End::Terminal
-                } else {
-                    End::Truncated(self.key(f))
-                },
-                rng,
-            );
+            self.policy.end(if goal { End::Terminal } else { End::Truncated(self.key(f)) }, rng);
             self.fresh = true;
             let outcome = if goal { Outcome::Goal } else { Outcome::Timeout };
             return Tick::End(outcome, ResetKind::Start, [0.0; 3]);
         }
         if let Some(action) = self.skill.step(f, rng) {
-            return Tick::Drive {
-                action,
-                label: self.label,
-                new_decision: false,
-            };
+            return Tick::Drive { action, label: self.label, new_decision: false };
         }
         let o = self.policy.decide(self.key(f), rng);
         self.launch(o, f, st, rng)

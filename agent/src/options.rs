@@ -23,11 +23,7 @@ pub fn top_key(f: &FeatureFrame, n: usize) -> TopKey {
 
 /// `f_i(y)`; 0 for a unit the frame does not have.
 pub fn feature(f: &FeatureFrame, i: u16) -> f64 {
-    if i < f.units {
-        f.activations[i as usize] as f64
-    } else {
-        0.0
-    }
+    if i < f.units { f.activations[i as usize] as f64 } else { 0.0 }
 }
 
 /// Eq. 1 (plus the stall rule of [`TfConfig::stall_terminates`]): does `TF_·j` end at `f`?
@@ -64,11 +60,7 @@ impl HcWindow {
     /// If `c_w` is 0.
     pub fn new(c_w: usize) -> Self {
         assert!(c_w > 0, "HcWindow: c_w must be at least 1");
-        Self {
-            deltas: vec![0.0; c_w].into_boxed_slice(),
-            len: 0,
-            head: 0,
-        }
+        Self { deltas: vec![0.0; c_w].into_boxed_slice(), len: 0, head: 0 }
     }
     pub fn clear(&mut self) {
         self.len = 0;
@@ -288,14 +280,7 @@ pub struct HcMacro {
 
 impl HcMacro {
     pub fn new(feature: u16, cfg: &HcConfig) -> Self {
-        Self {
-            feature,
-            min_gain: cfg.macro_min_gain,
-            f0: 0.0,
-            probes: [0.0; 4],
-            phase: Probe::Moved,
-            max_feature: 0.0,
-        }
+        Self { feature, min_gain: cfg.macro_min_gain, f0: 0.0, probes: [0.0; 4], phase: Probe::Moved, max_feature: 0.0 }
     }
 }
 
@@ -354,10 +339,7 @@ mod tests {
 
     /// A frame with the given activations; winner and Top-N follow from them.
     fn frame(acts: &[f32], stall: bool) -> FeatureFrame {
-        FeatureFrame {
-            stall: stall as u8,
-            ..crate::test_frames::from_activations(acts)
-        }
+        FeatureFrame { stall: stall as u8, ..crate::test_frames::from_activations(acts) }
     }
 
     #[test]
@@ -370,27 +352,14 @@ mod tests {
         tf.start(&start, &mut rng);
         assert!(tf.step(&frame(&[0.3, 0.8, 0.1], false), &mut rng).is_some());
         assert!(tf.step(&frame(&[0.3, 0.7, 0.6], false), &mut rng).is_some());
-        assert!(
-            tf.step(&frame(&[0.3, 0.5, 0.6], false), &mut rng).is_none(),
-            "winner 2 ≠ 1"
-        );
+        assert!(tf.step(&frame(&[0.3, 0.5, 0.6], false), &mut rng).is_none(), "winner 2 ≠ 1");
         tf.start(&start, &mut rng);
         assert!(tf.step(&frame(&[0.2, 0.9, 0.1], true), &mut rng).is_none(), "stall");
-        let no_stall = TfConfig {
-            stall_terminates: false,
-            ..TfConfig::default()
-        };
+        let no_stall = TfConfig { stall_terminates: false, ..TfConfig::default() };
         let mut tf = TfOption::new(FORWARD, 1, &no_stall);
         tf.start(&start, &mut rng);
-        assert!(
-            tf.step(&frame(&[0.2, 0.9, 0.1], true), &mut rng).is_some(),
-            "Eq. 1 alone ignores stalls"
-        );
-        let mut m = TfMacro {
-            progress: LEFT,
-            prototype: 1,
-            stall_terminates: true,
-        };
+        assert!(tf.step(&frame(&[0.2, 0.9, 0.1], true), &mut rng).is_some(), "Eq. 1 alone ignores stalls");
+        let mut m = TfMacro { progress: LEFT, prototype: 1, stall_terminates: true };
         assert_eq!(m.start(&start, &mut rng), A0[LEFT]);
         assert_eq!(m.step(&frame(&[0.2, 0.8, 0.1], false), &mut rng), Some(A0[LEFT]));
         assert_eq!(m.step(&frame(&[0.9, 0.8, 0.1], false), &mut rng), None);
@@ -404,10 +373,7 @@ mod tests {
         // The learner sees exactly these rewards: with α 0.1, γ 1, Q₀ 0, one non-terminal
         // step gives Q(s₀, a₀) = 0.1·(0.8 + Q₀ − Q₀).
         let cfg = TfConfig {
-            sarsa: soda_shared::config::SarsaParams {
-                lambda: 0.0,
-                ..TfConfig::default().sarsa
-            },
+            sarsa: soda_shared::config::SarsaParams { lambda: 0.0, ..TfConfig::default().sarsa },
             ..TfConfig::default()
         };
         let mut tf = TfOption::new(FORWARD, 1, &cfg);
@@ -440,29 +406,14 @@ mod tests {
 
     #[test]
     fn hc_option_runs_the_window_and_pays_eq5() {
-        let cfg = HcConfig {
-            c_w: 2,
-            ..HcConfig::default()
-        };
+        let cfg = HcConfig { c_w: 2, ..HcConfig::default() };
         let mut hc = HcOption::new(0, &cfg);
         let mut rng = stream(4, 0, Purpose::Agent);
         hc.start(&frame(&[0.50, 0.2], false), &mut rng);
-        assert!(
-            hc.step(&frame(&[0.60, 0.2], false), &mut rng).is_some(),
-            "window not full"
-        );
-        assert!(
-            hc.step(&frame(&[0.61, 0.2], false), &mut rng).is_some(),
-            "mean (0.1 + 0.01)/2 ≥ c_stop"
-        );
-        assert!(
-            hc.step(&frame(&[0.612, 0.2], false), &mut rng).is_some(),
-            "mean (0.01 + 0.002)/2 = 0.006"
-        );
-        assert!(
-            hc.step(&frame(&[0.613, 0.2], false), &mut rng).is_none(),
-            "mean 0.0015 < 0.005"
-        );
+        assert!(hc.step(&frame(&[0.60, 0.2], false), &mut rng).is_some(), "window not full");
+        assert!(hc.step(&frame(&[0.61, 0.2], false), &mut rng).is_some(), "mean (0.1 + 0.01)/2 ≥ c_stop");
+        assert!(hc.step(&frame(&[0.612, 0.2], false), &mut rng).is_some(), "mean (0.01 + 0.002)/2 = 0.006");
+        assert!(hc.step(&frame(&[0.613, 0.2], false), &mut rng).is_none(), "mean 0.0015 < 0.005");
         assert!((hc.max_feature - 0.613f32 as f64).abs() < 1e-12);
         // Eq. 5 by hand.
         assert!((hc_pseudo_reward(0.6, 0.1, false, 10.0, 0.001) - 0.999).abs() < 1e-12);
@@ -474,10 +425,7 @@ mod tests {
         // f rises by 0.1 a step, so Eq. 4 never fires; the limit of 3 ends the option at the
         // third step, and the last pair bootstraps from Q₀ of the state it reached instead of
         // being paid the terminal f.
-        let sarsa = soda_shared::config::SarsaParams {
-            lambda: 0.0,
-            ..HcConfig::default().sarsa
-        };
+        let sarsa = soda_shared::config::SarsaParams { lambda: 0.0, ..HcConfig::default().sarsa };
         // Unit 0 wins throughout; the runner-up changes each frame, so every frame is a new
         // Top-4 state (and an untried one bootstraps from Q₀ = 1).
         let frames: Vec<FeatureFrame> = (0..6)
@@ -489,27 +437,11 @@ mod tests {
             })
             .collect();
         let mut rng = stream(7, 0, Purpose::Agent);
-        let mut free = HcOption::new(
-            0,
-            &HcConfig {
-                sarsa: sarsa.clone(),
-                ..HcConfig::default()
-            },
-        );
+        let mut free = HcOption::new(0, &HcConfig { sarsa: sarsa.clone(), ..HcConfig::default() });
         free.start(&frames[0], &mut rng);
-        assert!(
-            frames[1..].iter().all(|f| free.step(f, &mut rng).is_some()),
-            "no limit: Eq. 4 alone, still climbing"
-        );
+        assert!(frames[1..].iter().all(|f| free.step(f, &mut rng).is_some()), "no limit: Eq. 4 alone, still climbing");
 
-        let mut hc = HcOption::new(
-            0,
-            &HcConfig {
-                sarsa,
-                max_steps: Some(3),
-                ..HcConfig::default()
-            },
-        );
+        let mut hc = HcOption::new(0, &HcConfig { sarsa, max_steps: Some(3), ..HcConfig::default() });
         hc.start(&frames[0], &mut rng);
         assert!(hc.step(&frames[1], &mut rng).is_some());
         assert!(hc.step(&frames[2], &mut rng).is_some());
@@ -519,10 +451,7 @@ mod tests {
         let truncated = 1.0 + 0.1 * (10.0 * delta - 0.001 + 0.997 * 1.0 - 1.0);
         let q = hc.learner().value(&s2, a2);
         assert!((q - truncated).abs() < 1e-12, "bootstrapped: {q} vs {truncated}");
-        assert!(
-            !hc.learner().in_episode() && hc.learner().traces() == 0,
-            "the option's episode is over"
-        );
+        assert!(!hc.learner().in_episode() && hc.learner().traces() == 0, "the option's episode is over");
         // The count restarts with the option.
         hc.start(&frames[0], &mut rng);
         assert!(hc.step(&frames[1], &mut rng).is_some() && hc.step(&frames[2], &mut rng).is_some());
@@ -534,10 +463,7 @@ mod tests {
         // λ 0, α 0.1, γ 0.997, Q₀ 1: after one step of Δf = 0.1 the first pair moves by
         // α(c_R1·0.1 − c_R2 + γ·Q₀ − Q₀).
         let cfg = HcConfig {
-            sarsa: soda_shared::config::SarsaParams {
-                lambda: 0.0,
-                ..HcConfig::default().sarsa
-            },
+            sarsa: soda_shared::config::SarsaParams { lambda: 0.0, ..HcConfig::default().sarsa },
             ..HcConfig::default()
         };
         let mut hc = HcOption::new(0, &cfg);
@@ -554,10 +480,7 @@ mod tests {
 
     #[test]
     fn hc_macro_probes_every_action_and_its_inverse() {
-        let cfg = HcConfig {
-            macro_min_gain: 0.005,
-            ..HcConfig::default()
-        };
+        let cfg = HcConfig { macro_min_gain: 0.005, ..HcConfig::default() };
         let mut m = HcMacro::new(0, &cfg);
         let mut rng = stream(6, 0, Purpose::Agent);
         let f = |v: f32| frame(&[v, 0.1], false);
@@ -569,16 +492,7 @@ mod tests {
         }
         assert_eq!(
             seq,
-            [
-                A0[BACKWARD],
-                A0[BACKWARD],
-                A0[FORWARD],
-                A0[LEFT],
-                A0[RIGHT],
-                A0[RIGHT],
-                A0[LEFT],
-                A0[LEFT]
-            ],
+            [A0[BACKWARD], A0[BACKWARD], A0[FORWARD], A0[LEFT], A0[RIGHT], A0[RIGHT], A0[LEFT], A0[LEFT]],
             "out, back for each of A⁰, then the best (left)"
         );
         // The next round starts from 0.6; no probe beats it by more than 0.005: stop.

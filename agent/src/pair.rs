@@ -40,11 +40,7 @@ pub struct TfBank {
 impl TfBank {
     pub fn new(cfg: &TfConfig) -> Self {
         let n = A0.len();
-        Self {
-            options: (0..(MAX_UNITS + 1) * n)
-                .map(|k| TfOption::new(k % n, slot_unit(k / n), cfg))
-                .collect(),
-        }
+        Self { options: (0..(MAX_UNITS + 1) * n).map(|k| TfOption::new(k % n, slot_unit(k / n), cfg)).collect() }
     }
     pub fn get(&self, progress: usize, prototype: u16) -> &TfOption {
         &self.options[A0.len() * unit_slot(prototype) + progress]
@@ -157,12 +153,7 @@ pub struct MacroPair {
 
 impl MacroPair {
     pub fn new(tf: &TfConfig, hc: &HcConfig) -> Self {
-        Self {
-            progress: 0,
-            stall_terminates: tf.stall_terminates,
-            hc: hc.clone(),
-            leg: MacroLeg::Idle,
-        }
+        Self { progress: 0, stall_terminates: tf.stall_terminates, hc: hc.clone(), leg: MacroLeg::Idle }
     }
     /// Chooses the progress action of the pair the next [`Skill::start`] runs.
     pub fn select(&mut self, progress: usize) {
@@ -176,11 +167,7 @@ impl Skill<FeatureFrame> for MacroPair {
         true
     }
     fn start(&mut self, f: &FeatureFrame, rng: &mut SodaRng) -> Action {
-        let mut m = TfMacro {
-            progress: self.progress,
-            prototype: f.winner,
-            stall_terminates: self.stall_terminates,
-        };
+        let mut m = TfMacro { progress: self.progress, prototype: f.winner, stall_terminates: self.stall_terminates };
         let a = m.start(f, rng);
         self.leg = MacroLeg::TfMacro(m);
         a
@@ -222,32 +209,16 @@ mod tests {
 
     #[test]
     fn a_pair_option_runs_tf_then_the_hill_climb_of_the_winner_where_tf_ends() {
-        let hc = HcConfig {
-            c_w: 2,
-            ..HcConfig::default()
-        };
+        let hc = HcConfig { c_w: 2, ..HcConfig::default() };
         let mut p = PairOption::new(&TfConfig::default(), &hc);
         let mut rng = stream(2, 0, Purpose::Agent);
         p.select(3);
         p.start(&frame(&[0.2, 0.9, 0.1]), &mut rng);
-        assert!(
-            p.step(&frame(&[0.2, 0.8, 0.1]), &mut rng).is_some(),
-            "TF_31 runs while 1 wins"
-        );
-        assert!(
-            p.step(&frame(&[0.2, 0.3, 0.6]), &mut rng).is_some(),
-            "TF_31 ends; HC_2 starts"
-        );
+        assert!(p.step(&frame(&[0.2, 0.8, 0.1]), &mut rng).is_some(), "TF_31 runs while 1 wins");
+        assert!(p.step(&frame(&[0.2, 0.3, 0.6]), &mut rng).is_some(), "TF_31 ends; HC_2 starts");
         assert!(p.step(&frame(&[0.2, 0.3, 0.6]), &mut rng).is_some(), "window 1 of 2");
-        assert!(
-            p.step(&frame(&[0.2, 0.3, 0.6]), &mut rng).is_none(),
-            "flat: Eq. 4 ends HC_2 and the pair"
-        );
-        assert_eq!(
-            p.tf_option(3, 1).learner().steps(),
-            2,
-            "TF_31 learned from its two steps"
-        );
+        assert!(p.step(&frame(&[0.2, 0.3, 0.6]), &mut rng).is_none(), "flat: Eq. 4 ends HC_2 and the pair");
+        assert_eq!(p.tf_option(3, 1).learner().steps(), 2, "TF_31 learned from its two steps");
         assert_eq!(p.hill_climb(2).learner().steps(), 2);
         assert_eq!(p.tf_option(0, 1).learner().steps(), 0, "no other TF ran");
     }
@@ -258,16 +229,8 @@ mod tests {
         let mut rng = stream(2, 0, Purpose::Agent);
         m.select(2);
         assert_eq!(m.start(&frame(&[0.2, 0.9]), &mut rng), A0[2]);
-        assert_eq!(
-            m.step(&frame(&[0.3, 0.8]), &mut rng),
-            Some(A0[2]),
-            "the TF macro repeats A⁰[2]"
-        );
-        assert_eq!(
-            m.step(&frame(&[0.8, 0.3]), &mut rng),
-            Some(A0[0]),
-            "0 wins: HC macro of 0 probes A⁰[0]"
-        );
+        assert_eq!(m.step(&frame(&[0.3, 0.8]), &mut rng), Some(A0[2]), "the TF macro repeats A⁰[2]");
+        assert_eq!(m.step(&frame(&[0.8, 0.3]), &mut rng), Some(A0[0]), "0 wins: HC macro of 0 probes A⁰[0]");
         m.interrupt(&frame(&[0.8, 0.3]), &mut rng);
         assert_eq!(m.step(&frame(&[0.8, 0.3]), &mut rng), None, "cut off: nothing runs");
     }

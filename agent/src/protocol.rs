@@ -110,25 +110,12 @@ impl TfProtocol {
             return Err(AgentError::Progress(x.progress));
         }
         let tf = if x.learned {
-            let tf_option = (0..=MAX_UNITS)
-                .map(|n| TfOption::new(progress, slot_unit(n), &cfg.tf))
-                .collect();
+            let tf_option = (0..=MAX_UNITS).map(|n| TfOption::new(progress, slot_unit(n), &cfg.tf)).collect();
             TfRunner::Learned { tf_option, running: 0 }
         } else {
-            TfRunner::Macro(TfMacro {
-                progress,
-                prototype: NO_UNIT,
-                stall_terminates: cfg.tf.stall_terminates,
-            })
+            TfRunner::Macro(TfMacro { progress, prototype: NO_UNIT, stall_terminates: cfg.tf.stall_terminates })
         };
-        Ok(Self {
-            place: x.place,
-            progress,
-            timeout: cfg.nav.timeout,
-            tf,
-            phase: Phase::Place,
-            prototype: NO_UNIT,
-        })
+        Ok(Self { place: x.place, progress, timeout: cfg.nav.timeout, tf, phase: Phase::Place, prototype: NO_UNIT })
     }
 
     fn start(&mut self, f: &FeatureFrame, st: &mut Stats, rng: &mut SodaRng) -> Tick {
@@ -136,11 +123,7 @@ impl TfProtocol {
         st.decisions = 1;
         self.prototype = f.winner;
         let action = self.tf.start(f, rng);
-        Tick::Drive {
-            action,
-            label: option_label(self.progress, self.prototype),
-            new_decision: true,
-        }
+        Tick::Drive { action, label: option_label(self.progress, self.prototype), new_decision: true }
     }
 
     pub(crate) fn tick(&mut self, f: &FeatureFrame, st: &mut Stats, rng: &mut SodaRng) -> Tick {
@@ -162,11 +145,9 @@ impl TfProtocol {
         };
         st.ret += tf_pseudo_reward(f, self.prototype, next.is_none() && !timeout);
         match next {
-            Some(action) => Tick::Drive {
-                action,
-                label: option_label(self.progress, self.prototype),
-                new_decision: false,
-            },
+            Some(action) => {
+                Tick::Drive { action, label: option_label(self.progress, self.prototype), new_decision: false }
+            }
             None => {
                 self.phase = Phase::Placed;
                 Tick::End(outcome(timeout), ResetKind::Pose, self.place)
@@ -233,10 +214,7 @@ impl HcProtocol {
         if x.feature as usize >= MAX_UNITS {
             return Err(AgentError::Feature(x.feature));
         }
-        let hc_cfg = HcConfig {
-            top_n: x.top_n as usize,
-            ..cfg.hc.clone()
-        };
+        let hc_cfg = HcConfig { top_n: x.top_n as usize, ..cfg.hc.clone() };
         let hc = if x.learned {
             HcRunner::Learned(Box::new(HcOption::new(x.feature, &hc_cfg)))
         } else {
@@ -260,11 +238,7 @@ impl HcProtocol {
         self.prev = feature(f, self.feature);
         st.max_feature = self.prev;
         let action = self.hc.start(f, rng);
-        Tick::Drive {
-            action,
-            label: self.feature,
-            new_decision: true,
-        }
+        Tick::Drive { action, label: self.feature, new_decision: true }
     }
 
     pub(crate) fn tick(&mut self, f: &FeatureFrame, st: &mut Stats, rng: &mut SodaRng) -> Tick {
@@ -301,11 +275,7 @@ impl HcProtocol {
         self.prev = now;
         st.max_feature = st.max_feature.max(now);
         match next {
-            Some(action) => Tick::Drive {
-                action,
-                label: self.feature,
-                new_decision: false,
-            },
+            Some(action) => Tick::Drive { action, label: self.feature, new_decision: false },
             None => {
                 self.phase = Phase::Placed;
                 self.seeks = 0;

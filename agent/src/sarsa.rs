@@ -317,10 +317,7 @@ impl<S: Copy + Eq + Hash> Sarsa<S> {
     /// Takes the current decision, which lasted `k` steps, and counts those steps (before
     /// the next selection: they drive its ε).
     fn take_current(&mut self, k: u32) -> (u32, u32) {
-        let pair = self
-            .current
-            .take()
-            .expect("Sarsa: no current decision; call begin first");
+        let pair = self.current.take().expect("Sarsa: no current decision; call begin first");
         assert!(k > 0, "Sarsa: a decision lasts at least one step");
         self.steps += k as u64;
         pair
@@ -369,12 +366,7 @@ pub struct SmdpReturn {
 
 impl SmdpReturn {
     pub fn new(gamma: f64) -> Self {
-        Self {
-            gamma,
-            ret: 0.0,
-            discount: 1.0,
-            k: 0,
-        }
+        Self { gamma, ret: 0.0, discount: 1.0, k: 0 }
     }
     /// Adds the reward of the next primitive step.
     pub fn push(&mut self, r: f64) {
@@ -408,15 +400,7 @@ mod tests {
     }
 
     fn greedy_params(alpha: f64, gamma: f64, lambda: f64) -> SarsaParams {
-        SarsaParams {
-            alpha,
-            gamma,
-            lambda,
-            epsilon_0: 0.0,
-            epsilon_inf: 0.0,
-            q0: 0.0,
-            ..SarsaParams::navigation()
-        }
+        SarsaParams { alpha, gamma, lambda, epsilon_0: 0.0, epsilon_inf: 0.0, q0: 0.0, ..SarsaParams::navigation() }
     }
 
     /// Chain A → B → C (terminal), one action, r = 1 then 2; α 0.5, γ 0.9, λ 0.8.
@@ -475,10 +459,9 @@ mod tests {
     fn smdp_decay_follows_the_configured_rule() {
         // One decision of k = 3 steps then a second; the first pair's trace at the second
         // update is d_3: (λγ)^3 or λγ^3. Read it off the Q change: ΔQ_first = α δ d_3.
-        for (kind, d3) in [
-            (TraceDecay::PerStep, (0.8f64 * 0.9).powi(3)),
-            (TraceDecay::PerDecision, 0.8 * 0.9f64.powi(3)),
-        ] {
+        for (kind, d3) in
+            [(TraceDecay::PerStep, (0.8f64 * 0.9).powi(3)), (TraceDecay::PerDecision, 0.8 * 0.9f64.powi(3))]
+        {
             let mut p = greedy_params(0.5, 0.9, 0.8);
             p.trace_decay = kind;
             let mut l: Sarsa<u8> = Sarsa::new(p, 1);
@@ -486,11 +469,7 @@ mod tests {
             l.begin(0, &mut r);
             l.update(0.0, 3, 1, &mut r); // δ = 0: nothing moves
             l.end(1.0, 1, End::Terminal, &mut r); // δ = 1
-            assert!(
-                (l.value(&0, 0) - 0.5 * d3).abs() < 1e-12,
-                "{kind:?}: {}",
-                l.value(&0, 0)
-            );
+            assert!((l.value(&0, 0) - 0.5 * d3).abs() < 1e-12, "{kind:?}: {}", l.value(&0, 0));
             assert_eq!(l.value(&1, 0), 0.5);
         }
     }
@@ -525,13 +504,7 @@ mod tests {
 
     #[test]
     fn truncation_bootstraps_but_terminal_does_not() {
-        let mut l: Sarsa<u8> = Sarsa::new(
-            SarsaParams {
-                q0: 2.0,
-                ..greedy_params(0.5, 1.0, 0.0)
-            },
-            1,
-        );
+        let mut l: Sarsa<u8> = Sarsa::new(SarsaParams { q0: 2.0, ..greedy_params(0.5, 1.0, 0.0) }, 1);
         let mut r = rng();
         l.begin(0, &mut r);
         l.end(-1.0, 1, End::Truncated(1), &mut r);

@@ -63,11 +63,7 @@ pub struct SmdpPolicy<S> {
 impl<S: Copy + Eq + Hash> SmdpPolicy<S> {
     pub fn new(params: SarsaParams, n_skills: usize) -> Self {
         let gamma = params.gamma;
-        Self {
-            learner: Sarsa::new(params, n_skills),
-            ret: SmdpReturn::new(gamma),
-            current: None,
-        }
+        Self { learner: Sarsa::new(params, n_skills), ret: SmdpReturn::new(gamma), current: None }
     }
     pub fn learner(&self) -> &Sarsa<S> {
         &self.learner
@@ -125,21 +121,11 @@ mod tests {
     fn grid_move(s: (i8, i8), a: Action) -> ((i8, i8), f64) {
         let (dx, dy) = (a.forward as i8, a.turn as i8);
         let n = (s.0 + dx, s.1 + dy);
-        if !(0..4).contains(&n.0) || !(0..4).contains(&n.1) {
-            (s, -6.0)
-        } else {
-            (n, -1.0)
-        }
+        if !(0..4).contains(&n.0) || !(0..4).contains(&n.1) { (s, -6.0) } else { (n, -1.0) }
     }
 
     fn params() -> SarsaParams {
-        SarsaParams {
-            gamma: 0.95,
-            epsilon_0: 0.3,
-            epsilon_inf: 0.05,
-            half_life: 300.0,
-            ..SarsaParams::navigation()
-        }
+        SarsaParams { gamma: 0.95, epsilon_0: 0.3, epsilon_inf: 0.05, half_life: 300.0, ..SarsaParams::navigation() }
     }
 
     #[test]

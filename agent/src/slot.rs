@@ -117,11 +117,7 @@ impl SlotAgent {
             AgentKind::Tf(x) => Brain::Tf(Box::new(TfProtocol::new(x, cfg)?)),
             AgentKind::Hc(x) => Brain::Hc(Box::new(HcProtocol::new(x, cfg)?)),
         };
-        let purpose = if matches!(kind, AgentKind::Babble(_)) {
-            Purpose::Babble
-        } else {
-            Purpose::Agent
-        };
+        let purpose = if matches!(kind, AgentKind::Babble(_)) { Purpose::Babble } else { Purpose::Agent };
         Ok(Self {
             kind,
             brain,
@@ -179,11 +175,7 @@ impl SlotAgent {
             Brain::Hc(b) => b.tick(f, st, rng),
         };
         match t {
-            Tick::Drive {
-                action,
-                label,
-                new_decision,
-            } => {
+            Tick::Drive { action, label, new_decision } => {
                 let (v, omega) = self.basis.command(action);
                 cmd.v = v;
                 cmd.omega = omega;

@@ -4,10 +4,7 @@ use soda_shared::msg::{FeatureFrame, MAX_TOP_N, NO_UNIT};
 
 /// A frame with the given activations; winner and Top-N follow from them (ties to the lower index).
 pub(crate) fn from_activations(acts: &[f32]) -> FeatureFrame {
-    let mut f = FeatureFrame {
-        units: acts.len() as u16,
-        ..Default::default()
-    };
+    let mut f = FeatureFrame { units: acts.len() as u16, ..Default::default() };
     f.activations[..acts.len()].copy_from_slice(acts);
     let mut idx: Vec<u16> = (0..acts.len() as u16).collect();
     idx.sort_by(|&a, &b| acts[b as usize].total_cmp(&acts[a as usize]).then(a.cmp(&b)));

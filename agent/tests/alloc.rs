@@ -31,12 +31,7 @@ static A: Counting = Counting;
 fn frames() -> Vec<FeatureFrame> {
     (0..50u64)
         .map(|t| {
-            let mut f = FeatureFrame {
-                tick: t,
-                units: 10,
-                top_n_len: 8,
-                ..Default::default()
-            };
+            let mut f = FeatureFrame { tick: t, units: 10, top_n_len: 8, ..Default::default() };
             let c = (t as f32 * 0.25).sin() * 4.5 + 4.5;
             for i in 0..10 {
                 f.activations[i] = (-((i as f32 - c) / 2.0).powi(2)).exp();

@@ -13,9 +13,7 @@ use std::fmt::Write as _;
 
 /// FNV-1a, 64 bits: stable across platforms and Rust versions.
 fn fnv(h: u64, bytes: &[u8]) -> u64 {
-    bytes
-        .iter()
-        .fold(h, |h, &b| (h ^ b as u64).wrapping_mul(0x100_0000_01b3))
+    bytes.iter().fold(h, |h, &b| (h ^ b as u64).wrapping_mul(0x100_0000_01b3))
 }
 
 /// xorshift64*: the frames' own noise, independent of the agent's rng.
@@ -35,13 +33,7 @@ fn frame(t: u64, s: &mut u64) -> FeatureFrame {
         1..=3 => 9,
         _ => 12,
     };
-    let mut f = FeatureFrame {
-        tick: t,
-        run_id: 5,
-        slot: 1,
-        units,
-        ..Default::default()
-    };
+    let mut f = FeatureFrame { tick: t, run_id: 5, slot: 1, units, ..Default::default() };
     // Alternately drifting and holding still for 20 frames (where HC's Eq. 4 can fire).
     let held = if (t / 120).is_multiple_of(2) { t } else { t / 20 * 20 };
     let c = (held as f32 * 0.04).sin() * 6.0 + 5.5;
@@ -50,11 +42,7 @@ fn frame(t: u64, s: &mut u64) -> FeatureFrame {
         f.activations[i] = (-((i as f32 - c) / 2.5).powi(2)).exp() + jitter;
     }
     let mut idx: Vec<u16> = (0..units).collect();
-    idx.sort_by(|&a, &b| {
-        f.activations[b as usize]
-            .total_cmp(&f.activations[a as usize])
-            .then(a.cmp(&b))
-    });
+    idx.sort_by(|&a, &b| f.activations[b as usize].total_cmp(&f.activations[a as usize]).then(a.cmp(&b)));
     let n = idx.len().min(MAX_TOP_N);
     f.top_n[..n].copy_from_slice(&idx[..n]);
     f.top_n_len = n as u8;
@@ -78,38 +66,16 @@ fn configs() -> [AgentConfig; 2] {
     b.hc.c_w = 3;
     b.hc.max_steps = Some(5);
     b.hc.macro_min_gain = 0.01;
-    b.babble = BabbleConfig {
-        min_hold: 2,
-        max_hold: 6,
-    };
+    b.babble = BabbleConfig { min_hold: 2, max_hold: 6 };
     [a, b]
 }
 
 fn kinds() -> Vec<AgentKind> {
-    let tf = |place, learned, progress| {
-        AgentKind::Tf(TfExperiment {
-            place,
-            learned,
-            progress,
-        })
-    };
-    let hc = |feature, learned, top_n| {
-        AgentKind::Hc(HcExperiment {
-            feature,
-            learned,
-            top_n,
-        })
-    };
+    let tf = |place, learned, progress| AgentKind::Tf(TfExperiment { place, learned, progress });
+    let hc = |feature, learned, top_n| AgentKind::Hc(HcExperiment { feature, learned, top_n });
     let mut kinds = NavAgent::ALL.map(AgentKind::Nav).to_vec();
-    kinds.extend([
-        AgentKind::Babble(BabbleKind::Primitive),
-        AgentKind::Babble(BabbleKind::TfOptions),
-    ]);
-    kinds.extend([
-        tf([0.5, 1.5, 0.25], true, 0),
-        tf([2.0, 1.0, -1.0], true, 2),
-        tf([0.5, 1.5, 0.25], false, 1),
-    ]);
+    kinds.extend([AgentKind::Babble(BabbleKind::Primitive), AgentKind::Babble(BabbleKind::TfOptions)]);
+    kinds.extend([tf([0.5, 1.5, 0.25], true, 0), tf([2.0, 1.0, -1.0], true, 2), tf([0.5, 1.5, 0.25], false, 1)]);
     kinds.extend([hc(4, true, 4), hc(10, true, 2), hc(4, false, 4), hc(11, false, 3)]);
     kinds
 }
@@ -147,12 +113,8 @@ fn lines() -> Vec<String> {
                 let mut cmd = MotorCommand::default();
                 for t in 0..3000u64 {
                     let f = frame(t, &mut s);
-                    let pose = PoseFrame {
-                        x: t as f64 * 0.01,
-                        y: 1.0,
-                        theta: -(t as f64) * 0.003,
-                        ..Default::default()
-                    };
+                    let pose =
+                        PoseFrame { x: t as f64 * 0.01, y: 1.0, theta: -(t as f64) * 0.003, ..Default::default() };
                     let rec = a.act(&f, &pose, &mut cmd);
                     let mut l = String::new();
                     let rp = cmd.reset_pose.map(f32::to_bits);
@@ -178,10 +140,8 @@ fn lines() -> Vec<String> {
                 }
                 out.push(format!("end {} {} {}", a.done(), a.episode(), a.trial()));
                 if let Some(l) = a.nav_learner() {
-                    let mut q: Vec<_> = l
-                        .table()
-                        .map(|(k, row)| (*k, row.iter().map(|v| v.to_bits()).collect::<Vec<_>>()))
-                        .collect();
+                    let mut q: Vec<_> =
+                        l.table().map(|(k, row)| (*k, row.iter().map(|v| v.to_bits()).collect::<Vec<_>>())).collect();
                     q.sort();
                     out.push(format!("steps {} states {}", l.steps(), l.states()));
                     out.extend(q.iter().map(|(k, row)| format!("q {k:?} {row:x?}")));
@@ -198,8 +158,6 @@ fn every_kind_gives_the_recorded_bits() {
     if let Some(path) = std::env::var_os("SODA_GOLDEN_DUMP") {
         std::fs::write(path, lines.join("\n") + "\n").unwrap();
     }
-    let h = lines
-        .iter()
-        .fold(0xcbf2_9ce4_8422_2325, |h, l| fnv(fnv(h, l.as_bytes()), b"\n"));
+    let h = lines.iter().fold(0xcbf2_9ce4_8422_2325, |h, l| fnv(fnv(h, l.as_bytes()), b"\n"));
     assert_eq!(h, 0x382f_5754_6435_c66c, "the agents' bits changed: {h:#018x}");
 }

@@ -5,6 +5,6 @@
 //! specs and the in-process reference, `soda-sim` and `soda-perception` for maps and networks.
 
 pub mod cmd;
-pub use soda_runner::{results, spec};
-pub use soda_pipeline::{cleanup, clock, ipc, registry, run, worker};
 pub use soda_experiments::{draw, experiment, plot, stats};
+pub use soda_pipeline::{cleanup, clock, ipc, registry, run, worker};
+pub use soda_runner::{results, spec};

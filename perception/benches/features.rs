@@ -15,7 +15,9 @@ fn scans(n: usize, seed: u64) -> Vec<Vec<f32>> {
     (0..n)
         .map(|_| {
             let (a, b) = (rng.random_range(0.5f32..4.0), rng.random_range(0.0f32..std::f32::consts::TAU));
-            (0..BEAMS).map(|k| (a + 2.0 * ((k as f32) * 0.035 + b).sin() + rng.random_range(-0.05f32..0.05)).clamp(0.1, 8.0)).collect()
+            (0..BEAMS)
+                .map(|k| (a + 2.0 * ((k as f32) * 0.035 + b).sin() + rng.random_range(-0.05f32..0.05)).clamp(0.1, 8.0))
+                .collect()
         })
         .collect()
 }

@@ -165,7 +165,11 @@ impl Gng {
         for &(i, j, age) in edges {
             let (i, j) = (i as usize, j as usize);
             if i >= units || j >= units || i == j || age == NO_EDGE {
-                return Err(Invalid::new("edges", format!("has edge ({i}, {j}, age {age}) in {units} units"), "retrain the network"));
+                return Err(Invalid::new(
+                    "edges",
+                    format!("has edge ({i}, {j}, age {age}) in {units} units"),
+                    "retrain the network",
+                ));
             }
             if g.adj[i * g.cap + j] != NO_EDGE {
                 return Err(Invalid::new("edges", format!("has edge ({i}, {j}) twice"), "retrain the network"));
@@ -515,12 +519,12 @@ impl Gng {
         }
         self.since_insert = 0;
         let q = argmax((0..self.units()).map(|i| self.err[i]));
-        let Some(f) = self.neighbours(q).map(|j| (j, self.err[j])).fold(None, |best: Option<(usize, f64)>, (j, e)| {
-            match best {
+        let Some(f) =
+            self.neighbours(q).map(|j| (j, self.err[j])).fold(None, |best: Option<(usize, f64)>, (j, e)| match best {
                 Some((_, be)) if be >= e => best,
                 _ => Some((j, e)),
-            }
-        }) else {
+            })
+        else {
             return;
         };
         let f = f.0;

@@ -20,5 +20,7 @@ mod slot;
 pub use csv::{CsvError, Dataset, parse_csv, read_csv};
 pub use features::{FeatureMap, FeatureMapError};
 pub use gng::{Counters, Gng, MAX_DIM, epoch_order};
-pub use model::{FORMAT_VERSION, MAGIC, ModelError, fnv1a64, from_bytes, load_model, load_model_expecting, save_model, to_bytes};
+pub use model::{
+    FORMAT_VERSION, MAGIC, ModelError, fnv1a64, from_bytes, load_model, load_model_expecting, save_model, to_bytes,
+};
 pub use slot::PerceptionSlot;

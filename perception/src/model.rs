@@ -36,7 +36,9 @@ pub enum ModelError {
     Read { path: PathBuf, source: std::io::Error },
     #[error("cannot write model {path}: {source}")]
     Write { path: PathBuf, source: std::io::Error },
-    #[error("model {path} is truncated: {found} bytes, {needed} needed; the copy or save was interrupted, save it again")]
+    #[error(
+        "model {path} is truncated: {found} bytes, {needed} needed; the copy or save was interrupted, save it again"
+    )]
     Truncated { path: PathBuf, needed: u64, found: u64 },
     #[error("model {path} has {extra} bytes after its body: not a file this program wrote; save it again")]
     TrailingBytes { path: PathBuf, extra: u64 },
@@ -250,7 +252,13 @@ mod tests {
     use soda_shared::config::{Decay, ErrorMeasure};
 
     fn trained(dim: usize) -> Gng {
-        let params = GngParams { lambda: 20, error: ErrorMeasure::Plain, decay: Decay::Subtract { beta: 0.01 }, error_threshold: Some(1e-9), ..GngParams::default() };
+        let params = GngParams {
+            lambda: 20,
+            error: ErrorMeasure::Plain,
+            decay: Decay::Subtract { beta: 0.01 },
+            error_threshold: Some(1e-9),
+            ..GngParams::default()
+        };
         let mut g = Gng::new(params, dim);
         for t in 0..700u32 {
             let x: Vec<f32> = (0..dim).map(|k| ((t * 31 + k as u32 * 17) % 53) as f32 / 7.0).collect();

@@ -11,9 +11,7 @@ use soda_shared::msg::{BEAMS, FeatureFrame, MAX_TOP_N, NO_UNIT, ScanFrame};
 #[derive(Debug, Clone)]
 pub enum PerceptionSlot {
     /// Babbling: every scan trains the slot's own GNG, then is featurised by it.
-    Train {
-        gng: Gng,
-    },
+    Train { gng: Gng },
     /// A trained network: features only.
     Serve(FeatureMap),
 }
@@ -128,7 +126,10 @@ mod tests {
 
     #[test]
     fn process_copies_the_header_fields() {
-        for mut slot in [PerceptionSlot::train(GngParams::soda_laser()), PerceptionSlot::serve(FeatureMap::new(vec![0.5; 2 * BEAMS], BEAMS, 1.0).unwrap())] {
+        for mut slot in [
+            PerceptionSlot::train(GngParams::soda_laser()),
+            PerceptionSlot::serve(FeatureMap::new(vec![0.5; 2 * BEAMS], BEAMS, 1.0).unwrap()),
+        ] {
             let mut out = FeatureFrame::default();
             let s = scan(42, 2.0);
             slot.process(&s, &mut out);
@@ -151,7 +152,11 @@ mod tests {
         slot.process(&halted, &mut out);
         assert_eq!(slot.gng().unwrap().prototypes(), gng.prototypes(), "no training on a halted scan");
         assert_eq!(slot.gng().unwrap().units(), gng.units());
-        assert_eq!((out.activations, out.winner, out.top_n), (before.activations, before.winner, before.top_n), "features kept");
+        assert_eq!(
+            (out.activations, out.winner, out.top_n),
+            (before.activations, before.winner, before.top_n),
+            "features kept"
+        );
         assert_eq!(out.tick, 50, "the header is this tick's");
     }
 
@@ -172,7 +177,10 @@ mod tests {
         assert_eq!(again.activations, out.activations);
         assert_eq!(again.top_n(), out.top_n());
         assert!(out.units >= 2);
-        assert_eq!(PerceptionSlot::try_train(GngParams { lambda: 0, ..GngParams::default() }).unwrap_err().field, "lambda");
+        assert_eq!(
+            PerceptionSlot::try_train(GngParams { lambda: 0, ..GngParams::default() }).unwrap_err().field,
+            "lambda"
+        );
         let served = slot.freeze();
         assert!(served.gng().is_none() && served.map().is_some());
     }

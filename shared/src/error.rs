@@ -22,7 +22,9 @@ pub enum ConfigError {
 pub enum LockstepError {
     #[error("{stage}: expected tick {expected}, got tick {got}: a tick was {kind}")]
     Tick { stage: &'static str, expected: u64, got: u64, kind: &'static str },
-    #[error("{stage}: message of run {got:016x} on a service of run {expected:016x}: a stale or foreign process is publishing")]
+    #[error(
+        "{stage}: message of run {got:016x} on a service of run {expected:016x}: a stale or foreign process is publishing"
+    )]
     ForeignRun { stage: &'static str, expected: u64, got: u64 },
     #[error("{stage}: batch of {got} slots, expected {expected}: the processes disagree on --slots")]
     Slots { stage: &'static str, expected: u32, got: u32 },

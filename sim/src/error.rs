@@ -46,7 +46,12 @@ pub enum MapError {
 }
 
 impl MapError {
-    pub(crate) fn invalid(at: At, field: impl Into<String>, problem: impl Into<String>, fix: impl Into<String>) -> Self {
+    pub(crate) fn invalid(
+        at: At,
+        field: impl Into<String>,
+        problem: impl Into<String>,
+        fix: impl Into<String>,
+    ) -> Self {
         Self::Invalid { at, field: field.into(), problem: problem.into(), fix: fix.into() }
     }
 }
@@ -58,11 +63,15 @@ pub enum SimError {
     Config { field: String, problem: String, fix: String },
     #[error("a world needs at least one slot; fix: pass at least one trial")]
     NoSlots,
-    #[error("map `{map}`: the start pose ({x:.3}, {y:.3}) is not free for a robot of radius {radius} m; fix: move `start` at least {radius} m away from every wall")]
+    #[error(
+        "map `{map}`: the start pose ({x:.3}, {y:.3}) is not free for a robot of radius {radius} m; fix: move `start` at least {radius} m away from every wall"
+    )]
     StartNotFree { map: String, x: f64, y: f64, radius: f64 },
     #[error("{what}: got {got} records for {slots} slots; fix: pass one record per slot, in slot order")]
     Slots { what: &'static str, got: usize, slots: usize },
-    #[error("command for slot {slot}: reset code {code} is not a ResetKind (0..=3); fix: build commands with ResetKind")]
+    #[error(
+        "command for slot {slot}: reset code {code} is not a ResetKind (0..=3); fix: build commands with ResetKind"
+    )]
     ResetCode { slot: usize, code: u8 },
     #[error("command for slot {slot}: v = {v}, omega = {omega} is not finite; fix: send finite velocities")]
     NotFinite { slot: usize, v: f32, omega: f32 },

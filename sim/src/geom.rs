@@ -79,9 +79,8 @@ pub fn segments_intersect(p: P2, q: P2, a: P2, b: P2) -> bool {
     if ((d1 > 0.0 && d2 < 0.0) || (d1 < 0.0 && d2 > 0.0)) && ((d3 > 0.0 && d4 < 0.0) || (d3 < 0.0 && d4 > 0.0)) {
         return true;
     }
-    let within = |u: P2, v: P2, w: P2| {
-        w.x >= u.x.min(v.x) && w.x <= u.x.max(v.x) && w.y >= u.y.min(v.y) && w.y <= u.y.max(v.y)
-    };
+    let within =
+        |u: P2, v: P2, w: P2| w.x >= u.x.min(v.x) && w.x <= u.x.max(v.x) && w.y >= u.y.min(v.y) && w.y <= u.y.max(v.y);
     (d1 == 0.0 && within(p, q, a))
         || (d2 == 0.0 && within(p, q, b))
         || (d3 == 0.0 && within(a, b, p))
@@ -132,7 +131,11 @@ impl RayWall {
     pub fn nearer(&self, d: V2, best: f64) -> Option<f64> {
         let den = cross(d, self.e);
         let sn = cross(self.w, d);
-        if self.n > 0.0 && den > 0.0 && sn >= 0.0 && sn <= den && self.n < best * den { Some(self.n / den) } else { None }
+        if self.n > 0.0 && den > 0.0 && sn >= 0.0 && sn <= den && self.n < best * den {
+            Some(self.n / den)
+        } else {
+            None
+        }
     }
 }
 

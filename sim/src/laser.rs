@@ -64,7 +64,11 @@ impl Laser {
             let b = first + k as f64 * step;
             *d = V2::new(b.cos(), b.sin());
         }
-        let noise = cfg.noise.iter().map(|s: &NoiseStage| (s.sigma, s.round_to, if s.round_to > 0.0 { 1.0 / s.round_to } else { 0.0 })).collect();
+        let noise = cfg
+            .noise
+            .iter()
+            .map(|s: &NoiseStage| (s.sigma, s.round_to, if s.round_to > 0.0 { 1.0 / s.round_to } else { 0.0 }))
+            .collect();
         Self { dirs, first, step, max_range: cfg.max_range, noise }
     }
 

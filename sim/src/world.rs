@@ -55,7 +55,12 @@ impl World {
         }
         let start = map.start;
         if !map.is_free(start.x, start.y, cfg.robot_radius) {
-            return Err(SimError::StartNotFree { map: map.name.clone(), x: start.x, y: start.y, radius: cfg.robot_radius });
+            return Err(SimError::StartNotFree {
+                map: map.name.clone(),
+                x: start.x,
+                y: start.y,
+                radius: cfg.robot_radius,
+            });
         }
         let slots = trials
             .iter()

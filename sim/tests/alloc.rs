@@ -47,7 +47,11 @@ fn world_step_allocates_nothing() {
             *c = match (t + k as u64) % 50 {
                 0 => MotorCommand { reset: ResetKind::RandomFree as u8, ..MotorCommand::default() },
                 1 => MotorCommand { reset: ResetKind::Start as u8, ..MotorCommand::default() },
-                2 => MotorCommand { reset: ResetKind::Pose as u8, reset_pose: [39.1, 10.0, 1.57], ..MotorCommand::default() },
+                2 => MotorCommand {
+                    reset: ResetKind::Pose as u8,
+                    reset_pose: [39.1, 10.0, 1.57],
+                    ..MotorCommand::default()
+                },
                 3..=10 => MotorCommand { omega: 0.35, ..MotorCommand::default() },
                 _ => MotorCommand { v: 0.5, ..MotorCommand::default() },
             };

@@ -2,12 +2,7 @@ use super::*;
 use crate::actions::A0;
 
 fn frame(tick: u64, acts: &[f32]) -> FeatureFrame {
-    FeatureFrame {
-        tick,
-        run_id: 7,
-        slot: 2,
-        ..crate::test_frames::from_activations(acts)
-    }
+    FeatureFrame { tick, run_id: 7, slot: 2, ..crate::test_frames::from_activations(acts) }
 }
 
 fn cfg(timeout: u64) -> AgentConfig {
@@ -20,12 +15,7 @@ fn cfg(timeout: u64) -> AgentConfig {
 fn episodes_time_out_reset_to_start_and_the_trial_ends_halted() {
     let sim = SimConfig::default();
     let mut a = SlotAgent::new(AgentKind::Nav(NavAgent::Primitive), &cfg(5), &sim, 1, 0, 2);
-    let pose = PoseFrame {
-        x: 1.5,
-        y: 2.5,
-        theta: 0.25,
-        ..Default::default()
-    };
+    let pose = PoseFrame { x: 1.5, y: 2.5, theta: 0.25, ..Default::default() };
     let mut cmd = MotorCommand::default();
     let mut records = vec![];
     let mut t = 0;
@@ -46,25 +36,15 @@ fn episodes_time_out_reset_to_start_and_the_trial_ends_halted() {
     // Episode 0: frames 0..=5 (5 steps), reset at 5; episode 1: frames 6..=11.
     assert_eq!(records.len(), 2);
     let (r0, c0) = records[0];
-    assert_eq!(
-        (r0.episode, r0.steps, r0.decisions, r0.end_tick, r0.outcome),
-        (0, 5, 5, 5, Outcome::Timeout as u8)
-    );
+    assert_eq!((r0.episode, r0.steps, r0.decisions, r0.end_tick, r0.outcome), (0, 5, 5, 5, Outcome::Timeout as u8));
     assert_eq!(r0.ret, -5.0);
     assert_eq!(r0.end_pose, [1.5, 2.5, 0.25]);
     assert_eq!((c0.reset, c0.episode), (ResetKind::Start as u8, 1));
     let (r1, c1) = records[1];
     assert_eq!((r1.episode, r1.end_tick), (1, 11));
-    assert_eq!(
-        (c1.reset, c1.v, c1.omega, c1.episode),
-        (ResetKind::Halt as u8, 0.0, 0.0, 1),
-        "done: halt"
-    );
+    assert_eq!((c1.reset, c1.v, c1.omega, c1.episode), (ResetKind::Halt as u8, 0.0, 0.0, 1), "done: halt");
     a.act(&frame(12, &[0.9, 0.1]), &pose, &mut cmd);
-    assert_eq!(
-        (cmd.v, cmd.omega, cmd.reset, cmd.new_decision),
-        (0.0, 0.0, ResetKind::Halt as u8, 0)
-    );
+    assert_eq!((cmd.v, cmd.omega, cmd.reset, cmd.new_decision), (0.0, 0.0, ResetKind::Halt as u8, 0));
 }
 
 #[test]
@@ -75,15 +55,9 @@ fn the_goal_is_terminal_and_stalls_cost_six() {
     let mut cmd = MotorCommand::default();
     assert!(a.act(&frame(0, &[0.9, 0.1]), &pose, &mut cmd).is_none());
     assert!(a.act(&frame(1, &[0.9, 0.1]), &pose, &mut cmd).is_none());
-    let stalled = FeatureFrame {
-        stall: 1,
-        ..frame(2, &[0.9, 0.1])
-    };
+    let stalled = FeatureFrame { stall: 1, ..frame(2, &[0.9, 0.1]) };
     assert!(a.act(&stalled, &pose, &mut cmd).is_none());
-    let goal = FeatureFrame {
-        in_goal: 1,
-        ..frame(3, &[0.9, 0.1])
-    };
+    let goal = FeatureFrame { in_goal: 1, ..frame(3, &[0.9, 0.1]) };
     let r = a.act(&goal, &pose, &mut cmd).expect("the goal ends the episode");
     assert_eq!((r.steps, r.outcome, r.ret), (3, Outcome::Goal as u8, -1.0 - 6.0 + 0.0));
     assert!(a.done());
@@ -132,16 +106,9 @@ fn macros_run_the_open_loop_tf_then_the_probing_hc() {
     a.act(&frame(0, &[0.2, 0.9]), &pose, &mut cmd);
     let i = (cmd.action % 4) as usize;
     assert_eq!((cmd.new_decision, cmd.action / 4), (1, 1));
-    assert_eq!(
-        (cmd.v, cmd.omega),
-        basis.command(A0[i]),
-        "the macro repeats a pure A⁰ action"
-    );
+    assert_eq!((cmd.v, cmd.omega), basis.command(A0[i]), "the macro repeats a pure A⁰ action");
     a.act(&frame(1, &[0.3, 0.8]), &pose, &mut cmd);
-    assert_eq!(
-        (cmd.v, cmd.omega, cmd.new_decision),
-        (basis.command(A0[i]).0, basis.command(A0[i]).1, 0)
-    );
+    assert_eq!((cmd.v, cmd.omega, cmd.new_decision), (basis.command(A0[i]).0, basis.command(A0[i]).1, 0));
     // Prototype 0 wins: the HC macro of 0 starts probing with A⁰[0], then its inverse.
     a.act(&frame(2, &[0.8, 0.3]), &pose, &mut cmd);
     assert_eq!(((cmd.v, cmd.omega), cmd.new_decision), (basis.command(A0[0]), 0));
@@ -162,33 +129,18 @@ fn hc_experiment_seeks_its_feature_with_uncounted_resets() {
     let sim = SimConfig::default();
     let mut c = cfg(1000);
     c.hc.c_w = 2;
-    let kind = AgentKind::Hc(HcExperiment {
-        feature: 1,
-        learned: true,
-        top_n: 4,
-    });
+    let kind = AgentKind::Hc(HcExperiment { feature: 1, learned: true, top_n: 4 });
     let mut a = SlotAgent::new(kind, &c, &sim, 3, 0, 2);
     let pose = PoseFrame::default();
     let mut cmd = MotorCommand::default();
     a.act(&frame(0, &[0.9, 0.2]), &pose, &mut cmd);
-    assert_eq!(
-        cmd.reset,
-        ResetKind::RandomFree as u8,
-        "every episode starts at a random pose"
-    );
+    assert_eq!(cmd.reset, ResetKind::RandomFree as u8, "every episode starts at a random pose");
     a.act(&frame(1, &[0.9, 0.2]), &pose, &mut cmd);
-    assert_eq!(
-        cmd.reset,
-        ResetKind::RandomFree as u8,
-        "feature 1 does not win: try again"
-    );
+    assert_eq!(cmd.reset, ResetKind::RandomFree as u8, "feature 1 does not win: try again");
     a.act(&frame(2, &[0.2, 0.5]), &pose, &mut cmd);
     assert_eq!((cmd.reset, cmd.new_decision), (ResetKind::None as u8, 1));
     assert!(a.act(&frame(3, &[0.2, 0.7]), &pose, &mut cmd).is_none());
-    assert!(
-        a.act(&frame(4, &[0.2, 0.701]), &pose, &mut cmd).is_none(),
-        "window (0.2, 0.001): mean ≥ c_stop"
-    );
+    assert!(a.act(&frame(4, &[0.2, 0.701]), &pose, &mut cmd).is_none(), "window (0.2, 0.001): mean ≥ c_stop");
     let r = a.act(&frame(5, &[0.2, 0.702]), &pose, &mut cmd).expect("Eq. 4 ends it");
     assert_eq!((r.steps, r.decisions, r.outcome), (3, 1, Outcome::Goal as u8));
     assert_eq!(r.max_feature, 0.702);
@@ -203,11 +155,7 @@ fn hc_experiment_seeks_its_feature_with_uncounted_resets() {
 fn tf_experiment_places_then_follows_until_the_winner_changes() {
     let sim = SimConfig::default();
     for learned in [false, true] {
-        let kind = AgentKind::Tf(TfExperiment {
-            place: [0.6, 5.0, 0.0],
-            learned,
-            progress: 0,
-        });
+        let kind = AgentKind::Tf(TfExperiment { place: [0.6, 5.0, 0.0], learned, progress: 0 });
         let mut a = SlotAgent::new(kind, &cfg(1000), &sim, 3, 0, 1);
         let pose = PoseFrame::default();
         let mut cmd = MotorCommand::default();
@@ -220,14 +168,9 @@ fn tf_experiment_places_then_follows_until_the_winner_changes() {
             assert_eq!(cmd.omega, 0.0, "the macro never corrects");
         }
         assert!(a.act(&frame(2, &[0.2, 0.8]), &pose, &mut cmd).is_none());
-        let r = a
-            .act(&frame(3, &[0.8, 0.3]), &pose, &mut cmd)
-            .expect("prototype 1 lost");
+        let r = a.act(&frame(3, &[0.8, 0.3]), &pose, &mut cmd).expect("prototype 1 lost");
         assert_eq!(r.steps, 2);
-        assert!(
-            (r.ret - 0.8f32 as f64).abs() < 1e-12,
-            "Eq. 2: f_j, then 0 at termination"
-        );
+        assert!((r.ret - 0.8f32 as f64).abs() < 1e-12, "Eq. 2: f_j, then 0 at termination");
         assert!(a.done());
     }
 }
@@ -236,10 +179,7 @@ fn tf_experiment_places_then_follows_until_the_winner_changes() {
 fn babbling_holds_actions_and_redraws_on_a_stall() {
     let sim = SimConfig::default();
     let mut c = cfg(10_000);
-    c.babble = soda_shared::config::BabbleConfig {
-        min_hold: 50,
-        max_hold: 50,
-    };
+    c.babble = soda_shared::config::BabbleConfig { min_hold: 50, max_hold: 50 };
     let mut a = SlotAgent::new(AgentKind::Babble(BabbleKind::Primitive), &c, &sim, 3, 0, 1);
     let pose = PoseFrame::default();
     let mut cmd = MotorCommand::default();
@@ -251,14 +191,7 @@ fn babbling_holds_actions_and_redraws_on_a_stall() {
     }
     a.act(&frame(50, &[]), &pose, &mut cmd);
     assert_eq!(cmd.new_decision, 1, "the hold ran out");
-    a.act(
-        &FeatureFrame {
-            stall: 1,
-            ..frame(51, &[])
-        },
-        &pose,
-        &mut cmd,
-    );
+    a.act(&FeatureFrame { stall: 1, ..frame(51, &[]) }, &pose, &mut cmd);
     assert_eq!(cmd.new_decision, 1, "a stall redraws at once");
 }
 
@@ -284,11 +217,7 @@ fn same_seed_same_commands() {
 fn bad_kinds_are_refused_with_the_fix() {
     let sim = SimConfig::default();
     let e = SlotAgent::try_new(
-        AgentKind::Tf(TfExperiment {
-            place: [0.0; 3],
-            learned: true,
-            progress: 4,
-        }),
+        AgentKind::Tf(TfExperiment { place: [0.0; 3], learned: true, progress: 4 }),
         &cfg(9),
         &sim,
         0,
@@ -298,23 +227,11 @@ fn bad_kinds_are_refused_with_the_fix() {
     .err()
     .unwrap();
     assert!(e.to_string().contains("fix"), "{e}");
-    let e = SlotAgent::try_new(
-        AgentKind::Hc(HcExperiment {
-            feature: 0,
-            learned: true,
-            top_n: 9,
-        }),
-        &cfg(9),
-        &sim,
-        0,
-        0,
-        1,
-    )
-    .err()
-    .unwrap();
+    let e =
+        SlotAgent::try_new(AgentKind::Hc(HcExperiment { feature: 0, learned: true, top_n: 9 }), &cfg(9), &sim, 0, 0, 1)
+            .err()
+            .unwrap();
     assert!(matches!(e, AgentError::TopN(9)));
-    let e = SlotAgent::try_new(AgentKind::Nav(NavAgent::Primitive), &cfg(0), &sim, 0, 0, 1)
-        .err()
-        .unwrap();
+    let e = SlotAgent::try_new(AgentKind::Nav(NavAgent::Primitive), &cfg(0), &sim, 0, 0, 1).err().unwrap();
     assert!(e.to_string().contains("nav.timeout"), "{e}");
 }

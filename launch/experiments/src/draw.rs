@@ -52,7 +52,6 @@ impl MapFrame {
         let bottom = h as f64 - (h as f64 - mh * k) / 2.0;
         Self { k, left, bottom, bounds }
     }
-
 }
 
 impl Project for MapFrame {
@@ -138,7 +137,13 @@ pub fn draw_map_layers<DB: DrawingBackend>(
 }
 
 /// An arrow `length_px` long from the pose's position along its heading, with a dot at its tail.
-pub fn draw_arrow<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, f: &impl Project, pose: Pose2, length_px: i32, colour: RGBColor) -> DrawResult<(), DB> {
+pub fn draw_arrow<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    f: &impl Project,
+    pose: Pose2,
+    length_px: i32,
+    colour: RGBColor,
+) -> DrawResult<(), DB> {
     let c = f.px(pose.x, pose.y);
     let l = length_px as f64;
     let (s, co) = pose.theta.sin_cos();
@@ -150,7 +155,12 @@ pub fn draw_arrow<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, f: &impl Pr
 }
 
 /// Crosses at world points, e.g. trajectory end points (Fig. 4).
-pub fn draw_points<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, f: &impl Project, points: &[(f64, f64)], colour: RGBColor) -> DrawResult<(), DB> {
+pub fn draw_points<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    f: &impl Project,
+    points: &[(f64, f64)],
+    colour: RGBColor,
+) -> DrawResult<(), DB> {
     for &(x, y) in points {
         area.draw(&Cross::new(f.px(x, y), 4, colour.stroke_width(2)))?;
     }
@@ -158,20 +168,38 @@ pub fn draw_points<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, f: &impl P
 }
 
 /// A polyline through world points, e.g. a route (Fig. 7).
-pub fn draw_path<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, f: &impl Project, path: &[(f64, f64)], colour: RGBColor) -> DrawResult<(), DB> {
+pub fn draw_path<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    f: &impl Project,
+    path: &[(f64, f64)],
+    colour: RGBColor,
+) -> DrawResult<(), DB> {
     area.draw(&PathElement::new(path.iter().map(|&(x, y)| f.px(x, y)).collect::<Vec<_>>(), colour.stroke_width(2)))
 }
 
 /// A filled triangle at a pose pointing along its heading, `size_px` from centre to tip
 /// (the start of a high-level action in Fig. 7).
-pub fn draw_triangle<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, f: &impl Project, pose: Pose2, size_px: i32, colour: RGBColor) -> DrawResult<(), DB> {
+pub fn draw_triangle<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    f: &impl Project,
+    pose: Pose2,
+    size_px: i32,
+    colour: RGBColor,
+) -> DrawResult<(), DB> {
     let c = f.px(pose.x, pose.y);
     let r = size_px as f64;
-    let pt = |a: f64, d: f64| (c.0 + (d * (pose.theta + a).cos()).round() as i32, c.1 - (d * (pose.theta + a).sin()).round() as i32);
+    let pt = |a: f64, d: f64| {
+        (c.0 + (d * (pose.theta + a).cos()).round() as i32, c.1 - (d * (pose.theta + a).sin()).round() as i32)
+    };
     area.draw(&Polygon::new(vec![pt(0.0, r), pt(2.4, 0.7 * r), pt(-2.4, 0.7 * r)], colour.filled()))
 }
 
-fn draw_dashed<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, a: (i32, i32), b: (i32, i32), colour: RGBColor) -> DrawResult<(), DB> {
+fn draw_dashed<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    a: (i32, i32),
+    b: (i32, i32),
+    colour: RGBColor,
+) -> DrawResult<(), DB> {
     let (dx, dy) = ((b.0 - a.0) as f64, (b.1 - a.1) as f64);
     let len = (dx * dx + dy * dy).sqrt();
     let dash = 8.0;

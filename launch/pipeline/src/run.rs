@@ -7,12 +7,12 @@
 //! workers, and stops them all when one fails or a signal arrives.
 
 use crate::ipc::{self, Ipc, Receiver, signals};
-use soda_runner::results::CsvWriter;
-use soda_runner::spec::{ClockStart, EPISODES_FILE, RunSpec, SPEC_FILE};
 use crate::{cleanup, registry};
 use anyhow::{Context, Result, anyhow, bail};
 use iceoryx2::port::publisher::Publisher;
 use iceoryx2::prelude::*;
+use soda_runner::results::CsvWriter;
+use soda_runner::spec::{ClockStart, EPISODES_FILE, RunSpec, SPEC_FILE};
 use soda_shared::msg::{ClockControl, ClockOp, EpisodeRecord, FeatureFrame, MotorCommand, PoseFrame, ScanFrame};
 use soda_shared::names::{PipelineNames, RunId};
 use std::io::{Read, Seek, SeekFrom};

@@ -11,9 +11,9 @@
 //! every ⟨state, option⟩ pair; on the T-maze the learned curves drop after about 200
 //! episodes, so fewer episodes show mostly exploration.
 
-use soda_runner::{SlotSpec, babble, run};
 use soda_agent::{AgentKind, BabbleKind};
 use soda_perception::{FeatureMap, PerceptionSlot};
+use soda_runner::{SlotSpec, babble, run};
 use soda_shared::NavAgent;
 use soda_shared::config::{AgentConfig, GngParams, SimConfig};
 use soda_shared::msg::Outcome;
@@ -24,7 +24,8 @@ use std::time::Instant;
 fn main() {
     let mut args: Vec<String> = std::env::args().skip(1).collect();
     let agents = if args.len() > 4 { args.remove(4) } else { "primitive,macros,options".to_string() };
-    let macro_min_gain: f64 = if args.len() > 6 { args.remove(6).parse().expect("macro_min_gain is a number") } else { 0.0 };
+    let macro_min_gain: f64 =
+        if args.len() > 6 { args.remove(6).parse().expect("macro_min_gain is a number") } else { 0.0 };
     let args: Vec<u64> = args.iter().map(|a| a.parse().expect("numeric arguments")).collect();
     let trials = *args.first().unwrap_or(&3);
     let episodes = *args.get(1).unwrap_or(&300) as u32;
@@ -41,12 +42,25 @@ fn main() {
     cfg.hc.macro_min_gain = macro_min_gain;
     let babble_kind = if aces { BabbleKind::TfOptions } else { BabbleKind::Primitive };
     let t0 = Instant::now();
-    let gng = babble(map.clone(), &sim, &cfg, GngParams { max_units, ..GngParams::soda_laser() }, babble_kind, seed, 1_000, babble_steps)
-        .expect("babbling runs");
+    let gng = babble(
+        map.clone(),
+        &sim,
+        &cfg,
+        GngParams { max_units, ..GngParams::soda_laser() },
+        babble_kind,
+        seed,
+        1_000,
+        babble_steps,
+    )
+    .expect("babbling runs");
     println!("babbled {babble_steps} steps: {} units, {:.1} s", gng.units(), t0.elapsed().as_secs_f64());
     let features = FeatureMap::from_gng(&gng);
 
-    let all = [("primitive", AgentKind::Nav(NavAgent::Primitive)), ("macros", AgentKind::Nav(NavAgent::Macros)), ("options", AgentKind::Nav(NavAgent::Options))];
+    let all = [
+        ("primitive", AgentKind::Nav(NavAgent::Primitive)),
+        ("macros", AgentKind::Nav(NavAgent::Macros)),
+        ("options", AgentKind::Nav(NavAgent::Options)),
+    ];
     for name in agents.split(',') {
         let kind = all.iter().find(|(n, _)| *n == name).unwrap_or_else(|| panic!("unknown agent {name:?}")).1;
         let t0 = Instant::now();

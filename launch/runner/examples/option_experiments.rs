@@ -5,9 +5,9 @@
 //! `cargo run -p soda-runner --example option_experiments -- [episodes] [babble_steps] [seed]`
 //! (defaults 400, 30000, 1).
 
-use soda_runner::{SlotSpec, babble, run};
-use soda_agent::{AgentKind, BabbleKind, TfExperiment, HcExperiment};
+use soda_agent::{AgentKind, BabbleKind, HcExperiment, TfExperiment};
 use soda_perception::{FeatureMap, PerceptionSlot};
+use soda_runner::{SlotSpec, babble, run};
 use soda_shared::config::{AgentConfig, GngParams, SimConfig};
 use soda_shared::msg::{EpisodeRecord, FeatureFrame, ScanFrame};
 use soda_sim::{Map, World};
@@ -38,7 +38,9 @@ fn main() {
     let map = Arc::new(Map::builtin("tmaze").expect("built-in T-maze"));
     let sim = SimConfig::default();
     let cfg = AgentConfig::default();
-    let gng = babble(map.clone(), &sim, &cfg, GngParams::soda_laser(), BabbleKind::Primitive, seed, 1_000, babble_steps).expect("babble");
+    let gng =
+        babble(map.clone(), &sim, &cfg, GngParams::soda_laser(), BabbleKind::Primitive, seed, 1_000, babble_steps)
+            .expect("babble");
     let features = FeatureMap::from_gng(&gng);
     println!("GNG: {} units after {babble_steps} babbling steps", gng.units());
     let block = (episodes as usize / 5).max(1);
@@ -65,7 +67,8 @@ fn main() {
     features.compute(&scan[0].ranges, &mut frame);
     let mut picked = vec![frame.winner];
     for pose in map.places.values() {
-        let mut c = [soda_shared::msg::MotorCommand { reset: soda_shared::msg::ResetKind::Pose as u8, ..Default::default() }];
+        let mut c =
+            [soda_shared::msg::MotorCommand { reset: soda_shared::msg::ResetKind::Pose as u8, ..Default::default() }];
         c[0].reset_pose = [pose.x as f32, pose.y as f32, pose.theta as f32];
         world.step(&c, &mut scan);
         features.compute(&scan[0].ranges, &mut frame);

@@ -13,12 +13,12 @@ use std::collections::BTreeMap;
 use std::path::PathBuf;
 use std::sync::Arc;
 
+/// Training slots' networks: the slot index and the file to save it to.
+pub type Saves = Vec<(usize, PathBuf)>;
+
 /// The in-process slots of `slots` (a pipeline of `spec`, or any selection of its slots), and
 /// for each training slot where its network is to be saved. Each model file is read once.
-pub fn slot_specs(
-    spec: &RunSpec,
-    slots: &[spec::SlotSpec],
-) -> Result<(Vec<SlotSpec>, Vec<(usize, PathBuf)>), RunError> {
+pub fn slot_specs(spec: &RunSpec, slots: &[spec::SlotSpec]) -> Result<(Vec<SlotSpec>, Saves), RunError> {
     let mut models: BTreeMap<&PathBuf, FeatureMap> = BTreeMap::new();
     let mut out = Vec::with_capacity(slots.len());
     let mut saves = Vec::new();

@@ -2,7 +2,7 @@
 //!
 //! - [`spec`]: a run described completely (map, configs, seed, slots), the file every worker of
 //!   the pipeline reads and the in-process runner takes.
-//! - [`run`]: the one tick loop over a world and its slots ([`Slots::run`]), babbling.
+//! - [`mod@run`]: the one tick loop over a world and its slots ([`Slots::run`]), babbling.
 //! - [`in_process`]: a whole run spec in this process, one thread per pipeline.
 //! - [`results`]: episode rows as flushed, resumable CSV.
 //!

@@ -252,7 +252,11 @@ mod tests {
     use super::*;
 
     fn slot(trial: u64) -> SlotSpec {
-        SlotSpec { trial, agent: AgentSpec::Nav(NavAgent::Options), perception: PerceptionSpec::Serve { model: "g.gng".into() } }
+        SlotSpec {
+            trial,
+            agent: AgentSpec::Nav(NavAgent::Options),
+            perception: PerceptionSpec::Serve { model: "g.gng".into() },
+        }
     }
 
     fn spec(pipelines: Vec<Vec<SlotSpec>>) -> RunSpec {

@@ -1,8 +1,8 @@
 //! Short in-process runs on the T-maze with a GNG babbled in-process.
 
-use soda_runner::{SlotSpec, babble, run};
-use soda_agent::{AgentKind, BabbleKind, TfExperiment, HcExperiment};
+use soda_agent::{AgentKind, BabbleKind, HcExperiment, TfExperiment};
 use soda_perception::{FeatureMap, PerceptionSlot};
+use soda_runner::{SlotSpec, babble, run};
 use soda_shared::NavAgent;
 use soda_shared::config::{AgentConfig, GngParams, SimConfig};
 use soda_shared::msg::EpisodeRecord;
@@ -20,15 +20,27 @@ fn tmaze() -> Arc<Map> {
 fn features() -> &'static FeatureMap {
     static F: OnceLock<FeatureMap> = OnceLock::new();
     F.get_or_init(|| {
-        let g = babble(tmaze(), &SimConfig::default(), &AgentConfig::default(), GngParams::soda_laser(), BabbleKind::Primitive, SEED, 999, 20_000)
-            .expect("babbling");
+        let g = babble(
+            tmaze(),
+            &SimConfig::default(),
+            &AgentConfig::default(),
+            GngParams::soda_laser(),
+            BabbleKind::Primitive,
+            SEED,
+            999,
+            20_000,
+        )
+        .expect("babbling");
         assert!(g.units() > 20, "babbling grew only {} units", g.units());
         FeatureMap::from_gng(&g)
     })
 }
 
 fn run_records(map: Arc<Map>, cfg: &AgentConfig, kinds: &[(u64, AgentKind)], episodes: u32) -> Vec<EpisodeRecord> {
-    let slots = kinds.iter().map(|&(trial, kind)| SlotSpec { trial, kind, perception: PerceptionSlot::serve(features().clone()) }).collect();
+    let slots = kinds
+        .iter()
+        .map(|&(trial, kind)| SlotSpec { trial, kind, perception: PerceptionSlot::serve(features().clone()) })
+        .collect();
     let mut out = vec![];
     run(map, &SimConfig::default(), cfg, 1, SEED, slots, episodes, |r| out.push(*r)).expect("run");
     out
@@ -57,7 +69,12 @@ fn mean_steps(r: &[EpisodeRecord]) -> f64 {
 fn options_agent_episodes_get_shorter() {
     let mut cfg = AgentConfig::default();
     cfg.nav.timeout = 3_000;
-    let recs = run_records(tmaze_near_goal(), &cfg, &[(0, AgentKind::Nav(NavAgent::Options)), (1, AgentKind::Nav(NavAgent::Options))], 60);
+    let recs = run_records(
+        tmaze_near_goal(),
+        &cfg,
+        &[(0, AgentKind::Nav(NavAgent::Options)), (1, AgentKind::Nav(NavAgent::Options))],
+        60,
+    );
     let (mut first, mut last) = (vec![], vec![]);
     for r in &recs {
         if r.episode < 15 {
@@ -67,10 +84,12 @@ fn options_agent_episodes_get_shorter() {
         }
     }
     let (a, b) = (mean_steps(&first), mean_steps(&last));
-    let curve: Vec<String> = (0..6).map(|k| {
-        let blk: Vec<EpisodeRecord> = recs.iter().filter(|r| r.episode / 10 == k).copied().collect();
-        format!("{:.0}", mean_steps(&blk))
-    }).collect();
+    let curve: Vec<String> = (0..6)
+        .map(|k| {
+            let blk: Vec<EpisodeRecord> = recs.iter().filter(|r| r.episode / 10 == k).copied().collect();
+            format!("{:.0}", mean_steps(&blk))
+        })
+        .collect();
     eprintln!("mean steps per 10 episodes: {curve:?}");
     assert!(b < 0.5 * a, "mean steps: first 15 episodes {a:.0}, last 15 {b:.0}; per 10: {curve:?}");
 }
@@ -79,7 +98,11 @@ fn options_agent_episodes_get_shorter() {
 fn same_seed_same_records_whatever_the_slot_layout() {
     let mut cfg = AgentConfig::default();
     cfg.nav.timeout = 1_500;
-    let kinds = [(3, AgentKind::Nav(NavAgent::Options)), (4, AgentKind::Nav(NavAgent::Macros)), (5, AgentKind::Nav(NavAgent::Primitive))];
+    let kinds = [
+        (3, AgentKind::Nav(NavAgent::Options)),
+        (4, AgentKind::Nav(NavAgent::Macros)),
+        (5, AgentKind::Nav(NavAgent::Primitive)),
+    ];
     let a = run_records(tmaze(), &cfg, &kinds, 3);
     let b = run_records(tmaze(), &cfg, &kinds, 3);
     assert_eq!(a, b);
@@ -98,7 +121,11 @@ fn tf_and_hc_experiments_run_their_protocols() {
     let map = tmaze();
     let place = map.places["tf_top_left"];
     let cfg = AgentConfig::default();
-    let tf = AgentKind::Tf(TfExperiment { place: [place.x as f32, place.y as f32, place.theta as f32], learned: true, progress: 0 });
+    let tf = AgentKind::Tf(TfExperiment {
+        place: [place.x as f32, place.y as f32, place.theta as f32],
+        learned: true,
+        progress: 0,
+    });
     let recs = run_records(map.clone(), &cfg, &[(0, tf)], 20);
     assert_eq!(recs.len(), 20);
     for r in &recs {
@@ -123,7 +150,8 @@ fn tf_and_hc_experiments_run_their_protocols() {
 #[test]
 fn babbling_over_tf_options_trains_a_network_on_every_scan() {
     let (sim, cfg) = (SimConfig::default(), AgentConfig::default());
-    let g = babble(tmaze(), &sim, &cfg, GngParams::soda_laser(), BabbleKind::TfOptions, SEED, 7, 5_000).expect("babbling");
+    let g =
+        babble(tmaze(), &sim, &cfg, GngParams::soda_laser(), BabbleKind::TfOptions, SEED, 7, 5_000).expect("babbling");
     assert_eq!(g.signals(), 5_001, "one signal per scan: Scan[0] and one per step");
     assert!(g.units() > 10, "{} units", g.units());
     let again = babble(tmaze(), &sim, &cfg, GngParams::soda_laser(), BabbleKind::TfOptions, SEED, 7, 5_000).unwrap();

@@ -28,8 +28,9 @@ pub fn run(args: Args) -> Result<()> {
             let text = match part.as_str() {
                 "sim" => toml::to_string_pretty(&SimConfig::default())?,
                 "gng" => {
-                    let p = GngParams::preset(&gng_preset)
-                        .ok_or_else(|| anyhow::anyhow!("unknown GNG preset `{gng_preset}`: use fritzke or soda-laser"))?;
+                    let p = GngParams::preset(&gng_preset).ok_or_else(|| {
+                        anyhow::anyhow!("unknown GNG preset `{gng_preset}`: use fritzke or soda-laser")
+                    })?;
                     toml::to_string_pretty(&p)?
                 }
                 _ => toml::to_string_pretty(&AgentConfig::default())?,

@@ -11,7 +11,7 @@ pub struct Args {
     /// quick (minutes on 2 cores) or paper (the paper's protocol: 10 networks × 5 trials, …).
     #[arg(long, value_enum, default_value = "quick")]
     pub scale: Scale,
-    /// The experiment folder (default: results/<experiment>-<scale>-seed<seed>).
+    /// The experiment folder (default: `results/<experiment>-<scale>-seed<seed>`).
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// The run seed: with it the experiment repeats bit for bit.
@@ -37,7 +37,9 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> Result<()> {
-    let out = args.out.unwrap_or_else(|| PathBuf::from(format!("results/{}-{}-seed{}", args.which, args.scale.name(), args.seed)));
+    let out = args
+        .out
+        .unwrap_or_else(|| PathBuf::from(format!("results/{}-{}-seed{}", args.which, args.scale.name(), args.seed)));
     let settings = Settings {
         kind: args.which,
         scale: args.scale,
@@ -64,7 +66,12 @@ pub fn run(args: Args) -> Result<()> {
         e => e.into(),
     })?;
     println!("{}", outcome.summary);
-    println!("Wrote {} rows, {} figures and summary.md to {}", outcome.rows, outcome.figures.len(), outcome.out.display());
+    println!(
+        "Wrote {} rows, {} figures and summary.md to {}",
+        outcome.rows,
+        outcome.figures.len(),
+        outcome.out.display()
+    );
     for w in &outcome.figures {
         println!("  {}  {}", w.svg.display(), w.png.display());
     }

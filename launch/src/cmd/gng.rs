@@ -140,9 +140,8 @@ fn fit(a: FitArgs) -> Result<()> {
 
 /// Returns `params` with one `name=value` override applied (see [`FitArgs::params`]).
 pub fn apply_param(params: &GngParams, spec: &str) -> Result<GngParams> {
-    let (name, value) = spec
-        .split_once('=')
-        .with_context(|| format!("--param `{spec}`: expected NAME=VALUE, e.g. lambda=50"))?;
+    let (name, value) =
+        spec.split_once('=').with_context(|| format!("--param `{spec}`: expected NAME=VALUE, e.g. lambda=50"))?;
     let (name, value) = (name.trim(), value.trim());
     let path: Vec<&str> = name.split('.').collect();
     let valid = param_names();
@@ -165,8 +164,7 @@ pub fn apply_param(params: &GngParams, spec: &str) -> Result<GngParams> {
         table.insert(path[0].to_owned(), v);
     }
     let p: GngParams = toml::Value::Table(table).try_into().with_context(|| format!("--param `{spec}`"))?;
-    p.validate()
-        .map_err(|i| anyhow::anyhow!("--param `{spec}`: `{}` {}; fix: {}", i.field, i.problem, i.fix))?;
+    p.validate().map_err(|i| anyhow::anyhow!("--param `{spec}`: `{}` {}; fix: {}", i.field, i.problem, i.fix))?;
     Ok(p)
 }
 
@@ -235,7 +233,10 @@ fn eval(a: EvalArgs) -> Result<()> {
         println!("components  {}", s.components);
         println!("sigma       {:.6}", s.sigma);
         match s.mean_squared_quantization_error {
-            Some(q) => println!("msqe        {q:.6e}  (mean over {} rows of the squared distance to the nearest unit)", data.rows()),
+            Some(q) => println!(
+                "msqe        {q:.6e}  (mean over {} rows of the squared distance to the nearest unit)",
+                data.rows()
+            ),
             None => println!("msqe        none (the model has no units)"),
         }
     }
@@ -247,7 +248,10 @@ fn show(a: ShowArgs) -> Result<()> {
     let s = stats(&a.model, &g);
     let c = g.counters();
     println!("# {}", s.model.display());
-    println!("# dim {}, {} units, {} edges, {} components, sigma {:.6}", s.dim, s.units, s.edges, s.components, s.sigma);
+    println!(
+        "# dim {}, {} units, {} edges, {} components, sigma {:.6}",
+        s.dim, s.units, s.edges, s.components, s.sigma
+    );
     println!("# {} signals ({} adaptation steps), {} units removed", c.signals, c.steps, c.removed);
     if g.units() > 0 {
         let errs: Vec<f64> = (0..g.units()).map(|i| g.error(i)).collect();
@@ -256,7 +260,10 @@ fn show(a: ShowArgs) -> Result<()> {
         println!("# unit error: mean {mean:.6e}, max {max:.6e}");
         let ages: Vec<u32> = g.edges().map(|e| e.2).collect();
         if let Some(&oldest) = ages.iter().max() {
-            println!("# edge age: mean {:.2}, max {oldest}", ages.iter().map(|&x| x as f64).sum::<f64>() / ages.len() as f64);
+            println!(
+                "# edge age: mean {:.2}, max {oldest}",
+                ages.iter().map(|&x| x as f64).sum::<f64>() / ages.len() as f64
+            );
         }
     }
     print!("{}", toml::to_string_pretty(g.params())?);
@@ -276,8 +283,10 @@ fn show(a: ShowArgs) -> Result<()> {
 
 fn draw_svg(path: &Path, g: &Gng, data: Option<&Dataset>, model: &Path) -> Result<()> {
     use plotters::prelude::*;
-    let mut pts: Vec<(f64, f64)> = (0..g.units()).map(|i| (g.prototype(i)[0] as f64, g.prototype(i)[1] as f64)).collect();
-    let data_pts: Vec<(f64, f64)> = data.map(|d| d.data.chunks_exact(2).map(|r| (r[0] as f64, r[1] as f64)).collect()).unwrap_or_default();
+    let mut pts: Vec<(f64, f64)> =
+        (0..g.units()).map(|i| (g.prototype(i)[0] as f64, g.prototype(i)[1] as f64)).collect();
+    let data_pts: Vec<(f64, f64)> =
+        data.map(|d| d.data.chunks_exact(2).map(|r| (r[0] as f64, r[1] as f64)).collect()).unwrap_or_default();
     pts.extend(&data_pts);
     if pts.is_empty() {
         bail!("{} has no units to draw", model.display());
@@ -338,7 +347,10 @@ mod tests {
     fn bad_overrides_say_what_is_valid() {
         let p = GngParams::default();
         let e = apply_param(&p, "lamda=5").unwrap_err().to_string();
-        assert!(e.contains("lamda") && e.contains("lambda") && e.contains("edge_order") && e.contains("error_threshold"), "{e}");
+        assert!(
+            e.contains("lamda") && e.contains("lambda") && e.contains("edge_order") && e.contains("error_threshold"),
+            "{e}"
+        );
         let e = format!("{:#}", apply_param(&p, "error=cubed").unwrap_err());
         assert!(e.contains("cubed") && e.contains("plain"), "{e}");
         let e = apply_param(&p, "lambda").unwrap_err().to_string();
@@ -385,7 +397,13 @@ mod tests {
 
         eval(EvalArgs { model: d.path().join("m.gng"), input: csv.clone(), header: true, json: true }).unwrap();
         let svg = d.path().join("net.svg");
-        show(ShowArgs { model: d.path().join("m.gng"), svg: Some(svg.clone()), input: Some(csv.clone()), header: true }).unwrap();
+        show(ShowArgs {
+            model: d.path().join("m.gng"),
+            svg: Some(svg.clone()),
+            input: Some(csv.clone()),
+            header: true,
+        })
+        .unwrap();
         let drawn = std::fs::read_to_string(&svg).unwrap();
         assert!(drawn.starts_with("<svg") && drawn.matches("<circle").count() >= 208, "units and points drawn");
     }

@@ -164,7 +164,9 @@ pub fn render(m: &Map, out: &std::path::Path, width: u32) -> Result<()> {
     if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).with_context(|| format!("cannot create folder {}", dir.display()))?;
     }
-    let fail = |e: String| anyhow::anyhow!("cannot draw {}: {e} (PNG text needs fonts: install fonts-dejavu-core)", out.display());
+    let fail = |e: String| {
+        anyhow::anyhow!("cannot draw {}: {e} (PNG text needs fonts: install fonts-dejavu-core)", out.display())
+    };
     match ext.as_str() {
         "svg" => {
             let root = SVGBackend::new(out, size).into_drawing_area();
@@ -190,7 +192,14 @@ mod tests {
         let m = Map::builtin("tmaze").unwrap();
         check_fits(&m, 0.2).unwrap();
         let s = summary(&m, 0.2);
-        for want in ["`tmaze`", "8 wall segments", "(10.0 m × 6.0 m)", "start (1.00, 5.00) facing 0°", "1 goal", "tf_stem (5.00, 3.40) facing -90°"] {
+        for want in [
+            "`tmaze`",
+            "8 wall segments",
+            "(10.0 m × 6.0 m)",
+            "start (1.00, 5.00) facing 0°",
+            "1 goal",
+            "tf_stem (5.00, 3.40) facing -90°",
+        ] {
             assert!(s.contains(want), "`{want}` not in: {s}");
         }
     }
@@ -207,7 +216,8 @@ mod tests {
 
     #[test]
     fn overrides_apply_and_render_writes_both_formats() {
-        let o = Overrides { start: Some(Pose2::new(5.0, 2.0, 0.0)), goal: vec![Region::Circle { x: 9.0, y: 5.0, r: 0.5 }] };
+        let o =
+            Overrides { start: Some(Pose2::new(5.0, 2.0, 0.0)), goal: vec![Region::Circle { x: 9.0, y: 5.0, r: 0.5 }] };
         let m = o.open("tmaze").unwrap();
         assert_eq!(m.start.x, 5.0);
         assert_eq!(m.goals.len(), 2);

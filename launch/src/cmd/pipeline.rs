@@ -52,7 +52,7 @@ pub struct BabbleArgs {
     /// Primitive steps of the random walk.
     #[arg(long)]
     pub steps: u64,
-    /// Where to save the network (with --gngs G > 1: GNG-0 .. GNG-<G-1>).
+    /// Where to save the network (with `--gngs G` > 1: `GNG-0` .. `GNG-<G-1>`).
     #[arg(long)]
     pub out: PathBuf,
     /// How many networks to babble, one robot (trial) each.

@@ -177,9 +177,15 @@ fn growth_stops_at_max_units() {
 fn old_edge(edge_removal: EdgeRemoval, edge_order: EdgeOrder, remove_isolated: bool) -> Gng {
     let p = GngParams { a_max: 2, edge_removal, edge_order, remove_isolated, ..exact() };
     let c = Counters { signals: 2, ..Counters::default() };
-    let mut g =
-        Gng::from_parts(p, 1, vec![-10.0, 0.0, 10.0, 20.0], vec![1.0, 2.0, 3.0, 4.0], &[(1, 0, 1), (1, 2, 0), (2, 3, 0)], c)
-            .unwrap();
+    let mut g = Gng::from_parts(
+        p,
+        1,
+        vec![-10.0, 0.0, 10.0, 20.0],
+        vec![1.0, 2.0, 3.0, 4.0],
+        &[(1, 0, 1), (1, 2, 0), (2, 3, 0)],
+        c,
+    )
+    .unwrap();
     g.train_one(&[1.0]);
     g
 }
@@ -323,18 +329,20 @@ fn params_strategy() -> impl Strategy<Value = GngParams> {
         any::<bool>(),
         prop_oneof![Just(NewUnitError::AlphaEq), Just(NewUnitError::MeanQf), Just(NewUnitError::Zero)],
     )
-        .prop_map(|(lambda, a_max, refresh_first, at_least, move_s2, link, plain, since_last, new_err)| GngParams {
-            lambda,
-            a_max,
-            edge_order: if refresh_first { EdgeOrder::RefreshThenAge } else { EdgeOrder::AgeThenRefresh },
-            edge_removal: if at_least { EdgeRemoval::AtLeast } else { EdgeRemoval::OlderThan },
-            move_new_s2: move_s2,
-            link_initial: link,
-            error: if plain { ErrorMeasure::Plain } else { ErrorMeasure::Squared },
-            insertion_counter: if since_last { InsertionCounter::SinceLast } else { InsertionCounter::Global },
-            new_unit_error: new_err,
-            max_units: 25,
-            ..GngParams::default()
+        .prop_map(|(lambda, a_max, refresh_first, at_least, move_s2, link, plain, since_last, new_err)| {
+            GngParams {
+                lambda,
+                a_max,
+                edge_order: if refresh_first { EdgeOrder::RefreshThenAge } else { EdgeOrder::AgeThenRefresh },
+                edge_removal: if at_least { EdgeRemoval::AtLeast } else { EdgeRemoval::OlderThan },
+                move_new_s2: move_s2,
+                link_initial: link,
+                error: if plain { ErrorMeasure::Plain } else { ErrorMeasure::Squared },
+                insertion_counter: if since_last { InsertionCounter::SinceLast } else { InsertionCounter::Global },
+                new_unit_error: new_err,
+                max_units: 25,
+                ..GngParams::default()
+            }
         })
 }
 

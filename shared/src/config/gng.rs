@@ -175,7 +175,8 @@ impl Validate for GngParams {
         }
         // Refresh-then-age leaves s1–s2 at age 1: removing at ≥ 1 would cut the edge just
         // made and could empty the network.
-        if self.a_max == 1 && self.edge_order == EdgeOrder::RefreshThenAge && self.edge_removal == EdgeRemoval::AtLeast {
+        if self.a_max == 1 && self.edge_order == EdgeOrder::RefreshThenAge && self.edge_removal == EdgeRemoval::AtLeast
+        {
             return Err(Invalid::new(
                 "a_max",
                 "is 1 with edge_order = refresh_then_age and edge_removal = at_least (every s1–s2 edge would be removed as it is made)",

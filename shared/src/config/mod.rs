@@ -64,8 +64,8 @@ pub fn within(field: &str, value: f64, lo: f64, hi: f64) -> Result<(), Invalid> 
 
 /// Parses TOML text; `path` only names the source in errors.
 pub fn from_toml_str<T: DeserializeOwned + Validate>(text: &str, path: &Path) -> Result<T, ConfigError> {
-    let value: T = toml::from_str(text)
-        .map_err(|e| ConfigError::Parse { path: path.to_owned(), message: e.to_string() })?;
+    let value: T =
+        toml::from_str(text).map_err(|e| ConfigError::Parse { path: path.to_owned(), message: e.to_string() })?;
     value.validate().map_err(|i| ConfigError::Invalid {
         path: path.to_owned(),
         field: i.field,
@@ -83,7 +83,8 @@ pub fn load<T: DeserializeOwned + Validate>(path: &Path) -> Result<T, ConfigErro
 
 /// Writes a config as TOML (atomically: a temporary file, then a rename).
 pub fn save<T: Serialize>(path: &Path, value: &T) -> Result<(), ConfigError> {
-    let text = toml::to_string_pretty(value).map_err(|e| ConfigError::Parse { path: path.to_owned(), message: e.to_string() })?;
+    let text = toml::to_string_pretty(value)
+        .map_err(|e| ConfigError::Parse { path: path.to_owned(), message: e.to_string() })?;
     let tmp = path.with_extension("toml.tmp");
     std::fs::write(&tmp, text).map_err(|source| ConfigError::Write { path: tmp.clone(), source })?;
     std::fs::rename(&tmp, path).map_err(|source| ConfigError::Write { path: path.to_owned(), source })

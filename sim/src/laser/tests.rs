@@ -40,7 +40,9 @@ fn beams_are_spaced_as_stage_spaces_them() {
 #[test]
 fn ranges_to_known_walls_are_exact() {
     let m = square(4.0);
-    for pose in [Pose2::new(1.0, 2.0, 0.0), Pose2::new(3.1, 0.7, 1.0), Pose2::new(2.0, 2.0, -2.5), Pose2::new(0.5, 3.5, PI)] {
+    for pose in
+        [Pose2::new(1.0, 2.0, 0.0), Pose2::new(3.1, 0.7, 1.0), Pose2::new(2.0, 2.0, -2.5), Pose2::new(0.5, 3.5, PI)]
+    {
         let r = exact(&m, pose);
         let laser = Laser::new(&LaserConfig::default());
         for (k, &got) in r.iter().enumerate() {
@@ -165,7 +167,8 @@ fn noise_off_is_exact_and_noise_clamps() {
         assert_eq!(out[k], truth[k].min(8.0) as f32);
     }
     // A huge sigma pushes readings past both ends; they are clamped to [0, 8].
-    let loud = Laser::new(&LaserConfig { noise: vec![NoiseStage { sigma: 20.0, round_to: 0.0 }], ..LaserConfig::default() });
+    let loud =
+        Laser::new(&LaserConfig { noise: vec![NoiseStage { sigma: 20.0, round_to: 0.0 }], ..LaserConfig::default() });
     let mid = [4.0; BEAMS];
     loud.add_noise(&mid, &mut rng, &mut out);
     assert!(out.iter().all(|&r| (0.0..=8.0).contains(&r)));
@@ -174,7 +177,9 @@ fn noise_off_is_exact_and_noise_clamps() {
 
 #[test]
 fn rounding_is_to_nearest_with_ties_to_even() {
-    for (x, want) in [(2.4, 2.0), (2.6, 3.0), (2.5, 2.0), (3.5, 4.0), (-2.5, -2.0), (-2.6, -3.0), (0.0, 0.0), (1e300, 1e300)] {
+    for (x, want) in
+        [(2.4, 2.0), (2.6, 3.0), (2.5, 2.0), (3.5, 4.0), (-2.5, -2.0), (-2.6, -3.0), (0.0, 0.0), (1e300, 1e300)]
+    {
         assert_eq!(round_half_even(x), want, "{x}");
     }
     for i in -1000..1000 {

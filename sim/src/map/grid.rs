@@ -55,7 +55,11 @@ impl OccupancyGrid {
     }
 
     fn free_cell(&self, ix: i64, iy: i64) -> bool {
-        ix >= 0 && iy >= 0 && (ix as usize) < self.nx && (iy as usize) < self.ny && self.free[iy as usize * self.nx + ix as usize]
+        ix >= 0
+            && iy >= 0
+            && (ix as usize) < self.nx
+            && (iy as usize) < self.ny
+            && self.free[iy as usize * self.nx + ix as usize]
     }
 
     /// Whether the cell containing `p` is free (outside the image: no).
@@ -135,7 +139,9 @@ impl Default for Flag {
 
 /// The line (1-based) where `key:` starts a line of YAML text, for error messages.
 fn key_line(text: &str, key: &str) -> Option<usize> {
-    text.lines().position(|l| l.trim_start().strip_prefix(key).is_some_and(|r| r.trim_start().starts_with(':'))).map(|i| i + 1)
+    text.lines()
+        .position(|l| l.trim_start().strip_prefix(key).is_some_and(|r| r.trim_start().starts_with(':')))
+        .map(|i| i + 1)
 }
 
 /// Reads a map_server YAML file and its image.
@@ -152,21 +158,46 @@ pub fn parse_yaml(text: &str, path: &Path, unknown: UnknownCells) -> Result<Occu
     })?;
     let at = |key: &str| At::new(path, key_line(text, key));
     if !(y.resolution.is_finite() && y.resolution > 0.0) {
-        return Err(MapError::invalid(at("resolution"), "resolution", format!("is {}", y.resolution), "give the cell size in metres per pixel, greater than 0 (e.g. 0.05)"));
+        return Err(MapError::invalid(
+            at("resolution"),
+            "resolution",
+            format!("is {}", y.resolution),
+            "give the cell size in metres per pixel, greater than 0 (e.g. 0.05)",
+        ));
     }
     if y.origin.len() != 3 || y.origin.iter().any(|v| !v.is_finite()) {
-        return Err(MapError::invalid(at("origin"), "origin", format!("is {:?}", y.origin), "write three finite numbers [x, y, yaw]"));
+        return Err(MapError::invalid(
+            at("origin"),
+            "origin",
+            format!("is {:?}", y.origin),
+            "write three finite numbers [x, y, yaw]",
+        ));
     }
     if y.origin[2] != 0.0 {
-        return Err(MapError::invalid(at("origin"), "origin", format!("has yaw {}", y.origin[2]), "rotate the image so the map is axis-aligned and set yaw to 0"));
+        return Err(MapError::invalid(
+            at("origin"),
+            "origin",
+            format!("has yaw {}", y.origin[2]),
+            "rotate the image so the map is axis-aligned and set yaw to 0",
+        ));
     }
     for (key, v) in [("occupied_thresh", y.occupied_thresh), ("free_thresh", y.free_thresh)] {
         if !(0.0..=1.0).contains(&v) {
-            return Err(MapError::invalid(at(key), key, format!("is {v}, outside [0, 1]"), "use a probability from 0 to 1 (map_server's usual values: occupied 0.65, free 0.196)"));
+            return Err(MapError::invalid(
+                at(key),
+                key,
+                format!("is {v}, outside [0, 1]"),
+                "use a probability from 0 to 1 (map_server's usual values: occupied 0.65, free 0.196)",
+            ));
         }
     }
     if y.free_thresh >= y.occupied_thresh {
-        return Err(MapError::invalid(at("free_thresh"), "free_thresh", format!("{} is not below occupied_thresh {}", y.free_thresh, y.occupied_thresh), "make free_thresh smaller than occupied_thresh"));
+        return Err(MapError::invalid(
+            at("free_thresh"),
+            "free_thresh",
+            format!("{} is not below occupied_thresh {}", y.free_thresh, y.occupied_thresh),
+            "make free_thresh smaller than occupied_thresh",
+        ));
     }
     let negate = match y.negate {
         Flag::Bool(b) => b,
@@ -182,15 +213,35 @@ pub fn parse_yaml(text: &str, path: &Path, unknown: UnknownCells) -> Result<Occu
     let image_path: PathBuf = path.parent().unwrap_or(Path::new("")).join(&y.image);
     let img_at = at("image");
     let img = image::ImageReader::open(&image_path)
-        .map_err(|e| MapError::Image { at: img_at.clone(), image: image_path.clone(), problem: format!("cannot be opened: {e}"), fix: "check `image`, a path relative to the YAML file".into() })?
+        .map_err(|e| MapError::Image {
+            at: img_at.clone(),
+            image: image_path.clone(),
+            problem: format!("cannot be opened: {e}"),
+            fix: "check `image`, a path relative to the YAML file".into(),
+        })?
         .with_guessed_format()
-        .map_err(|e| MapError::Image { at: img_at.clone(), image: image_path.clone(), problem: format!("cannot be read: {e}"), fix: "check the file".into() })?
+        .map_err(|e| MapError::Image {
+            at: img_at.clone(),
+            image: image_path.clone(),
+            problem: format!("cannot be read: {e}"),
+            fix: "check the file".into(),
+        })?
         .decode()
-        .map_err(|e| MapError::Image { at: img_at.clone(), image: image_path.clone(), problem: format!("is not a readable image: {e}"), fix: "use a PGM or PNG occupancy image".into() })?
+        .map_err(|e| MapError::Image {
+            at: img_at.clone(),
+            image: image_path.clone(),
+            problem: format!("is not a readable image: {e}"),
+            fix: "use a PGM or PNG occupancy image".into(),
+        })?
         .to_rgb8();
     let (nx, ny) = (img.width() as usize, img.height() as usize);
     if nx == 0 || ny == 0 {
-        return Err(MapError::Image { at: img_at, image: image_path, problem: "is empty".into(), fix: "use an image with at least one pixel".into() });
+        return Err(MapError::Image {
+            at: img_at,
+            image: image_path,
+            problem: "is empty".into(),
+            fix: "use an image with at least one pixel".into(),
+        });
     }
     let mut free = vec![false; nx * ny];
     for (px, py, rgb) in img.enumerate_pixels() {
@@ -238,10 +289,12 @@ mod tests {
     fn runs_are_merged_into_maximal_segments() {
         // A 4 × 3 free room inside a one-cell border of obstacles: four walls, one per side.
         let (nx, ny) = (6, 5);
-        let free: Vec<bool> = (0..nx * ny).map(|c| {
-            let (x, y) = (c % nx, c / nx);
-            x > 0 && x < nx - 1 && y > 0 && y < ny - 1
-        }).collect();
+        let free: Vec<bool> = (0..nx * ny)
+            .map(|c| {
+                let (x, y) = (c % nx, c / nx);
+                x > 0 && x < nx - 1 && y > 0 && y < ny - 1
+            })
+            .collect();
         let g = OccupancyGrid::new(P2::new(0.0, 0.0), 1.0, nx, ny, free);
         assert_eq!(g.walls().len(), 4, "{:?}", g.walls());
         assert!(g.walls().contains(&(P2::new(1.0, 1.0), P2::new(5.0, 1.0))));

@@ -163,7 +163,8 @@ impl Map {
         let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("").to_ascii_lowercase();
         match ext.as_str() {
             "toml" => {
-                let text = std::fs::read_to_string(path).map_err(|source| MapError::Read { path: path.to_owned(), source })?;
+                let text =
+                    std::fs::read_to_string(path).map_err(|source| MapError::Read { path: path.to_owned(), source })?;
                 native::parse(&text, path, path.parent())
             }
             "yaml" | "yml" => {
@@ -223,7 +224,12 @@ impl Map {
             walls.extend(g.walls());
         }
         if walls.is_empty() {
-            return Err(MapError::invalid(at(None), "walls", "is empty: the map has no walls", "add at least one `[[walls]]` entry (or a `grid` with occupied cells)"));
+            return Err(MapError::invalid(
+                at(None),
+                "walls",
+                "is empty: the map has no walls",
+                "add at least one `[[walls]]` entry (or a `grid` with occupied cells)",
+            ));
         }
         let (mut x0, mut y0, mut x1, mut y1) = (f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY);
         for (a, b) in &walls {
@@ -254,15 +260,34 @@ impl Map {
         };
         if let Some((s, line)) = p.start {
             if !map.point_is_clear(s.position()) {
-                return Err(MapError::invalid(at(line), "start", format!("({:.3}, {:.3}) is on a wall or outside the map", s.x, s.y), "move the start pose into free space"));
+                return Err(MapError::invalid(
+                    at(line),
+                    "start",
+                    format!("({:.3}, {:.3}) is on a wall or outside the map", s.x, s.y),
+                    "move the start pose into free space",
+                ));
             }
             map.start = s;
         }
         let start_line = p.start.and_then(|s| s.1);
         map.raster = match map.flood(native_walls > 0 || map.grid.is_none()) {
             Ok(r) if !r.cells.is_empty() => r,
-            Ok(_) => return Err(MapError::invalid(at(None), "walls", "enclose no free space", "check the walls (or the grid's thresholds)")),
-            Err(()) => return Err(MapError::invalid(at(start_line), "start", "is not enclosed by walls: free space around it reaches the edge of the map", "close the walls around the start, or move the start inside them")),
+            Ok(_) => {
+                return Err(MapError::invalid(
+                    at(None),
+                    "walls",
+                    "enclose no free space",
+                    "check the walls (or the grid's thresholds)",
+                ));
+            }
+            Err(()) => {
+                return Err(MapError::invalid(
+                    at(start_line),
+                    "start",
+                    "is not enclosed by walls: free space around it reaches the edge of the map",
+                    "close the walls around the start, or move the start inside them",
+                ));
+            }
         };
         if !map.start_given {
             map.start = map.placeholder_start();
@@ -271,12 +296,22 @@ impl Map {
         for (i, (g, line)) in p.goals.iter().enumerate() {
             let (cx, cy) = g.centre();
             if !map.is_free(cx, cy, 0.0) {
-                return Err(MapError::invalid(at(*line), format!("goals[{i}]"), format!("has its centre ({cx:.3}, {cy:.3}) outside free space"), fix_free));
+                return Err(MapError::invalid(
+                    at(*line),
+                    format!("goals[{i}]"),
+                    format!("has its centre ({cx:.3}, {cy:.3}) outside free space"),
+                    fix_free,
+                ));
             }
         }
         for (name, (q, line)) in &p.places {
             if !map.is_free(q.x, q.y, 0.0) {
-                return Err(MapError::invalid(at(*line), format!("places.{name}"), format!("({:.3}, {:.3}) is not in free space", q.x, q.y), fix_free));
+                return Err(MapError::invalid(
+                    at(*line),
+                    format!("places.{name}"),
+                    format!("({:.3}, {:.3}) is not in free space", q.x, q.y),
+                    fix_free,
+                ));
             }
         }
         Ok(map)
@@ -290,7 +325,12 @@ impl Map {
     /// Sets the start pose (a `--start` override) and recomputes free space from it.
     pub fn set_start(&mut self, start: Pose2) -> Result<(), MapError> {
         if !self.point_is_clear(start.position()) {
-            return Err(MapError::invalid(At::new(&self.source, None), "--start", format!("({:.3}, {:.3}) is on a wall or outside the map", start.x, start.y), "pick a start pose in free space"));
+            return Err(MapError::invalid(
+                At::new(&self.source, None),
+                "--start",
+                format!("({:.3}, {:.3}) is on a wall or outside the map", start.x, start.y),
+                "pick a start pose in free space",
+            ));
         }
         let saved = (self.start, self.start_given);
         self.start = start;
@@ -299,7 +339,12 @@ impl Map {
             Ok(r) if !r.cells.is_empty() => self.raster = r,
             _ => {
                 (self.start, self.start_given) = saved;
-                return Err(MapError::invalid(At::new(&self.source, None), "--start", "is not inside the walls", "pick a start pose in the map's free space"));
+                return Err(MapError::invalid(
+                    At::new(&self.source, None),
+                    "--start",
+                    "is not inside the walls",
+                    "pick a start pose in the map's free space",
+                ));
             }
         }
         Ok(())
@@ -309,7 +354,12 @@ impl Map {
     pub fn add_goal(&mut self, goal: Region) -> Result<(), MapError> {
         let (cx, cy) = goal.centre();
         if !self.is_free(cx, cy, 0.0) {
-            return Err(MapError::invalid(At::new(&self.source, None), "--goal", format!("has its centre ({cx:.3}, {cy:.3}) outside free space"), "pick a goal in the free space the start can reach"));
+            return Err(MapError::invalid(
+                At::new(&self.source, None),
+                "--goal",
+                format!("has its centre ({cx:.3}, {cy:.3}) outside free space"),
+                "pick a goal in the free space the start can reach",
+            ));
         }
         self.goals.push(goal);
         Ok(())
@@ -395,7 +445,11 @@ impl Map {
             let c = c as usize;
             let p = r.centre(c % r.nx, c / r.nx);
             let (x0, y0, x1, y1) = self.bounds;
-            p.x - radius >= x0 && p.x + radius <= x1 && p.y - radius >= y0 && p.y + radius <= y1 && self.clear_of_walls(p, radius)
+            p.x - radius >= x0
+                && p.x + radius <= x1
+                && p.y - radius >= y0
+                && p.y + radius <= y1
+                && self.clear_of_walls(p, radius)
         });
         n.count() as f64 * r.h * r.h
     }
@@ -476,7 +530,8 @@ impl Map {
         let nx = (((x1 - origin.x) / h).floor() as usize) + 2;
         let ny = (((y1 - origin.y) / h).floor() as usize) + 2;
         let mut r = Raster { origin, h, nx, ny, inside: vec![false; nx * ny], cells: Vec::new() };
-        let centre = move |ix: usize, iy: usize| P2::new(origin.x + (ix as f64 + 0.5) * h, origin.y + (iy as f64 + 0.5) * h);
+        let centre =
+            move |ix: usize, iy: usize| P2::new(origin.x + (ix as f64 + 0.5) * h, origin.y + (iy as f64 + 0.5) * h);
         // Whether a cell may be inside at all: a free grid cell, or any cell of a native map.
         let open = |ix: usize, iy: usize| -> bool { self.grid.as_ref().is_none_or(|g| g.is_free_at(centre(ix, iy))) };
         let mut queue = VecDeque::new();

@@ -106,7 +106,12 @@ pub fn parse(text: &str, path: &Path, dir: Option<&Path>) -> Result<Map, MapErro
         Some(s) => {
             let p = s.get_ref();
             if !finite(&[p.x, p.y, p.theta_deg]) {
-                return Err(MapError::invalid(at(s.span()), "start", "has a number that is not finite", "write finite numbers"));
+                return Err(MapError::invalid(
+                    at(s.span()),
+                    "start",
+                    "has a number that is not finite",
+                    "write finite numbers",
+                ));
             }
             Some((Pose2::from_degrees(p.x, p.y, p.theta_deg), Some(line_of(text, s.span().start))))
         }
@@ -122,7 +127,12 @@ pub fn parse(text: &str, path: &Path, dir: Option<&Path>) -> Result<Map, MapErro
 
     let tile_size = match &f.tile_size {
         Some(t) if !(t.get_ref().is_finite() && *t.get_ref() > 0.0) => {
-            return Err(MapError::invalid(at(t.span()), "tile_size", format!("is {}", t.get_ref()), "use a tile side in metres greater than 0, or remove the key"));
+            return Err(MapError::invalid(
+                at(t.span()),
+                "tile_size",
+                format!("is {}", t.get_ref()),
+                "use a tile side in metres greater than 0, or remove the key",
+            ));
         }
         Some(t) => Some(*t.get_ref()),
         None => None,
@@ -134,27 +144,52 @@ pub fn parse(text: &str, path: &Path, dir: Option<&Path>) -> Result<Map, MapErro
         let spec = w.get_ref();
         let kinds = spec.polyline.is_some() as u8 + spec.polygon.is_some() as u8 + spec.rect.is_some() as u8;
         if kinds != 1 {
-            return Err(MapError::invalid(at(w.span()), field, format!("has {kinds} shapes"), "give exactly one of polyline, polygon or rect"));
+            return Err(MapError::invalid(
+                at(w.span()),
+                field,
+                format!("has {kinds} shapes"),
+                "give exactly one of polyline, polygon or rect",
+            ));
         }
         let (points, closed): (Vec<[f64; 2]>, bool) = if let Some(p) = &spec.polyline {
             if p.len() < 2 {
-                return Err(MapError::invalid(at(w.span()), field, format!("polyline has {} points", p.len()), "give at least 2 points"));
+                return Err(MapError::invalid(
+                    at(w.span()),
+                    field,
+                    format!("polyline has {} points", p.len()),
+                    "give at least 2 points",
+                ));
             }
             (p.clone(), false)
         } else if let Some(p) = &spec.polygon {
             if p.len() < 3 {
-                return Err(MapError::invalid(at(w.span()), field, format!("polygon has {} points", p.len()), "give at least 3 points"));
+                return Err(MapError::invalid(
+                    at(w.span()),
+                    field,
+                    format!("polygon has {} points", p.len()),
+                    "give at least 3 points",
+                ));
             }
             (p.clone(), true)
         } else {
             let [[x0, y0], [x1, y1]] = spec.rect.unwrap();
             if x0 == x1 || y0 == y1 {
-                return Err(MapError::invalid(at(w.span()), field, "rect has no area", "give two opposite corners [[x0, y0], [x1, y1]]"));
+                return Err(MapError::invalid(
+                    at(w.span()),
+                    field,
+                    "rect has no area",
+                    "give two opposite corners [[x0, y0], [x1, y1]]",
+                ));
             }
             (vec![[x0, y0], [x1, y0], [x1, y1], [x0, y1]], true)
         };
         if !points.iter().all(|p| finite(p)) {
-            return Err(MapError::invalid(at(w.span()), field, "has a coordinate that is not finite", "write finite numbers"));
+            return Err(MapError::invalid(
+                at(w.span()),
+                field,
+                "has a coordinate that is not finite",
+                "write finite numbers",
+            ));
         }
         let n = points.len();
         let edges = if closed { n } else { n - 1 };
@@ -171,17 +206,34 @@ pub fn parse(text: &str, path: &Path, dir: Option<&Path>) -> Result<Map, MapErro
         let region = match (&spec.rect, &spec.circle) {
             (Some([[x0, y0], [x1, y1]]), None) => {
                 if !finite(&[*x0, *y0, *x1, *y1]) || x0 == x1 || y0 == y1 {
-                    return Err(MapError::invalid(at(g.span()), field, "rect has no area or a coordinate that is not finite", "give two opposite corners [[x0, y0], [x1, y1]]"));
+                    return Err(MapError::invalid(
+                        at(g.span()),
+                        field,
+                        "rect has no area or a coordinate that is not finite",
+                        "give two opposite corners [[x0, y0], [x1, y1]]",
+                    ));
                 }
                 Region::Rect { min_x: x0.min(*x1), min_y: y0.min(*y1), max_x: x0.max(*x1), max_y: y0.max(*y1) }
             }
             (None, Some(c)) => {
                 if !finite(&[c.x, c.y, c.r]) || c.r <= 0.0 {
-                    return Err(MapError::invalid(at(g.span()), field, format!("circle has radius {}", c.r), "use finite numbers and a radius greater than 0"));
+                    return Err(MapError::invalid(
+                        at(g.span()),
+                        field,
+                        format!("circle has radius {}", c.r),
+                        "use finite numbers and a radius greater than 0",
+                    ));
                 }
                 Region::Circle { x: c.x, y: c.y, r: c.r }
             }
-            _ => return Err(MapError::invalid(at(g.span()), field, "does not have exactly one shape", "give exactly one of rect or circle")),
+            _ => {
+                return Err(MapError::invalid(
+                    at(g.span()),
+                    field,
+                    "does not have exactly one shape",
+                    "give exactly one of rect or circle",
+                ));
+            }
         };
         goals.push((region, Some(line_of(text, g.span().start))));
     }
@@ -190,7 +242,12 @@ pub fn parse(text: &str, path: &Path, dir: Option<&Path>) -> Result<Map, MapErro
     for (name, p) in &f.places {
         let q = p.get_ref();
         if !finite(&[q.x, q.y, q.theta_deg]) {
-            return Err(MapError::invalid(at(p.span()), format!("places.{name}"), "has a number that is not finite", "write finite numbers"));
+            return Err(MapError::invalid(
+                at(p.span()),
+                format!("places.{name}"),
+                "has a number that is not finite",
+                "write finite numbers",
+            ));
         }
         places.insert(name.clone(), (Pose2::from_degrees(q.x, q.y, q.theta_deg), Some(line_of(text, p.span().start))));
     }
@@ -198,18 +255,38 @@ pub fn parse(text: &str, path: &Path, dir: Option<&Path>) -> Result<Map, MapErro
     let grid = match &f.grid {
         Some(g) => {
             let Some(dir) = dir else {
-                return Err(MapError::invalid(at(g.span()), "grid", "cannot be resolved for a map that is not a file", "load the map from a file"));
+                return Err(MapError::invalid(
+                    at(g.span()),
+                    "grid",
+                    "cannot be resolved for a map that is not a file",
+                    "load the map from a file",
+                ));
             };
             Some(grid::load_yaml(&dir.join(g.get_ref()), f.unknown_cells.unwrap_or_default())?)
         }
         None => {
             if f.unknown_cells.is_some() {
-                return Err(MapError::invalid(At::new(path, None), "unknown_cells", "is set without a grid", "remove it or add `grid = \"file.yaml\"`"));
+                return Err(MapError::invalid(
+                    At::new(path, None),
+                    "unknown_cells",
+                    "is set without a grid",
+                    "remove it or add `grid = \"file.yaml\"`",
+                ));
             }
             None
         }
     };
 
     let name = f.name.clone().unwrap_or_else(|| path.file_stem().and_then(|s| s.to_str()).unwrap_or("map").to_owned());
-    Map::assemble(Parts { at_file: path.to_owned(), name, description: f.description, start, goals, places, tile_size, walls, grid })
+    Map::assemble(Parts {
+        at_file: path.to_owned(),
+        name,
+        description: f.description,
+        start,
+        goals,
+        places,
+        tile_size,
+        walls,
+        grid,
+    })
 }

@@ -153,7 +153,11 @@ fn map_server_grid_loads_with_walls_on_cell_edges() {
     // Image 40 × 30 px at 0.1 m from origin (−1, −2); the walls are the inner edges of the
     // one-pixel black border.
     let (x0, y0, x1, y1) = m.bounds();
-    assert!((x0 + 0.9).abs() < 1e-12 && (y0 + 1.9).abs() < 1e-12 && (x1 - 2.9).abs() < 1e-12 && (y1 - 0.9).abs() < 1e-12, "{:?}", m.bounds());
+    assert!(
+        (x0 + 0.9).abs() < 1e-12 && (y0 + 1.9).abs() < 1e-12 && (x1 - 2.9).abs() < 1e-12 && (y1 - 0.9).abs() < 1e-12,
+        "{:?}",
+        m.bounds()
+    );
     // Free inside is x in [−0.9, 2.9], y in [−1.9, 0.9]; the unknown block (an obstacle)
     // covers columns 10..15 → x in [0, 0.5] and rows 10..15 from the top → y in [−0.5, 0].
     assert!(m.is_free(-0.5, -1.5, 0.3));
@@ -176,14 +180,20 @@ fn unknown_cells_can_be_free_through_a_native_wrapper() {
     assert!(m.in_goal(2.0, 0.1));
     assert_eq!(m.walls().len(), 4, "only the outer boundary is left");
     // An added wall at x = 1.5 cuts the goal off from the start.
-    std::fs::write(&p, format!("{head}[[walls]]\npolyline = [[1.5, -2], [1.5, 1]]\n[[goals]]\ncircle = {{ x = 2, y = 0, r = 0.3 }}\n")).unwrap();
+    std::fs::write(
+        &p,
+        format!("{head}[[walls]]\npolyline = [[1.5, -2], [1.5, 1]]\n[[goals]]\ncircle = {{ x = 2, y = 0, r = 0.3 }}\n"),
+    )
+    .unwrap();
     let e = Map::load(&p).unwrap_err().to_string();
     assert!(e.contains("wrapped.toml:7") && e.contains("goals[0]"), "{e}");
 }
 
 #[test]
 fn a_start_outside_the_walls_is_refused() {
-    let e = err_of("start = { x = 2, y = 2 }\n[[walls]]\npolygon = [[0, 6], [10, 6], [10, 4], [6, 4], [6, 0], [4, 0], [4, 4], [0, 4]]\n");
+    let e = err_of(
+        "start = { x = 2, y = 2 }\n[[walls]]\npolygon = [[0, 6], [10, 6], [10, 4], [6, 4], [6, 0], [4, 0], [4, 4], [0, 4]]\n",
+    );
     assert!(e.contains("test.toml:1") && e.contains("not enclosed"), "{e}");
     let e = err_of("start = { x = 1, y = 1 }\n[[walls]]\npolyline = [[0, 0], [4, 0], [4, 4], [0, 4]]\n");
     assert!(e.contains("not enclosed"), "an unclosed room: {e}");

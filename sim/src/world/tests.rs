@@ -25,7 +25,11 @@ fn drive(v: f64, omega: f64) -> MotorCommand {
 }
 
 fn reset_to(x: f64, y: f64, theta: f64) -> MotorCommand {
-    MotorCommand { reset: ResetKind::Pose as u8, reset_pose: [x as f32, y as f32, theta as f32], ..MotorCommand::default() }
+    MotorCommand {
+        reset: ResetKind::Pose as u8,
+        reset_pose: [x as f32, y as f32, theta as f32],
+        ..MotorCommand::default()
+    }
 }
 
 fn scans(n: usize) -> Vec<ScanFrame> {
@@ -56,7 +60,12 @@ fn observe_is_scan_zero_at_the_start() {
         assert_eq!((f.stall, f.compass, f.in_goal, f.tile.present), (0, 0, 0, 0));
         assert_eq!(w.pose(k), map.start);
         // Facing east from (1, 5): the right-hand beam sees the wall 1 m below, the left 1 m above.
-        assert!((f.ranges[0] - 1.0).abs() < 0.05 && (f.ranges[179] - 1.0).abs() < 0.05, "{} {}", f.ranges[0], f.ranges[179]);
+        assert!(
+            (f.ranges[0] - 1.0).abs() < 0.05 && (f.ranges[179] - 1.0).abs() < 0.05,
+            "{} {}",
+            f.ranges[0],
+            f.ranges[179]
+        );
     }
 }
 
@@ -116,7 +125,9 @@ fn turning_beside_a_wall() {
 /// pose alone would jump it over a thin wall 5 cm ahead. The swept test must not.
 #[test]
 fn no_tunnelling_through_a_thin_wall_at_1_m_per_s() {
-    let map = map_of("start = { x = 1, y = 1 }\n[[walls]]\nrect = [[0, 0], [4, 4]]\n[[walls]]\npolyline = [[2, 0], [2, 4]]\n");
+    let map = map_of(
+        "start = { x = 1, y = 1 }\n[[walls]]\nrect = [[0, 0], [4, 4]]\n[[walls]]\npolyline = [[2, 0], [2, 4]]\n",
+    );
     let mut cfg = quiet();
     cfg.robot_radius = 0.01;
     let mut w = World::new(map.clone(), &cfg, 1, 1, &[0]).unwrap();
@@ -282,7 +293,10 @@ fn bad_batches_and_configs_are_refused() {
     assert!(matches!(w.try_step(&[drive(0.1, 0.0)], &mut s), Err(SimError::Slots { .. })));
     let bad_reset = MotorCommand { reset: 7, ..MotorCommand::default() };
     assert!(matches!(w.try_step(&[drive(0.1, 0.0), bad_reset], &mut s), Err(SimError::ResetCode { slot: 1, code: 7 })));
-    assert!(matches!(w.try_step(&[drive(f64::NAN, 0.0), drive(0.0, 0.0)], &mut s), Err(SimError::NotFinite { slot: 0, .. })));
+    assert!(matches!(
+        w.try_step(&[drive(f64::NAN, 0.0), drive(0.0, 0.0)], &mut s),
+        Err(SimError::NotFinite { slot: 0, .. })
+    ));
     assert_eq!(w.tick(), 0, "refused batches change nothing");
 }
 

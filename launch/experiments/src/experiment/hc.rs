@@ -12,8 +12,8 @@ use super::rows::ExpRow;
 use super::tf::open_map;
 use super::{Context, ExperimentError, Kind, RunConfig, Unit, rows_by_unit};
 use crate::plot::{self, BarChart, BarPanel, BarSeries, PolarPrototypes, Prototype, Written};
-use soda_runner::spec::AgentSpec;
 use crate::stats::{Summary, summarize};
+use soda_runner::spec::AgentSpec;
 use soda_shared::msg::BEAMS;
 use soda_sim::Pose2;
 use soda_sim::laser::{Laser, LaserScratch};
@@ -42,10 +42,16 @@ pub fn choose_features(config: &RunConfig, network: &std::path::Path) -> Result<
             })
             .collect();
         order.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-        let pick = order.iter().map(|&(_, i)| i as u16).find(|i| !chosen.contains(i)).ok_or_else(|| ExperimentError::Invalid {
-            experiment: Kind::Hc,
-            problem: format!("network {} has only {} units: none left for the {name} view", network.display(), gng.units()),
-            fix: "babble longer so the network grows".into(),
+        let pick = order.iter().map(|&(_, i)| i as u16).find(|i| !chosen.contains(i)).ok_or_else(|| {
+            ExperimentError::Invalid {
+                experiment: Kind::Hc,
+                problem: format!(
+                    "network {} has only {} units: none left for the {name} view",
+                    network.display(),
+                    gng.units()
+                ),
+                fix: "babble longer so the network grows".into(),
+            }
         })?;
         chosen.push(pick);
     }
@@ -60,12 +66,18 @@ fn condition(feature: u16, top_n: Option<usize>) -> String {
 }
 
 /// Per feature: the learned option for each Top-N, and the macro.
-pub fn plan(config: &RunConfig, networks: &[PathBuf]) -> Result<(Vec<Unit>, BTreeMap<String, String>), ExperimentError> {
+pub fn plan(
+    config: &RunConfig,
+    networks: &[PathBuf],
+) -> Result<(Vec<Unit>, BTreeMap<String, String>), ExperimentError> {
     let p = &config.protocol;
     let features = choose_features(config, &networks[0])?;
     let mut choices = BTreeMap::new();
     for ((name, pose), f) in VIEWS.iter().zip(&features) {
-        choices.insert(format!("feature.{name}"), format!("{f} (winner of the noise-free scan at x {}, y {}, heading {}°)", pose[0], pose[1], pose[2]));
+        choices.insert(
+            format!("feature.{name}"),
+            format!("{f} (winner of the noise-free scan at x {}, y {}, heading {}°)", pose[0], pose[1], pose[2]),
+        );
     }
     let base = networks.len() as u64;
     let mut units = Vec::new();
@@ -78,7 +90,11 @@ pub fn plan(config: &RunConfig, networks: &[PathBuf]) -> Result<(Vec<Unit>, BTre
                 gng: 0,
                 trial: 0,
                 episodes,
-                spec: AgentSpec::HcExperiment { feature: f, learned: top_n.is_some(), top_n: top_n.unwrap_or(config.agent.hc.top_n) },
+                spec: AgentSpec::HcExperiment {
+                    feature: f,
+                    learned: top_n.is_some(),
+                    top_n: top_n.unwrap_or(config.agent.hc.top_n),
+                },
             });
         };
         for &n in &p.top_ns {
@@ -135,8 +151,18 @@ pub fn report(ctx: &Context, rows: &[ExpRow]) -> Result<(Vec<Written>, String), 
     let bars = BarChart {
         title: "Effect of learning on hill climbing (cf. Fig. 5)".into(),
         panels: vec![
-            BarPanel { title: "Episode length".into(), y_label: "steps (± 1 s.e.)".into(), categories: names.clone(), series: lengths.clone() },
-            BarPanel { title: "Highest feature value in the episode".into(), y_label: "f_i (± 1 s.e.)".into(), categories: names.clone(), series: maxima.clone() },
+            BarPanel {
+                title: "Episode length".into(),
+                y_label: "steps (± 1 s.e.)".into(),
+                categories: names.clone(),
+                series: lengths.clone(),
+            },
+            BarPanel {
+                title: "Highest feature value in the episode".into(),
+                y_label: "f_i (± 1 s.e.)".into(),
+                categories: names.clone(),
+                series: maxima.clone(),
+            },
         ],
     };
     let mut figures = vec![plot::bar_chart(&ctx.out.join("fig5_hill_climbing"), &bars)?];
@@ -175,7 +201,8 @@ pub fn report(ctx: &Context, rows: &[ExpRow]) -> Result<(Vec<Written>, String), 
     let f = |x: &Option<Summary>| x.map_or_else(|| "–".into(), |x| x.to_string());
     for (fi, name) in names.iter().enumerate() {
         for (si, (label, _)) in series_keys.iter().enumerate() {
-            let _ = writeln!(s, "| {name} | {label} | {} | {} |", f(&lengths[si].values[fi]), f(&maxima[si].values[fi]));
+            let _ =
+                writeln!(s, "| {name} | {label} | {} | {} |", f(&lengths[si].values[fi]), f(&maxima[si].values[fi]));
         }
     }
     let _ = writeln!(s, "\n## The paper's claims beside ours\n");
@@ -198,7 +225,11 @@ pub fn report(ctx: &Context, rows: &[ExpRow]) -> Result<(Vec<Written>, String), 
                 if l.separated_from(&ml) { ", ±1 s.e. apart" } else { ", ±1 s.e. intervals overlap" },
                 m.mean,
                 mm.mean,
-                if m.mean >= mm.mean || !m.separated_from(&mm) { "as high or higher within ±1 s.e." } else { "LOWER, beyond ±1 s.e." }
+                if m.mean >= mm.mean || !m.separated_from(&mm) {
+                    "as high or higher within ±1 s.e."
+                } else {
+                    "LOWER, beyond ±1 s.e."
+                }
             );
         }
     }

@@ -6,12 +6,15 @@ use std::path::Path;
 
 pub(super) fn read_manifest(path: &Path) -> Result<Manifest, ExperimentError> {
     let text = std::fs::read_to_string(path).map_err(io_err(path))?;
-    serde_json::from_str(&text)
-        .map_err(|e| ExperimentError::Mismatch { path: path.to_owned(), problem: format!("the manifest does not parse ({e})") })
+    serde_json::from_str(&text).map_err(|e| ExperimentError::Mismatch {
+        path: path.to_owned(),
+        problem: format!("the manifest does not parse ({e})"),
+    })
 }
 
 pub(super) fn write_manifest(path: &Path, m: &Manifest) -> Result<(), ExperimentError> {
-    let text = serde_json::to_string_pretty(m).map_err(|e| ExperimentError::Io { path: path.to_owned(), source: e.into() })?;
+    let text =
+        serde_json::to_string_pretty(m).map_err(|e| ExperimentError::Io { path: path.to_owned(), source: e.into() })?;
     let tmp = path.with_extension("json.tmp");
     std::fs::write(&tmp, text).map_err(io_err(&tmp))?;
     std::fs::rename(&tmp, path).map_err(io_err(path))
@@ -32,7 +35,11 @@ pub(super) fn check_same_config(path: &Path, old: &RunConfig, new: &RunConfig) -
     };
     Err(ExperimentError::Mismatch {
         path: path.to_owned(),
-        problem: format!("its `{what}` differs from this command's (it was {}, now {})", short(a.get(&what)), short(b.get(&what))),
+        problem: format!(
+            "its `{what}` differs from this command's (it was {}, now {})",
+            short(a.get(&what)),
+            short(b.get(&what))
+        ),
     })
 }
 

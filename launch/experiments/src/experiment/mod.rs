@@ -19,6 +19,7 @@
 //! so two runs with the same seed give byte-identical files however they were interrupted.
 
 mod hc;
+mod manifest;
 mod nav;
 pub mod overrides;
 pub mod protocol;
@@ -28,13 +29,12 @@ mod stages;
 mod tests;
 mod tf;
 pub mod trace;
-mod manifest;
 
 use crate::plot::{PlotError, Written};
-use soda_runner::results::ResultsError;
-use soda_runner::spec::{AgentSpec, SpecError};
 pub use protocol::{Protocol, Scale};
 use serde::{Deserialize, Serialize};
+use soda_runner::results::ResultsError;
+use soda_runner::spec::{AgentSpec, SpecError};
 use soda_shared::config::{AgentConfig, GngParams, SimConfig};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -287,6 +287,6 @@ pub fn run(settings: &Settings) -> Result<Outcome, ExperimentError> {
     Ok(Outcome { out: out.to_owned(), rows: rows.len(), figures, summary, wall_seconds })
 }
 
-pub use stages::{network_path, rows_by_unit, split_complete};
 use manifest::{check_same_config, read_manifest, write_manifest};
 use stages::{babble, canonicalise, run_units};
+pub use stages::{network_path, rows_by_unit, split_complete};

@@ -6,9 +6,9 @@
 use super::rows::ExpRow;
 use super::{Context, ExperimentError, Kind, RunConfig, Unit, rows_by_unit};
 use crate::plot::{self, Curve, LearningCurves, Written};
+use crate::stats::{Summary, learning_curve, summarize, tail_summary};
 use soda_runner::spec::AgentSpec;
 use soda_shared::NavAgent;
-use crate::stats::{Summary, learning_curve, summarize, tail_summary};
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
@@ -66,8 +66,13 @@ fn results(ctx: &Context, rows: &[ExpRow]) -> Vec<AgentResult> {
             let s = series(ctx, rows, a);
             let per_trial_all: Vec<f64> = s.iter().filter_map(|t| crate::stats::mean(t)).collect();
             let first: Vec<Vec<f64>> = s.iter().map(|t| t[..(t.len() / 10).max(1).min(t.len())].to_vec()).collect();
-            let units: Vec<&[ExpRow]> =
-                ctx.units.iter().zip(rows_by_unit(rows, ctx.units)).filter(|(u, _)| u.spec == AgentSpec::Nav(a)).map(|(_, r)| r).collect();
+            let units: Vec<&[ExpRow]> = ctx
+                .units
+                .iter()
+                .zip(rows_by_unit(rows, ctx.units))
+                .filter(|(u, _)| u.spec == AgentSpec::Nav(a))
+                .map(|(_, r)| r)
+                .collect();
             let tail = |rs: &'_ [ExpRow]| -> Vec<ExpRow> {
                 let k = ((rs.len() as f64 * 0.1).round() as usize).clamp(1, rs.len().max(1));
                 rs[rs.len().saturating_sub(k)..].to_vec()
@@ -95,8 +100,11 @@ fn fmt(s: &Option<Summary>) -> String {
 pub fn report(ctx: &Context, rows: &[ExpRow]) -> Result<(Vec<Written>, String), ExperimentError> {
     let cfg = ctx.config;
     let p = &cfg.protocol;
-    let curves: Vec<Curve> =
-        p.agents.iter().map(|&a| Curve { label: a.to_string(), points: learning_curve(&series(ctx, rows, a), p.curve_window) }).collect();
+    let curves: Vec<Curve> = p
+        .agents
+        .iter()
+        .map(|&a| Curve { label: a.to_string(), points: learning_curve(&series(ctx, rows, a), p.curve_window) })
+        .collect();
     let (title, fig_name) = match cfg.experiment {
         Kind::Aces => ("ACES navigation (cf. Fig. 9)", "fig9_learning_curves"),
         _ => ("T-maze navigation (cf. Fig. 6)", "fig6_learning_curves"),
@@ -130,7 +138,11 @@ pub fn report(ctx: &Context, rows: &[ExpRow]) -> Result<(Vec<Written>, String), 
          standard error over the {} trials of an agent.\n",
         p.networks,
         p.babble_steps,
-        if p.babble_options { " (random walk over TF options, the GNG learning concurrently)" } else { " (random walk over primitive actions)" },
+        if p.babble_options {
+            " (random walk over TF options, the GNG learning concurrently)"
+        } else {
+            " (random walk over primitive actions)"
+        },
         p.trials,
         p.episodes,
         cfg.agent.nav.timeout,
@@ -139,7 +151,11 @@ pub fn report(ctx: &Context, rows: &[ExpRow]) -> Result<(Vec<Written>, String), 
         p.networks * p.trials,
     );
     let _ = writeln!(s, "Not fixed by the paper, chosen here:\n");
-    let _ = writeln!(s, "- The networks have at most {} units (the paper does not give its networks' size).", cfg.gng.max_units);
+    let _ = writeln!(
+        s,
+        "- The networks have at most {} units (the paper does not give its networks' size).",
+        cfg.gng.max_units
+    );
     match cfg.agent.hc.max_steps {
         Some(m) => {
             let _ = writeln!(
@@ -153,7 +169,10 @@ pub fn report(ctx: &Context, rows: &[ExpRow]) -> Result<(Vec<Written>, String), 
             let _ = writeln!(s, "- Learned HC options end only by Eq. 4, as in the paper (no step limit).\n");
         }
     }
-    let _ = writeln!(s, "| agent | trials | steps, first 10 % | steps, last 10 % | steps, all episodes | goals in last 10 % | decisions per episode, last 10 % |");
+    let _ = writeln!(
+        s,
+        "| agent | trials | steps, first 10 % | steps, last 10 % | steps, all episodes | goals in last 10 % | decisions per episode, last 10 % |"
+    );
     let _ = writeln!(s, "|---|---|---|---|---|---|---|");
     for r in &res {
         let _ = writeln!(
@@ -174,7 +193,13 @@ pub fn report(ctx: &Context, rows: &[ExpRow]) -> Result<(Vec<Written>, String), 
     let compare_all = |s: &mut String, a: NavAgent, b: NavAgent| {
         if let (Some(x), Some(y)) = (get_all(a), get_all(b)) {
             let sep = if x.separated_from(&y) { "±1 s.e. apart" } else { "±1 s.e. intervals overlap" };
-            let _ = writeln!(s, "- Over all episodes (how fast it learns): {a} {:.1} vs {b} {:.1} steps per episode ({:.2}×; {sep}).", x.mean, y.mean, x.mean / y.mean);
+            let _ = writeln!(
+                s,
+                "- Over all episodes (how fast it learns): {a} {:.1} vs {b} {:.1} steps per episode ({:.2}×; {sep}).",
+                x.mean,
+                y.mean,
+                x.mean / y.mean
+            );
         }
     };
     let compare = |s: &mut String, a: NavAgent, b: NavAgent| {
@@ -186,7 +211,11 @@ pub fn report(ctx: &Context, rows: &[ExpRow]) -> Result<(Vec<Written>, String), 
             } else {
                 "as many"
             };
-            let sep = if x.separated_from(&y) { "the ±1 s.e. intervals do not overlap" } else { "the ±1 s.e. intervals overlap" };
+            let sep = if x.separated_from(&y) {
+                "the ±1 s.e. intervals do not overlap"
+            } else {
+                "the ±1 s.e. intervals overlap"
+            };
             let _ = writeln!(
                 s,
                 "- Last 10 %: {a} {:.1} vs {b} {:.1} steps per episode: {a} takes {verdict} steps ({:.2}×); {sep}.",
@@ -207,7 +236,12 @@ pub fn report(ctx: &Context, rows: &[ExpRow]) -> Result<(Vec<Written>, String), 
             compare(&mut s, NavAgent::Options, NavAgent::Primitive);
             compare_all(&mut s, NavAgent::Options, NavAgent::Primitive);
             for r in &res {
-                let _ = writeln!(s, "- {}: {:.0} % of the last 10 % of episodes reached the goal before the timeout.", r.agent, 100.0 * r.goal_rate_last);
+                let _ = writeln!(
+                    s,
+                    "- {}: {:.0} % of the last 10 % of episodes reached the goal before the timeout.",
+                    r.agent,
+                    100.0 * r.goal_rate_last
+                );
             }
         }
         _ => {
@@ -229,15 +263,22 @@ pub fn report(ctx: &Context, rows: &[ExpRow]) -> Result<(Vec<Written>, String), 
             };
             match ordered {
                 Some(true) => {
-                    let _ = writeln!(s, "- The ordering options < macros < primitive of the paper holds in our last 10 %.");
+                    let _ =
+                        writeln!(s, "- The ordering options < macros < primitive of the paper holds in our last 10 %.");
                 }
                 Some(false) => {
-                    let _ = writeln!(s, "- The paper's ordering options < macros < primitive does NOT hold in our last 10 %.");
+                    let _ = writeln!(
+                        s,
+                        "- The paper's ordering options < macros < primitive does NOT hold in our last 10 %."
+                    );
                 }
                 None => {}
             }
             if let Some(d) = res.iter().find(|r| r.agent == NavAgent::Options).and_then(|r| r.mean_decisions_last) {
-                let _ = writeln!(s, "- Options agent, last 10 %: {d:.1} high-level decisions per episode (the paper: about ten).");
+                let _ = writeln!(
+                    s,
+                    "- Options agent, last 10 %: {d:.1} high-level decisions per episode (the paper: about ten)."
+                );
             }
             if let Some(t) = &trace {
                 let _ = writeln!(
@@ -250,7 +291,9 @@ pub fn report(ctx: &Context, rows: &[ExpRow]) -> Result<(Vec<Written>, String), 
                     t.route.decisions.len(),
                     match &t.mismatch {
                         None => "every replayed episode matched its recorded row bit for bit".to_owned(),
-                        Some(m) => format!("the replay DIFFERS from the recorded rows ({m}), so the trace is not of the recorded run"),
+                        Some(m) => format!(
+                            "the replay DIFFERS from the recorded rows ({m}), so the trace is not of the recorded run"
+                        ),
                     }
                 );
             }
@@ -262,8 +305,16 @@ pub fn report(ctx: &Context, rows: &[ExpRow]) -> Result<(Vec<Written>, String), 
 /// Fig. 7: replays one options trial in-process and draws its last episode's route. The trial
 /// is the one whose last episode reached the goal in the fewest steps (the first options trial
 /// if none did): the paper shows a learned route.
-fn route_trace(ctx: &Context, rows: &[ExpRow], figures: &mut Vec<Written>) -> Result<Option<super::trace::Trace>, ExperimentError> {
-    let options = ctx.units.iter().zip(rows_by_unit(rows, ctx.units)).filter(|(u, _)| u.spec == AgentSpec::Nav(NavAgent::Options));
+fn route_trace(
+    ctx: &Context,
+    rows: &[ExpRow],
+    figures: &mut Vec<Written>,
+) -> Result<Option<super::trace::Trace>, ExperimentError> {
+    let options = ctx
+        .units
+        .iter()
+        .zip(rows_by_unit(rows, ctx.units))
+        .filter(|(u, _)| u.spec == AgentSpec::Nav(NavAgent::Options));
     let goal = soda_shared::msg::Outcome::Goal as u8;
     let best = options
         .clone()
@@ -280,7 +331,11 @@ fn route_trace(ctx: &Context, rows: &[ExpRow], figures: &mut Vec<Written>) -> Re
     let bare = std::sync::Arc::new(bare);
     let mut panel = plot::MapPanel::new(
         bare,
-        format!("Last episode: {} primitive steps, {} high-level actions (triangles)", trace.steps, trace.route.decisions.len()),
+        format!(
+            "Last episode: {} primitive steps, {} high-level actions (triangles)",
+            trace.steps,
+            trace.route.decisions.len()
+        ),
     );
     panel.routes = vec![trace.route.clone()];
     figures.push(plot::map_overlay(

@@ -27,9 +27,9 @@ pub fn apply(config: RunConfig, sets: &[String]) -> Result<RunConfig, Experiment
     let bad = |problem: String, fix: String| ExperimentError::Invalid { experiment: kind, problem, fix };
     let mut tree = serde_json::to_value(&config).expect("a RunConfig serialises");
     for set in sets {
-        let (path, raw) = set
-            .split_once('=')
-            .ok_or_else(|| bad(format!("--set {set:?} has no `=`"), "write --set PATH=VALUE, e.g. --set agent.hc.max_steps=100".into()))?;
+        let (path, raw) = set.split_once('=').ok_or_else(|| {
+            bad(format!("--set {set:?} has no `=`"), "write --set PATH=VALUE, e.g. --set agent.hc.max_steps=100".into())
+        })?;
         let path = path.trim();
         if let Some((_, flag)) = FLAGS.iter().find(|(f, _)| *f == path) {
             return Err(bad(format!("--set {path} is not a config field to override"), format!("use {flag}")));
@@ -38,7 +38,10 @@ pub fn apply(config: RunConfig, sets: &[String]) -> Result<RunConfig, Experiment
         *slot = value(raw.trim());
     }
     let changed: RunConfig = serde_json::from_value(tree).map_err(|e| {
-        bad(format!("--set {}: {e}", sets.join(" --set ")), "give each field a value of its type, as manifest.json shows it".into())
+        bad(
+            format!("--set {}: {e}", sets.join(" --set ")),
+            "give each field a value of its type, as manifest.json shows it".into(),
+        )
     })?;
     validate(&changed).map_err(|i| bad(format!("--set: `{}` {}", i.field, i.problem), i.fix))?;
     Ok(changed)
@@ -69,7 +72,9 @@ fn value(raw: &str) -> Value {
         return Value::Null;
     }
     match toml::from_str::<toml::Table>(&format!("v = {raw}")) {
-        Ok(mut t) => serde_json::to_value(t.remove("v").expect("parsed key v")).unwrap_or(Value::String(raw.to_owned())),
+        Ok(mut t) => {
+            serde_json::to_value(t.remove("v").expect("parsed key v")).unwrap_or(Value::String(raw.to_owned()))
+        }
         Err(_) => Value::String(raw.to_owned()),
     }
 }
@@ -110,11 +115,15 @@ mod tests {
 
     #[test]
     fn sets_numbers_options_and_nested_fields() {
-        let c = set(&["agent.hc.max_steps=80", "gng.max_units=20", "protocol.episodes=12", "sim.forward_speed=0.3"]).unwrap();
+        let c = set(&["agent.hc.max_steps=80", "gng.max_units=20", "protocol.episodes=12", "sim.forward_speed=0.3"])
+            .unwrap();
         assert_eq!(c.agent.hc.max_steps, Some(80));
         assert_eq!((c.gng.max_units, c.protocol.episodes, c.sim.forward_speed), (20, 12, 0.3));
         assert_eq!(set(&["agent.hc.max_steps=none"]).unwrap().agent.hc.max_steps, None, "none clears an option");
-        assert_eq!(set(&["agent.nav.sarsa.trace_decay=per_step"]).unwrap().agent.nav.sarsa.trace_decay, soda_shared::config::TraceDecay::PerStep);
+        assert_eq!(
+            set(&["agent.nav.sarsa.trace_decay=per_step"]).unwrap().agent.nav.sarsa.trace_decay,
+            soda_shared::config::TraceDecay::PerStep
+        );
         let mut want = quick();
         want.agent.tf.stall_terminates = false;
         assert_eq!(set(&["agent.tf.stall_terminates = false"]).unwrap().agent.tf, want.agent.tf);

@@ -93,7 +93,9 @@ impl Protocol {
             (Kind::Tf, Scale::Paper) => Protocol { episodes: 2000, macro_runs: 100, compare_last: 100, ..base },
             // The TF experiment takes seconds even at the paper's size: quick is the paper's.
             (Kind::Tf, Scale::Quick) => Protocol { episodes: 2000, macro_runs: 100, compare_last: 100, ..base },
-            (Kind::Tf, Scale::Test) => Protocol { babble_steps: 3000, episodes: 6, macro_runs: 4, compare_last: 3, ..base },
+            (Kind::Tf, Scale::Test) => {
+                Protocol { babble_steps: 3000, episodes: 6, macro_runs: 4, compare_last: 3, ..base }
+            }
             // §4.3: 2000 episodes per feature and Top-N; 100 hard-coded runs; last 100 compared.
             (Kind::Hc, Scale::Paper) => {
                 Protocol { episodes: 2000, macro_runs: 100, compare_last: 100, top_ns: vec![3, 4, 5], ..base }

@@ -32,7 +32,14 @@ pub struct ExpRow {
 
 impl ExpRow {
     /// The row of `rec`, labelled.
-    pub fn from_record(experiment: &str, agent: &str, condition: &str, gng: u32, trial: u32, rec: &EpisodeRecord) -> Self {
+    pub fn from_record(
+        experiment: &str,
+        agent: &str,
+        condition: &str,
+        gng: u32,
+        trial: u32,
+        rec: &EpisodeRecord,
+    ) -> Self {
         Self {
             experiment: experiment.to_owned(),
             agent: agent.to_owned(),
@@ -83,7 +90,13 @@ impl Row for ExpRow {
             self.decisions.to_string(),
             // Shortest round-trip form: reading a row back gives the same bits.
             format!("{:?}", self.ret),
-            if self.outcome == Outcome::Goal as u8 { "goal".into() } else if self.outcome == Outcome::Timeout as u8 { "timeout".into() } else { self.outcome.to_string() },
+            if self.outcome == Outcome::Goal as u8 {
+                "goal".into()
+            } else if self.outcome == Outcome::Timeout as u8 {
+                "timeout".into()
+            } else {
+                self.outcome.to_string()
+            },
             format!("{:?}", self.end_pose[0]),
             format!("{:?}", self.end_pose[1]),
             format!("{:?}", self.end_pose[2]),

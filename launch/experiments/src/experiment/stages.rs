@@ -24,7 +24,11 @@ pub(super) fn babble(config: &RunConfig, settings: &Settings) -> Result<Vec<Path
     let agent = if p.babble_options { AgentSpec::BabbleOptions } else { AgentSpec::BabblePrimitive };
     let slots: Vec<SlotSpec> = (0..p.networks)
         .filter(|&g| !paths[g as usize].exists())
-        .map(|g| SlotSpec { trial: u64::from(g), agent: agent.clone(), perception: PerceptionSpec::Train { save_to: paths[g as usize].clone() } })
+        .map(|g| SlotSpec {
+            trial: u64::from(g),
+            agent: agent.clone(),
+            perception: PerceptionSpec::Train { save_to: paths[g as usize].clone() },
+        })
         .collect();
     if !slots.is_empty() {
         let bar = spinner(settings, format!("babbling {} network(s) for {} steps", slots.len(), p.babble_steps));
@@ -76,7 +80,9 @@ fn run_stage(
     };
     let failed = |message: String| ExperimentError::Pipeline { stage: stage.into(), folder: folder.clone(), message };
     match settings.backend {
-        Backend::Pipeline => soda_pipeline::run::run_pipeline(&spec, on_record).map(|_| ()).map_err(|e| failed(format!("{e:#}"))),
+        Backend::Pipeline => {
+            soda_pipeline::run::run_pipeline(&spec, on_record).map(|_| ()).map_err(|e| failed(format!("{e:#}")))
+        }
         Backend::InProcess => soda_runner::run_spec(&spec, on_record).map_err(|e| failed(e.to_string())),
     }
 }
@@ -84,7 +90,11 @@ fn run_stage(
 /// Splits the rows already on disk into those of complete units (kept) and the units to
 /// (re)run. A unit is complete when it has exactly episodes `0..episodes`, each once, with
 /// its labels. Rows of no unit of the plan are an error: the file belongs to another plan.
-pub fn split_complete(rows: Vec<ExpRow>, units: &[Unit], path: &Path) -> Result<(Vec<ExpRow>, Vec<usize>), ExperimentError> {
+pub fn split_complete(
+    rows: Vec<ExpRow>,
+    units: &[Unit],
+    path: &Path,
+) -> Result<(Vec<ExpRow>, Vec<usize>), ExperimentError> {
     let index: HashMap<u64, usize> = units.iter().enumerate().map(|(i, u)| (u.trial_id, i)).collect();
     let mut by_unit: Vec<Vec<ExpRow>> = vec![Vec::new(); units.len()];
     for r in rows {
@@ -101,7 +111,10 @@ pub fn split_complete(rows: Vec<ExpRow>, units: &[Unit], path: &Path) -> Result<
     for (i, (u, mut rs)) in units.iter().zip(by_unit).enumerate() {
         rs.sort_by_key(|r| r.episode);
         let complete = rs.len() == u.episodes as usize
-            && rs.iter().enumerate().all(|(e, r)| r.episode as usize == e && r.agent == u.agent && r.condition == u.condition);
+            && rs
+                .iter()
+                .enumerate()
+                .all(|(e, r)| r.episode as usize == e && r.agent == u.agent && r.condition == u.condition);
         if complete {
             kept.extend(rs);
         } else {
@@ -126,7 +139,12 @@ pub(super) fn rewrite(path: &Path, rows: &[ExpRow]) -> Result<(), ExperimentErro
 }
 
 /// Stage 2: runs every unit without a complete set of rows, appending rows as episodes finish.
-pub(super) fn run_units(config: &RunConfig, settings: &Settings, units: &[Unit], csv: &Path) -> Result<(), ExperimentError> {
+pub(super) fn run_units(
+    config: &RunConfig,
+    settings: &Settings,
+    units: &[Unit],
+    csv: &Path,
+) -> Result<(), ExperimentError> {
     let existing = if csv.exists() { read_rows::<ExpRow>(csv)? } else { Vec::new() };
     let had = existing.len();
     let (kept, pending) = split_complete(existing, units, csv)?;
@@ -237,7 +255,7 @@ fn spinner(settings: &Settings, message: String) -> indicatif::ProgressBar {
     bar
 }
 
-/// The rows of each unit, in plan order (rows are in plan order after [`canonicalise`]).
+/// The rows of each unit, in plan order (rows are in plan order once every unit is complete).
 pub fn rows_by_unit<'r>(rows: &'r [ExpRow], units: &[Unit]) -> Vec<&'r [ExpRow]> {
     let mut out = Vec::with_capacity(units.len());
     let mut at = 0;

@@ -4,7 +4,15 @@ use super::*;
 use soda_runner::results::read_rows;
 
 fn unit(id: u64, episodes: u32) -> Unit {
-    Unit { trial_id: id, agent: "options".into(), condition: "-".into(), gng: 0, trial: id as u32, episodes, spec: AgentSpec::Nav(soda_shared::NavAgent::Options) }
+    Unit {
+        trial_id: id,
+        agent: "options".into(),
+        condition: "-".into(),
+        gng: 0,
+        trial: id as u32,
+        episodes,
+        spec: AgentSpec::Nav(soda_shared::NavAgent::Options),
+    }
 }
 
 fn row(id: u64, episode: u32) -> ExpRow {
@@ -116,7 +124,10 @@ fn set_changes_the_run_and_is_recorded_and_checked_on_resume() {
     assert_eq!((m.config.protocol.episodes, m.config.agent.hc.max_steps), (2, Some(7)));
     assert!(m.units.iter().all(|u| u.episodes == 2));
     assert_eq!(o.rows as u32, 2 * m.units.len() as u32);
-    assert!(o.summary.contains("--set protocol.episodes=2 --set agent.hc.max_steps=7"), "the repeat line has the --set flags");
+    assert!(
+        o.summary.contains("--set protocol.episodes=2 --set agent.hc.max_steps=7"),
+        "the repeat line has the --set flags"
+    );
     // Resuming without the same --set is refused, naming the difference.
     let e = run(&Settings { resume: true, ..settings(Kind::Tmaze, &out) }).unwrap_err().to_string();
     assert!(e.contains("differs"), "{e}");
@@ -126,7 +137,10 @@ fn set_changes_the_run_and_is_recorded_and_checked_on_resume() {
 #[test]
 fn aces_uses_the_papers_changes() {
     let c = RunConfig::new(Kind::Aces, Scale::Paper, 0);
-    assert_eq!((c.sim.forward_speed, c.sim.tile_size, c.agent.nav.timeout, c.agent.nav.use_tile), (0.5, Some(10.0), 30_000, true));
+    assert_eq!(
+        (c.sim.forward_speed, c.sim.tile_size, c.agent.nav.timeout, c.agent.nav.use_tile),
+        (0.5, Some(10.0), 30_000, true)
+    );
     assert_eq!(c.map, "aces");
     let t = RunConfig::new(Kind::Tmaze, Scale::Paper, 0);
     assert_eq!((t.sim.forward_speed, t.agent.nav.timeout, t.map.as_str()), (0.25, 10_000, "tmaze"));

@@ -4,12 +4,12 @@
 use super::rows::ExpRow;
 use super::{Context, ExperimentError, Kind, RunConfig, Unit, rows_by_unit};
 use crate::plot::{self, BarChart, BarPanel, BarSeries, MapOverlay, MapPanel, PointSet, Written};
-use soda_runner::spec::AgentSpec;
 use crate::stats::{Summary, pairwise_distance_summary, summarize};
+use soda_runner::spec::AgentSpec;
 use soda_sim::Map;
-use std::sync::Arc;
 use std::fmt::Write as _;
 use std::path::PathBuf;
+use std::sync::Arc;
 
 /// The three start places (named in the map) and how the figures call them.
 pub const PLACES: [(&str, &str); 3] = [("tf_top_left", "top left"), ("tf_top_right", "top right"), ("tf_stem", "stem")];
@@ -84,7 +84,11 @@ pub fn report(ctx: &Context, rows: &[ExpRow]) -> Result<(Vec<Written>, String), 
     for (agent, label) in agents {
         let mut panel = MapPanel::new(
             bare.clone(),
-            if agent == "learned" { format!("{label}: end points of the last {} runs", p.compare_last) } else { format!("{label}: end points of {} runs", p.macro_runs) },
+            if agent == "learned" {
+                format!("{label}: end points of the last {} runs", p.compare_last)
+            } else {
+                format!("{label}: end points of {} runs", p.macro_runs)
+            },
         );
         panel.point_sets = PLACES
             .iter()
@@ -95,13 +99,17 @@ pub fn report(ctx: &Context, rows: &[ExpRow]) -> Result<(Vec<Written>, String), 
             .collect();
         panels.push(panel);
     }
-    let mut figures =
-        vec![plot::map_overlay(&ctx.out.join("fig4_end_points"), &MapOverlay { title: "Trajectory-following end points (cf. Fig. 4)".into(), panels })?];
+    let mut figures = vec![plot::map_overlay(
+        &ctx.out.join("fig4_end_points"),
+        &MapOverlay { title: "Trajectory-following end points (cf. Fig. 4)".into(), panels },
+    )?];
 
     // Fig. 3: run lengths and end-point spread.
     let categories: Vec<String> = PLACES.iter().map(|(_, nice)| (*nice).to_owned()).collect();
     let length = |agent: &str| PLACES.iter().map(|(n, _)| lengths(compared(ctx, rows, agent, n))).collect::<Vec<_>>();
-    let spread = |agent: &str| PLACES.iter().map(|(n, _)| pairwise_distance_summary(&ends(compared(ctx, rows, agent, n)))).collect::<Vec<_>>();
+    let spread = |agent: &str| {
+        PLACES.iter().map(|(n, _)| pairwise_distance_summary(&ends(compared(ctx, rows, agent, n)))).collect::<Vec<_>>()
+    };
     let bars = BarChart {
         title: "Trajectory lengths and end-point clustering (cf. Fig. 3)".into(),
         panels: vec![
@@ -131,7 +139,10 @@ pub fn report(ctx: &Context, rows: &[ExpRow]) -> Result<(Vec<Written>, String), 
          points, ± one s.e. over points of each point's mean distance to the others.\n",
         p.episodes, p.compare_last, p.macro_runs, p.babble_steps
     );
-    let _ = writeln!(s, "| place | macro length (steps) | learned length (steps) | macro spread (m) | learned spread (m) |");
+    let _ = writeln!(
+        s,
+        "| place | macro length (steps) | learned length (steps) | macro spread (m) | learned spread (m) |"
+    );
     let _ = writeln!(s, "|---|---|---|---|---|");
     let f = |x: &Option<Summary>| x.map_or_else(|| "–".into(), |x| x.to_string());
     let (lm, ll, sm, sl) = (length("macro"), length("learned"), spread("macro"), spread("learned"));

@@ -65,7 +65,11 @@ impl Watch for Tracer {
 pub fn replay(config: &RunConfig, unit: &Unit, network: &Path, rows: &[ExpRow]) -> Result<Trace, ExperimentError> {
     let map = Arc::new(Map::open(&config.map)?);
     let gng = soda_perception::load_model_expecting(network, soda_shared::msg::BEAMS)?;
-    let bad = |message: String| ExperimentError::Pipeline { stage: "route trace".into(), folder: network.to_owned(), message };
+    let bad = |message: String| ExperimentError::Pipeline {
+        stage: "route trace".into(),
+        folder: network.to_owned(),
+        message,
+    };
     let kind = unit.spec.kind()?;
     let slot = SlotSpec { trial: unit.trial_id, kind, perception: PerceptionSlot::serve(FeatureMap::from_gng(&gng)) };
     let mut slots = Slots::new(map, &config.sim, &config.agent, 0, config.seed, vec![slot], unit.episodes)

@@ -1,11 +1,11 @@
 //! Grouped bars with ±1 s.e. error bars, one panel per measure (Figs. 3, 5).
 
 use super::{DrawError, FONT, Figure, PlotError, Written, colour, tick, write_figure};
+use crate::stats::Summary;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor;
 use std::path::Path;
-use crate::stats::Summary;
 
 /// One series of bars (one agent): a value per category, or `None` where it has no data.
 #[derive(Debug, Clone)]
@@ -121,14 +121,22 @@ where
             let x = left(ci) + bar_w * 0.46;
             let cap = bar_w * 0.15;
             PathElement::new(
-                vec![(x - cap, lo.max(0.0)), (x + cap, lo.max(0.0)), (x, lo.max(0.0)), (x, hi), (x - cap, hi), (x + cap, hi)],
+                vec![
+                    (x - cap, lo.max(0.0)),
+                    (x + cap, lo.max(0.0)),
+                    (x, lo.max(0.0)),
+                    (x, hi),
+                    (x - cap, hi),
+                    (x + cap, hi),
+                ],
                 BLACK.stroke_width(2),
             )
         }))?;
     }
     // Category names under their groups, in the label area the x axis would use.
     let base = area.get_base_pixel();
-    let style = TextStyle::from((FONT, 16).into_font()).pos(text_anchor::Pos::new(text_anchor::HPos::Center, text_anchor::VPos::Top));
+    let style = TextStyle::from((FONT, 16).into_font())
+        .pos(text_anchor::Pos::new(text_anchor::HPos::Center, text_anchor::VPos::Top));
     for (ci, name) in p.categories.iter().enumerate() {
         let (px, py) = chart.backend_coord(&(ci as f64 + 0.5, 0.0));
         area.draw(&Text::new(name.clone(), (px - base.0, py - base.1 + 8), style.clone()))?;

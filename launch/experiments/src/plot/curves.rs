@@ -1,12 +1,12 @@
 //! Learning curves: steps per episode, one line per agent with a ±1 s.e. band (Figs. 6, 9).
 
 use super::{DrawError, FONT, Figure, PlotError, Written, colour, tick, write_figure};
+use crate::stats::CurvePoint;
 use plotters::coord::Shift;
+use plotters::coord::ranged1d::ValueFormatter;
 use plotters::prelude::*;
 use plotters::style::text_anchor;
 use std::path::Path;
-use crate::stats::CurvePoint;
-use plotters::coord::ranged1d::ValueFormatter;
 
 /// One agent's learning curve.
 #[derive(Debug, Clone)]
@@ -33,7 +33,8 @@ pub fn learning_curves(stem: &Path, fig: &LearningCurves) -> Result<Written, Plo
 
 impl LearningCurves {
     fn x_range(&self) -> (f64, f64) {
-        let hi = self.curves.iter().flat_map(|c| c.points.iter()).map(|p| (p.first + p.width) as f64).fold(1.0, f64::max);
+        let hi =
+            self.curves.iter().flat_map(|c| c.points.iter()).map(|p| (p.first + p.width) as f64).fold(1.0, f64::max);
         (0.0, hi)
     }
     /// Smallest and largest y of any band.
@@ -132,7 +133,8 @@ where
         let (x0, x1) = (chart.x_range().start, chart.x_range().end);
         chart.draw_series(ticks.iter().map(|&v| PathElement::new(vec![(x0, v), (x1, v)], BLACK.mix(0.15))))?;
         let base = root.get_base_pixel();
-        let style = TextStyle::from((FONT, 16).into_font()).pos(text_anchor::Pos::new(text_anchor::HPos::Right, text_anchor::VPos::Center));
+        let style = TextStyle::from((FONT, 16).into_font())
+            .pos(text_anchor::Pos::new(text_anchor::HPos::Right, text_anchor::VPos::Center));
         for &v in ticks {
             let (px, py) = chart.backend_coord(&(x0, v));
             root.draw(&Text::new(tick(v), (px - base.0 - 8, py - base.1), style.clone()))?;
@@ -142,9 +144,15 @@ where
         let col = colour(i);
         let upper = c.points.iter().map(|p| (p.x(), p.summary.band().1.max(y_floor)));
         let lower = c.points.iter().rev().map(|p| (p.x(), p.summary.band().0.max(y_floor)));
-        chart.draw_series(std::iter::once(Polygon::new(upper.chain(lower).collect::<Vec<_>>(), col.mix(0.25).filled())))?;
+        chart.draw_series(std::iter::once(Polygon::new(
+            upper.chain(lower).collect::<Vec<_>>(),
+            col.mix(0.25).filled(),
+        )))?;
         chart
-            .draw_series(LineSeries::new(c.points.iter().map(|p| (p.x(), p.summary.mean.max(y_floor))), col.stroke_width(2)))?
+            .draw_series(LineSeries::new(
+                c.points.iter().map(|p| (p.x(), p.summary.mean.max(y_floor))),
+                col.stroke_width(2),
+            ))?
             .label(&c.label)
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], col.stroke_width(3)));
     }

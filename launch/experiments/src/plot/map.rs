@@ -1,10 +1,10 @@
 //! End points and routes over a map (Figs. 4, 7).
 
 use super::{DrawError, FONT, Figure, PlotError, Written, colour, tick, write_figure};
-use plotters::coord::Shift;
-use plotters::prelude::*;
 use crate::draw::Project;
+use plotters::coord::Shift;
 use plotters::coord::types::RangedCoordf64;
+use plotters::prelude::*;
 use soda_sim::Map;
 use std::path::Path;
 use std::sync::Arc;

@@ -74,8 +74,13 @@ pub fn write_figure(stem: &Path, fig: &impl Figure) -> Result<Written, PlotError
 
 /// Series colours, chosen to stay distinguishable in print and for common colour blindness
 /// (the first five of Tableau 10).
-pub const PALETTE: [RGBColor; 5] =
-    [RGBColor(31, 119, 180), RGBColor(255, 127, 14), RGBColor(44, 160, 44), RGBColor(214, 39, 40), RGBColor(148, 103, 189)];
+pub const PALETTE: [RGBColor; 5] = [
+    RGBColor(31, 119, 180),
+    RGBColor(255, 127, 14),
+    RGBColor(44, 160, 44),
+    RGBColor(214, 39, 40),
+    RGBColor(148, 103, 189),
+];
 
 /// The colour of series `i`.
 pub fn colour(i: usize) -> RGBColor {

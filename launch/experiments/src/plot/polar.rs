@@ -81,7 +81,8 @@ impl Figure for PolarPrototypes {
             let arc: Vec<(f64, f64)> = (0..=90).map(|k| beam_end(k, 91, r, self.fov_deg)).collect();
             chart.draw_series(std::iter::once(PathElement::new(arc, BLACK.mix(0.5).stroke_width(1))))?;
             let n = p.ranges.len();
-            let pts: Vec<(f64, f64)> = p.ranges.iter().enumerate().map(|(k, &d)| beam_end(k, n, f64::from(d), self.fov_deg)).collect();
+            let pts: Vec<(f64, f64)> =
+                p.ranges.iter().enumerate().map(|(k, &d)| beam_end(k, n, f64::from(d), self.fov_deg)).collect();
             let col = colour(i);
             let mut fan = Vec::with_capacity(n + 1);
             fan.push((0.0, 0.0));

@@ -21,8 +21,10 @@ fn check_written(w: &Written, size: (u32, u32)) {
 }
 
 fn curves(log_y: bool) -> LearningCurves {
-    let a: Vec<Vec<f64>> = (0..5).map(|t| (0..200).map(|e| 3000.0 / (1.0 + e as f64 * 0.1) + t as f64 * 20.0).collect()).collect();
-    let b: Vec<Vec<f64>> = (0..5).map(|t| (0..200).map(|e| 800.0 / (1.0 + e as f64 * 0.3) + 30.0 + t as f64).collect()).collect();
+    let a: Vec<Vec<f64>> =
+        (0..5).map(|t| (0..200).map(|e| 3000.0 / (1.0 + e as f64 * 0.1) + t as f64 * 20.0).collect()).collect();
+    let b: Vec<Vec<f64>> =
+        (0..5).map(|t| (0..200).map(|e| 800.0 / (1.0 + e as f64 * 0.3) + 30.0 + t as f64).collect()).collect();
     LearningCurves {
         title: "Test curves".into(),
         x_label: "episode".into(),
@@ -78,8 +80,14 @@ fn bar_chart_writes_svg_and_png() {
                 y_label: "steps".into(),
                 categories: vec!["top left".into(), "top right".into(), "stem".into()],
                 series: vec![
-                    BarSeries { label: "open-loop macro".into(), values: vec![s(&[10.0, 14.0]), s(&[12.0, 20.0]), s(&[30.0, 34.0])] },
-                    BarSeries { label: "learned option".into(), values: vec![s(&[40.0, 44.0]), None, s(&[35.0, 39.0])] },
+                    BarSeries {
+                        label: "open-loop macro".into(),
+                        values: vec![s(&[10.0, 14.0]), s(&[12.0, 20.0]), s(&[30.0, 34.0])],
+                    },
+                    BarSeries {
+                        label: "learned option".into(),
+                        values: vec![s(&[40.0, 44.0]), None, s(&[35.0, 39.0])],
+                    },
                 ],
             },
             BarPanel {
@@ -102,7 +110,10 @@ fn map_overlay_writes_svg_and_png() {
         title: "end points".into(),
         map,
         point_sets: vec![
-            PointSet { label: "from top left".into(), points: (0..20).map(|i| (3.0 + 0.1 * i as f64, 5.0 + 0.02 * i as f64)).collect() },
+            PointSet {
+                label: "from top left".into(),
+                points: (0..20).map(|i| (3.0 + 0.1 * i as f64, 5.0 + 0.02 * i as f64)).collect(),
+            },
             PointSet { label: "from stem".into(), points: vec![(5.0, 1.0), (5.2, 1.1)] },
         ],
         routes: vec![],
