@@ -260,4 +260,33 @@ mod tests {
         assert!(close(s.mean, mean_pairwise_distance(&pts).unwrap()));
         assert!(s.se > 0.0);
     }
+
+    #[test]
+    fn display_digits_follow_the_error_between_none_and_six() {
+        let show = |n, mean, se| Summary { n, mean, sd: 0.0, se }.to_string();
+        // No spread: two decimals.
+        assert_eq!(show(1, 400.0, 0.0), "400.00 ± 0.00 (n = 1)");
+        // The s.e.'s third significant digit is the last one shown.
+        assert_eq!(show(4, 0.042414, 0.004923), "0.04241 ± 0.00492 (n = 4)");
+        assert_eq!(show(3, 58.333, 18.67), "58.3 ± 18.7 (n = 3)");
+        assert_eq!(show(4, 88.25, 0.25), "88.250 ± 0.250 (n = 4)");
+        assert_eq!(show(3, 1234.4, 100.0), "1234 ± 100 (n = 3)");
+        // Never fewer than none, never more than six.
+        assert_eq!(show(3, 123_456.7, 4321.0), "123457 ± 4321 (n = 3)");
+        assert_eq!(show(2, 1.0, 1e-9), "1.000000 ± 0.000000 (n = 2)");
+    }
+
+    #[test]
+    fn tail_summary_rounds_the_fraction_to_the_nearest_episode_count() {
+        let trial = |n: usize| (1..=n).map(|e| e as f64).collect::<Vec<_>>();
+        // 14 × 10 % = 1.4 → the last 1; 15 → 1.5 → the last 2; 25 → 2.5 → the last 3.
+        assert!(close(tail_summary(&[trial(14)], 0.1).unwrap().mean, 14.0));
+        assert!(close(tail_summary(&[trial(15)], 0.1).unwrap().mean, 14.5));
+        assert!(close(tail_summary(&[trial(25)], 0.1).unwrap().mean, 24.0));
+        // Across trials of different lengths, each its own tail; the s.e. over the trials.
+        let s = tail_summary(&[trial(10), trial(20)], 0.1).unwrap();
+        assert_eq!(s.n, 2);
+        assert!(close(s.mean, (10.0 + 19.5) / 2.0));
+        assert!(close(s.se, 4.75));
+    }
 }
