@@ -73,7 +73,7 @@ fn an_observer_attached_midway_changes_nothing() {
     let mut seen = 0;
     let t0 = Instant::now();
     while t0.elapsed() < Duration::from_secs(20) && seen < 20 {
-        if let Ok(mut obs) = soda_launch::cmd::observe::Observer::attach(run_id, 1, 1) {
+        if let Ok(mut obs) = soda_launch::observer::Observer::attach(run_id, 1, 1) {
             for _ in 0..400 {
                 if obs.look().unwrap().is_some() {
                     seen += 1;
@@ -146,7 +146,7 @@ fn ctl(run: soda_shared::names::RunId, req: &[&str]) {
 }
 
 fn state(run: soda_shared::names::RunId) -> soda_shared::msg::ClockState {
-    soda_launch::cmd::ctl::state(run, 0, Duration::from_secs(5)).unwrap()
+    soda_launch::control::state(run, 0, Duration::from_secs(5)).unwrap()
 }
 
 #[test]
@@ -156,7 +156,7 @@ fn paused_step_n_advances_exactly_n_ticks() {
     let run = wait_run_id(&out);
     // Wait until the clock is up, then check nothing moves while paused.
     let t0 = Instant::now();
-    while soda_launch::cmd::ctl::state(run, 0, Duration::from_millis(100)).is_err()
+    while soda_launch::control::state(run, 0, Duration::from_millis(100)).is_err()
         && t0.elapsed() < Duration::from_secs(20)
     {}
     std::thread::sleep(Duration::from_millis(200));
@@ -197,7 +197,7 @@ fn paced_at_rtf_1_n_ticks_take_at_least_n_tenths_of_a_second() {
     let mut obs = None;
     while child.try_wait().unwrap().is_none() {
         if obs.is_none() {
-            obs = soda_launch::cmd::observe::Observer::attach(run, 0, 0).ok();
+            obs = soda_launch::observer::Observer::attach(run, 0, 0).ok();
         }
         if let Some(o) = obs.as_mut() {
             let start = Instant::now();

@@ -6,5 +6,5 @@
 
 pub mod cmd;
 pub use soda_experiments::{draw, experiment, plot, stats};
-pub use soda_pipeline::{cleanup, clock, ipc, registry, run, worker};
+pub use soda_pipeline::{cleanup, clock, control, ipc, observer, registry, run, trace, worker};
 pub use soda_runner::{results, spec};

@@ -5,13 +5,19 @@
 //! - [`run`]: the launcher: starts three workers per pipeline, supervises, collects episodes.
 //! - [`worker`]: what the worker binaries share (arguments, logs, lockstep checks).
 //! - [`registry`], [`cleanup`]: the live runs on this machine, and what dead ones left behind.
+//! - [`control`], [`observer`]: requests to a live run's clocks; watching one of its robots.
+//! - [`trace`]: per-stage timings of a traced run; [`bench`]: throughput against the floor.
 //!
 //! What runs in the processes is `soda-runner`'s business: the same libraries in the same
 //! order, so a pipeline run and an in-process run give the same bytes (`ARCHITECTURE.md`).
 
+pub mod bench;
 pub mod cleanup;
 pub mod clock;
+pub mod control;
 pub mod ipc;
+pub mod observer;
 pub mod registry;
 pub mod run;
+pub mod trace;
 pub mod worker;

@@ -4,6 +4,7 @@ use anyhow::{Context, Result, bail};
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::Serialize;
 use soda_perception::{Dataset, Gng, epoch_order, load_model, read_csv, save_model};
+use soda_report::plot::{Network2d, network_svg};
 use soda_shared::config::{self, GngParams, Validate};
 use soda_shared::seed::{self, Purpose};
 use std::path::{Path, PathBuf};
@@ -282,39 +283,14 @@ fn show(a: ShowArgs) -> Result<()> {
 }
 
 fn draw_svg(path: &Path, g: &Gng, data: Option<&Dataset>, model: &Path) -> Result<()> {
-    use plotters::prelude::*;
-    let mut pts: Vec<(f64, f64)> =
-        (0..g.units()).map(|i| (g.prototype(i)[0] as f64, g.prototype(i)[1] as f64)).collect();
-    let data_pts: Vec<(f64, f64)> =
-        data.map(|d| d.data.chunks_exact(2).map(|r| (r[0] as f64, r[1] as f64)).collect()).unwrap_or_default();
-    pts.extend(&data_pts);
-    if pts.is_empty() {
-        bail!("{} has no units to draw", model.display());
-    }
-    let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
-    for &(x, y) in &pts {
-        (x0, x1, y0, y1) = (x0.min(x), x1.max(x), y0.min(y), y1.max(y));
-    }
-    let pad = 0.05 * (x1 - x0).max(y1 - y0).max(1e-9);
-    let draw = || -> std::result::Result<(), Box<dyn std::error::Error + Send + Sync>> {
-        let root = SVGBackend::new(path, (800, 800)).into_drawing_area();
-        root.fill(&WHITE)?;
-        let caption = format!("{}: {} units, {} edges", model.display(), g.units(), g.edge_count());
-        let mut chart = ChartBuilder::on(&root)
-            .caption(caption, ("sans-serif", 18))
-            .margin(16)
-            .x_label_area_size(32)
-            .y_label_area_size(48)
-            .build_cartesian_2d((x0 - pad)..(x1 + pad), (y0 - pad)..(y1 + pad))?;
-        chart.configure_mesh().disable_mesh().draw()?;
-        chart.draw_series(data_pts.iter().map(|&p| Circle::new(p, 1, RGBColor(170, 170, 170).filled())))?;
-        let unit = |i: usize| (g.prototype(i)[0] as f64, g.prototype(i)[1] as f64);
-        chart.draw_series(g.edges().map(|(i, j, _)| PathElement::new(vec![unit(i), unit(j)], BLUE.stroke_width(1))))?;
-        chart.draw_series((0..g.units()).map(|i| Circle::new(unit(i), 3, RED.filled())))?;
-        root.present()?;
-        Ok(())
+    let unit = |i: usize| (g.prototype(i)[0] as f64, g.prototype(i)[1] as f64);
+    let net = Network2d {
+        title: format!("{}: {} units, {} edges", model.display(), g.units(), g.edge_count()),
+        units: (0..g.units()).map(unit).collect(),
+        edges: g.edges().map(|(i, j, _)| (i, j)).collect(),
+        data: data.map(|d| d.data.chunks_exact(2).map(|r| (r[0] as f64, r[1] as f64)).collect()).unwrap_or_default(),
     };
-    draw().map_err(|e| anyhow::anyhow!("cannot draw {}: {e}", path.display()))
+    Ok(network_svg(path, &net)?)
 }
 
 #[cfg(test)]

@@ -101,6 +101,7 @@ pub fn tick(v: f64) -> String {
 mod bars;
 mod curves;
 mod map;
+mod network;
 mod polar;
 #[cfg(test)]
 mod tests;
@@ -108,4 +109,5 @@ mod tests;
 pub use bars::{BarChart, BarPanel, BarSeries, bar_chart};
 pub use curves::{Curve, LearningCurves, learning_curves, log_ticks};
 pub use map::{MapOverlay, MapPanel, PointSet, Route, map_overlay};
+pub use network::{Network2d, NetworkPlotError, network_svg};
 pub use polar::{PolarPrototypes, Prototype, beam_end, polar_prototypes};

@@ -1,0 +1,232 @@
+//! Throughput of the pipeline, measured in one run (`soda bench`):
+//!
+//! 1. single-slot lockstep ticks/s through the three worker processes;
+//! 2. trial-steps/s with S slots × P pipelines;
+//! 3. the in-process runner's trial-steps/s on the same trials (P threads, S slots each);
+//! 4. the floor: round trips/s of a bare three-process ring over the same transport.
+//!
+//! Every agent is the primitive navigation agent serving one network babbled in-process
+//! first; trial-steps are counted from the episode records (`steps`), time from the clocks'
+//! start to the last worker's exit.
+
+use crate::ipc::{self, Received, Receiver, Sender};
+use crate::run::run_pipeline;
+use anyhow::{Context, Result, anyhow};
+use iceoryx2::service::port_factory::PortFactory as _;
+use soda_runner::spec::{AgentSpec, ClockStart, PerceptionSpec, RunSpec, SlotSpec};
+use soda_shared::config::{AgentConfig, GngParams, SimConfig};
+use soda_shared::msg::{BatchHeader, MotorCommand};
+use soda_shared::names::{PipelineNames, RunId};
+use std::path::Path;
+use std::process::Command;
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+/// What `soda bench` measured.
+#[derive(Debug, serde::Serialize)]
+pub struct Figures {
+    pub single_slot_ticks_per_s: f64,
+    pub batched_trial_steps_per_s: f64,
+    pub batched_slots: usize,
+    pub batched_pipelines: usize,
+    pub in_process_trial_steps_per_s: f64,
+    pub batched_over_in_process: f64,
+    pub ring_round_trips_per_s: f64,
+    pub ring_us_per_round: f64,
+}
+
+pub fn spec(dir: &Path, model: &Path, trials: u64, pipelines: usize, ticks: u64) -> Result<RunSpec> {
+    let mut agent = AgentConfig::default();
+    agent.nav.timeout = ticks;
+    let slots = (0..trials)
+        .map(|t| SlotSpec {
+            trial: t,
+            agent: AgentSpec::Nav(soda_shared::NavAgent::Primitive),
+            perception: PerceptionSpec::Serve { model: model.to_owned() },
+        })
+        .collect();
+    Ok(RunSpec {
+        run_id: 0,
+        seed: 1,
+        map: "tmaze".into(),
+        sim: SimConfig::default(),
+        agent,
+        gng: GngParams::soda_laser(),
+        episodes: 1,
+        max_ticks: None,
+        pipelines: RunSpec::layout(slots, pipelines, None)?,
+        out: dir.to_owned(),
+        trace: None,
+        clock: ClockStart::Headless,
+    })
+}
+
+/// Trial-steps per second of a pipeline run.
+pub fn through_pipeline(spec: &RunSpec) -> Result<(u64, Duration)> {
+    let mut steps = 0u64;
+    let o = run_pipeline(spec, |r| steps += r.steps)?;
+    Ok((steps, o.running))
+}
+
+/// Trial-steps per second of the in-process runner: one thread per pipeline of the spec.
+pub fn in_process(spec: &RunSpec) -> Result<(u64, Duration)> {
+    let t0 = Instant::now();
+    let mut steps = 0u64;
+    soda_runner::run_spec(spec, |r| steps += r.steps)?;
+    Ok((steps, t0.elapsed()))
+}
+
+fn ring_names(run: RunId) -> PipelineNames {
+    PipelineNames::new(run, 0)
+}
+
+fn ring_service(names: &PipelineNames, k: u32) -> String {
+    format!("{}-ring{k}", names.scan())
+}
+
+/// The arguments of one ring process: role 0 starts each round and times them; 1 and 2 forward.
+#[derive(Debug, Clone, Copy)]
+pub struct Ring {
+    pub run: RunId,
+    pub role: u32,
+    pub rounds: u64,
+}
+
+/// One process of the bare ring (`soda bench-ring`); role 0 prints the seconds the rounds took.
+pub fn ring(a: Ring) -> Result<()> {
+    let run = a.run;
+    let names = ring_names(run);
+    let node = ipc::node(&names, &format!("ring{}", a.role))?;
+    let out = Sender::<MotorCommand>::batch(&node, &ring_service(&names, (a.role + 1) % 3), 1)?;
+    let mut inp = Receiver::<MotorCommand>::batch(&node, &ring_service(&names, a.role), 2)?;
+    let quit = ipc::signals::install();
+    // Wait until the ring is closed: our successor subscribed.
+    let t0 = Instant::now();
+    while ipc::batch_service::<MotorCommand>(&node, &ring_service(&names, (a.role + 1) % 3))?
+        .dynamic_config()
+        .number_of_subscribers()
+        == 0
+    {
+        anyhow::ensure!(t0.elapsed() < Duration::from_secs(20), "the ring did not close");
+        std::thread::sleep(Duration::from_millis(1));
+    }
+    std::thread::sleep(Duration::from_millis(100));
+    let header = |tick| BatchHeader { run_id: run.0, tick, pipeline: 0, slots: 1 };
+    let t0 = Instant::now();
+    for tick in 0..a.rounds {
+        if a.role == 0 {
+            out.send_with(header(tick), 1, |m| m[0].tick = tick)?;
+        }
+        let s = match inp.wait("ring", quit)? {
+            Received::Sample(s) => s,
+            Received::Stop { .. } => break,
+        };
+        anyhow::ensure!(s.user_header().tick == tick, "ring: tick {} for {tick}", s.user_header().tick);
+        drop(s);
+        if a.role != 0 {
+            out.send_with(header(tick), 1, |m| m[0].tick = tick)?;
+        }
+    }
+    if a.role == 0 {
+        println!("{}", t0.elapsed().as_secs_f64());
+    }
+    Ok(())
+}
+
+/// Round trips a second of a bare ring of three `exe bench-ring` processes over the same
+/// transport: the floor of any lockstep chain.
+pub fn bare_ring(exe: &Path, rounds: u64) -> Result<f64> {
+    let run = crate::run::fresh_run_id();
+    let mut children = Vec::new();
+    for role in [1u32, 2, 0] {
+        children.push(
+            Command::new(exe)
+                .args([
+                    "bench-ring",
+                    "--run",
+                    &run.to_string(),
+                    "--role",
+                    &role.to_string(),
+                    "--rounds",
+                    &rounds.to_string(),
+                ])
+                .stdout(std::process::Stdio::piped())
+                .spawn()?,
+        );
+    }
+    let mut secs = None;
+    for c in children {
+        let o = c.wait_with_output()?;
+        anyhow::ensure!(o.status.success(), "a ring process failed");
+        if let Ok(s) = String::from_utf8_lossy(&o.stdout).trim().parse::<f64>() {
+            secs = Some(s);
+        }
+    }
+    crate::cleanup::retire_domain(&ring_names(run));
+    let secs = secs.context("the ring's timer printed nothing")?;
+    Ok(rounds as f64 / secs)
+}
+
+/// The sizes of the bench's runs.
+#[derive(Debug, Clone, Copy)]
+pub struct Plan {
+    /// Slots per pipeline of the batched run.
+    pub slots: usize,
+    /// Pipelines of the batched run.
+    pub pipelines: usize,
+    /// Ticks of the single-slot run.
+    pub ticks: u64,
+    /// Ticks of the batched runs.
+    pub batch_ticks: u64,
+    /// Round trips of the bare ring.
+    pub rounds: u64,
+}
+
+/// Runs the four measurements in `dir` (scratch); `exe` is the `soda` binary (for the ring).
+pub fn measure(plan: &Plan, dir: &Path, exe: &Path) -> Result<Figures> {
+    eprintln!("babbling a network in-process (20,000 steps) ...");
+    let map = Arc::new(soda_sim::Map::open("tmaze")?);
+    let g = soda_runner::babble(
+        map,
+        &SimConfig::default(),
+        &AgentConfig::default(),
+        GngParams::soda_laser(),
+        soda_agent::BabbleKind::Primitive,
+        1,
+        0,
+        20_000,
+    )
+    .map_err(|e| anyhow!("{e}"))?;
+    let model = dir.join("bench.gng");
+    soda_perception::save_model(&model, &g)?;
+    eprintln!("network: {} units", g.units());
+
+    eprintln!("single slot, {} ticks ...", plan.ticks);
+    let (steps, t) = through_pipeline(&spec(&dir.join("single"), &model, 1, 1, plan.ticks)?)?;
+    let single = steps as f64 / t.as_secs_f64();
+
+    let trials = (plan.slots * plan.pipelines) as u64;
+    eprintln!("{} slots x {} pipelines, {} ticks ...", plan.slots, plan.pipelines, plan.batch_ticks);
+    let batched_spec = spec(&dir.join("batched"), &model, trials, plan.pipelines, plan.batch_ticks)?;
+    let (steps, t) = through_pipeline(&batched_spec)?;
+    let batched = steps as f64 / t.as_secs_f64();
+
+    eprintln!("in-process runner, the same trials on {} threads ...", plan.pipelines);
+    let (steps, t) = in_process(&batched_spec)?;
+    let inproc = steps as f64 / t.as_secs_f64();
+
+    eprintln!("bare three-process ring, {} rounds ...", plan.rounds);
+    let ring = bare_ring(exe, plan.rounds)?;
+
+    let f = Figures {
+        single_slot_ticks_per_s: single,
+        batched_trial_steps_per_s: batched,
+        batched_slots: plan.slots,
+        batched_pipelines: plan.pipelines,
+        in_process_trial_steps_per_s: inproc,
+        batched_over_in_process: batched / inproc,
+        ring_round_trips_per_s: ring,
+        ring_us_per_round: 1e6 / ring,
+    };
+    Ok(f)
+}
