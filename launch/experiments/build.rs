@@ -36,6 +36,9 @@ fn main() {
     }
     if let Some(commit) = git(&["rev-parse", "HEAD"]) {
         let dirty = git(&["status", "--porcelain", "--untracked-files=no"]).is_some_and(|s| !s.is_empty());
-        println!("cargo:rustc-env=SODA_GIT_COMMIT={commit}{}", if dirty { "-dirty" } else { "" });
+        let commit = format!("{commit}{}", if dirty { "-dirty" } else { "" });
+        println!("cargo:rustc-env=SODA_GIT_COMMIT={commit}");
+        let version = std::env::var("CARGO_PKG_VERSION").unwrap_or_default();
+        println!("cargo:rustc-env=SODA_VERSION_LINE={version} ({commit})");
     }
 }

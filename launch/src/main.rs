@@ -3,10 +3,18 @@
 use anyhow::Result;
 use clap::{Parser, Subcommand};
 use soda_launch::cmd;
+use std::process::ExitCode;
 
-/// SODA: Self-Organizing Distinctive-state Abstraction, after Provost, Kuipers and Miikkulainen.
+/// The version with the commit the binary was built from.
+const VERSION: &str = match soda_experiments::VERSION_LINE {
+    Some(v) => v,
+    None => env!("CARGO_PKG_VERSION"),
+};
+
+/// SODA (Self-Organizing Distinctive-state Abstraction): a robot learns its own laser features
+/// and motor routines, then navigates with them (Provost, Kuipers and Miikkulainen, 2007).
 #[derive(Debug, Parser)]
-#[command(name = "soda", version, about)]
+#[command(name = "soda", version = VERSION)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -41,8 +49,20 @@ enum Command {
     BenchRing(cmd::bench::RingArgs),
 }
 
-fn main() -> Result<()> {
-    match Cli::parse().command {
+/// Runs the command; a user's error is one line (its causes after colons) and exit code 1,
+/// never a backtrace: `RUST_BACKTRACE` is for bugs, and bugs panic.
+fn main() -> ExitCode {
+    match dispatch(Cli::parse().command) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn dispatch(command: Command) -> Result<()> {
+    match command {
         Command::Config(a) => cmd::config::run(a),
         Command::Experiment(a) => cmd::experiment::run(a),
         Command::Gng(a) => cmd::gng::run(a),

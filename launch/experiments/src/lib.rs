@@ -10,5 +10,8 @@
 /// build could ask git; recorded in every manifest.
 pub const GIT_COMMIT: Option<&str> = option_env!("SODA_GIT_COMMIT");
 
+/// `soda --version`: the package version and the commit, when the build could ask git.
+pub const VERSION_LINE: Option<&str> = option_env!("SODA_VERSION_LINE");
+
 pub mod experiment;
 pub use soda_report::{draw, plot, stats};

@@ -1,6 +1,7 @@
 //! One module per `soda` subcommand: its clap arguments and its `run`.
 
 pub mod bench;
+pub mod args;
 pub mod config;
 pub mod ctl;
 pub mod experiment;
