@@ -7,10 +7,11 @@
 //! bit-identical scans. The per-tick path ([`World::step`]) allocates nothing.
 //!
 //! Geometry lives in [`geom`] (one home per query); the laser's segment sweep in [`laser`];
-//! the drive in [`motion`].
+//! the drive in [`motion`]; occupancy grids from laser logs in [`import`].
 
 pub mod error;
 pub mod geom;
+pub mod import;
 mod index;
 pub mod laser;
 pub mod map;
