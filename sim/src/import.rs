@@ -382,8 +382,20 @@ mod tests {
             .map(|k| {
                 let a = beam_angle(theta, k, 180);
                 let (c, s) = (a.cos(), a.sin());
-                let tx = if c > 1e-12 { (2.0 - x) / c } else if c < -1e-12 { (-2.0 - x) / c } else { f64::INFINITY };
-                let ty = if s > 1e-12 { (2.0 - y) / s } else if s < -1e-12 { (-2.0 - y) / s } else { f64::INFINITY };
+                let tx = if c > 1e-12 {
+                    (2.0 - x) / c
+                } else if c < -1e-12 {
+                    (-2.0 - x) / c
+                } else {
+                    f64::INFINITY
+                };
+                let ty = if s > 1e-12 {
+                    (2.0 - y) / s
+                } else if s < -1e-12 {
+                    (-2.0 - y) / s
+                } else {
+                    f64::INFINITY
+                };
                 tx.min(ty)
             })
             .collect();

@@ -152,6 +152,17 @@ pub fn load_yaml(path: &Path, unknown: UnknownCells) -> Result<OccupancyGrid, Ma
 
 /// Parses map_server YAML text naming the file at `path` (its image is relative to it).
 pub fn parse_yaml(text: &str, path: &Path, unknown: UnknownCells) -> Result<OccupancyGrid, MapError> {
+    parse_yaml_with(text, path, unknown, None)
+}
+
+/// Parses map_server YAML text whose image is `image` (the bytes of an embedded map), or the
+/// file it names relative to `path` when `image` is `None`.
+pub fn parse_yaml_with(
+    text: &str,
+    path: &Path,
+    unknown: UnknownCells,
+    image: Option<&[u8]>,
+) -> Result<OccupancyGrid, MapError> {
     let y: MapServerYaml = serde_saphyr::from_str(text).map_err(|e| {
         let line = e.location().map(|l| l.line() as usize);
         MapError::Syntax { at: At::new(path, line), message: format!("{e}; fix: a map_server YAML has image, resolution, origin, negate, occupied_thresh, free_thresh and optionally mode") }
@@ -212,21 +223,25 @@ pub fn parse_yaml(text: &str, path: &Path, unknown: UnknownCells) -> Result<Occu
     };
     let image_path: PathBuf = path.parent().unwrap_or(Path::new("")).join(&y.image);
     let img_at = at("image");
-    let img = image::ImageReader::open(&image_path)
-        .map_err(|e| MapError::Image {
-            at: img_at.clone(),
-            image: image_path.clone(),
-            problem: format!("cannot be opened: {e}"),
-            fix: "check `image`, a path relative to the YAML file".into(),
-        })?
-        .with_guessed_format()
-        .map_err(|e| MapError::Image {
-            at: img_at.clone(),
-            image: image_path.clone(),
-            problem: format!("cannot be read: {e}"),
-            fix: "check the file".into(),
-        })?
-        .decode()
+    let decoded = match image {
+        Some(bytes) => image::load_from_memory(bytes),
+        None => image::ImageReader::open(&image_path)
+            .map_err(|e| MapError::Image {
+                at: img_at.clone(),
+                image: image_path.clone(),
+                problem: format!("cannot be opened: {e}"),
+                fix: "check `image`, a path relative to the YAML file".into(),
+            })?
+            .with_guessed_format()
+            .map_err(|e| MapError::Image {
+                at: img_at.clone(),
+                image: image_path.clone(),
+                problem: format!("cannot be read: {e}"),
+                fix: "check the file".into(),
+            })?
+            .decode(),
+    };
+    let img = decoded
         .map_err(|e| MapError::Image {
             at: img_at.clone(),
             image: image_path.clone(),

@@ -25,9 +25,12 @@ use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
 /// The maps embedded in the library.
-pub const BUILTIN_NAMES: &[&str] = &["tmaze", "aces"];
+pub const BUILTIN_NAMES: &[&str] = &["tmaze", "aces", "aces3"];
 const TMAZE_TOML: &str = include_str!("../../../maps/tmaze.toml");
 const ACES_TOML: &str = include_str!("../../../maps/aces.toml");
+const ACES3_TOML: &str = include_str!("../../../maps/aces3.toml");
+const ACES3_YAML: &str = include_str!("../../../maps/aces3.yaml");
+const ACES3_PGM: &[u8] = include_bytes!("../../../maps/aces3.pgm");
 
 /// Side of the free-space raster cells of a native map, m. Free-space sampling is exactly
 /// uniform for robot radii of at least `cell/√2` (see [`Map::random_free_pose`]).
@@ -165,7 +168,7 @@ impl Map {
             "toml" => {
                 let text =
                     std::fs::read_to_string(path).map_err(|source| MapError::Read { path: path.to_owned(), source })?;
-                native::parse(&text, path, path.parent())
+                native::parse(&text, path, native::GridFiles::Dir(path.parent().unwrap_or(Path::new(""))))
             }
             "yaml" | "yml" => {
                 let g = grid::load_yaml(path, grid::UnknownCells::Obstacle)?;
@@ -186,18 +189,24 @@ impl Map {
         }
     }
 
-    /// An embedded map: `tmaze` (the paper's Fig. 1) or `aces` (an office floor after Fig. 8).
+    /// An embedded map: `tmaze` (the paper's Fig. 1), `aces` (an office floor after Fig. 8) or
+    /// `aces3` (the real ACES building's third floor, a SLAM grid; see `maps/README.md`).
     pub fn builtin(name: &str) -> Option<Map> {
         static CACHE: OnceLock<Vec<Map>> = OnceLock::new();
         let maps = CACHE.get_or_init(|| {
-            [("tmaze", TMAZE_TOML), ("aces", ACES_TOML)]
-                .iter()
-                .map(|(n, text)| {
-                    let p = PathBuf::from(format!("builtin:{n}"));
-                    // The embedded maps are checked by this crate's tests.
-                    native::parse(text, &p, None).unwrap_or_else(|e| panic!("embedded map {n} is broken: {e}"))
-                })
-                .collect()
+            let aces3 = native::GridFiles::Embedded { yaml: ACES3_YAML, image: ACES3_PGM };
+            [
+                ("tmaze", TMAZE_TOML, native::GridFiles::None),
+                ("aces", ACES_TOML, native::GridFiles::None),
+                ("aces3", ACES3_TOML, aces3),
+            ]
+            .iter()
+            .map(|&(n, text, files)| {
+                let p = PathBuf::from(format!("builtin:{n}"));
+                // The embedded maps are checked by this crate's tests.
+                native::parse(text, &p, files).unwrap_or_else(|e| panic!("embedded map {n} is broken: {e}"))
+            })
+            .collect()
         });
         BUILTIN_NAMES.iter().position(|n| *n == name).map(|i| maps[i].clone())
     }
@@ -212,7 +221,7 @@ impl Map {
 
     /// Parses native TOML text; `path` names it in errors, `dir` resolves a relative `grid`.
     pub fn from_toml_str(text: &str, path: &Path, dir: Option<&Path>) -> Result<Map, MapError> {
-        native::parse(text, path, dir)
+        native::parse(text, path, dir.map_or(native::GridFiles::None, native::GridFiles::Dir))
     }
 
     pub(crate) fn assemble(p: Parts) -> Result<Map, MapError> {

@@ -94,8 +94,19 @@ fn finite(vals: &[f64]) -> bool {
     vals.iter().all(|v| v.is_finite())
 }
 
-/// Parses a native map. `path` names the text in errors; `dir` resolves a relative `grid`.
-pub fn parse(text: &str, path: &Path, dir: Option<&Path>) -> Result<Map, MapError> {
+/// Where a native map's `grid` file and its image come from.
+#[derive(Debug, Clone, Copy)]
+pub enum GridFiles<'a> {
+    /// Nowhere: a map that is not a file cannot name a grid.
+    None,
+    /// Files relative to this folder (the map file's).
+    Dir(&'a Path),
+    /// An embedded map's: the YAML text and the image's bytes.
+    Embedded { yaml: &'a str, image: &'a [u8] },
+}
+
+/// Parses a native map. `path` names the text in errors; `files` resolves a `grid`.
+pub fn parse(text: &str, path: &Path, files: GridFiles<'_>) -> Result<Map, MapError> {
     let f: File = toml::from_str(text).map_err(|e| MapError::Syntax {
         at: At::new(path, e.span().map(|s| line_of(text, s.start))),
         message: format!("{}; fix: see the native map format (keys: name, description, start, tile_size, grid, unknown_cells, walls, goals, places)", e.message().trim_end()),
@@ -254,15 +265,22 @@ pub fn parse(text: &str, path: &Path, dir: Option<&Path>) -> Result<Map, MapErro
 
     let grid = match &f.grid {
         Some(g) => {
-            let Some(dir) = dir else {
-                return Err(MapError::invalid(
-                    at(g.span()),
-                    "grid",
-                    "cannot be resolved for a map that is not a file",
-                    "load the map from a file",
-                ));
-            };
-            Some(grid::load_yaml(&dir.join(g.get_ref()), f.unknown_cells.unwrap_or_default())?)
+            let unknown = f.unknown_cells.unwrap_or_default();
+            match files {
+                GridFiles::None => {
+                    return Err(MapError::invalid(
+                        at(g.span()),
+                        "grid",
+                        "cannot be resolved for a map that is not a file",
+                        "load the map from a file",
+                    ));
+                }
+                GridFiles::Dir(dir) => Some(grid::load_yaml(&dir.join(g.get_ref()), unknown)?),
+                GridFiles::Embedded { yaml, image } => {
+                    let at_yaml = path.with_file_name(g.get_ref());
+                    Some(grid::parse_yaml_with(yaml, &at_yaml, unknown, Some(image))?)
+                }
+            }
         }
         None => {
             if f.unknown_cells.is_some() {
