@@ -52,7 +52,8 @@ enum Command {
 /// Runs the command; a user's error is one line (its causes after colons) and exit code 1,
 /// never a backtrace: `RUST_BACKTRACE` is for bugs, and bugs panic.
 fn main() -> ExitCode {
-    match dispatch(Cli::parse().command) {
+    let command = Cli::parse().command;
+    match cmd::workers::build_under_cargo().and_then(|()| dispatch(command)) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: {e:#}");

@@ -1,7 +1,7 @@
 //! One module per `soda` subcommand: its clap arguments and its `run`.
 
-pub mod bench;
 pub mod args;
+pub mod bench;
 pub mod config;
 pub mod ctl;
 pub mod experiment;
@@ -10,3 +10,4 @@ pub mod map;
 pub mod observe;
 pub mod pipeline;
 pub mod trace_report;
+pub mod workers;
