@@ -7,6 +7,7 @@ pub mod ctl;
 pub mod experiment;
 pub mod gng;
 pub mod map;
+pub mod map_import;
 pub mod observe;
 pub mod pipeline;
 pub mod trace_report;
