@@ -4,7 +4,8 @@
 //! - [`clock`]: the clock service that grants ticks (headless, paced, paused, stepped).
 //! - [`run`]: the launcher: starts three workers per pipeline, supervises, collects episodes.
 //! - [`worker`]: what the worker binaries share (arguments, logs, lockstep checks).
-//! - [`registry`], [`cleanup`]: the live runs on this machine, and what dead ones left behind.
+//! - [`registry`], [`cleanup`]: the live runs on this machine, and what dead ones left behind;
+//!   [`progress`]: how far each has got.
 //! - [`control`], [`observer`]: requests to a live run's clocks; watching one of its robots.
 //! - [`trace`]: per-stage timings of a traced run; [`bench`]: throughput against the floor.
 //!
@@ -17,6 +18,7 @@ pub mod clock;
 pub mod control;
 pub mod ipc;
 pub mod observer;
+pub mod progress;
 pub mod registry;
 pub mod run;
 pub mod trace;

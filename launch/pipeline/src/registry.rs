@@ -16,6 +16,11 @@ pub struct RunEntry {
     pub map: String,
     /// Unix seconds.
     pub started: u64,
+    /// What the run is: `<experiment>/<stage>` for a stage of `soda experiment` (e.g.
+    /// `tmaze/units-300`), else the command (`babble`, `train`). Empty in the entries of
+    /// launchers older than labels.
+    #[serde(default)]
+    pub label: String,
 }
 
 /// The registry folder: `$SODA_RUNTIME_DIR`, else `$XDG_RUNTIME_DIR/soda`, else `/tmp/soda-runs-<uid>`.
@@ -51,8 +56,10 @@ pub fn register(e: &RunEntry) -> std::io::Result<()> {
     std::fs::rename(tmp, p)
 }
 
+/// Removes a run's entry and its progress file.
 pub fn remove(run_id: &str) {
     let _ = std::fs::remove_file(path_of(run_id));
+    let _ = std::fs::remove_file(crate::progress::path_of(run_id));
 }
 
 /// The runs whose launcher is alive; entries of dead launchers are deleted on the way.
@@ -69,6 +76,9 @@ pub fn alive() -> Vec<RunEntry> {
             Some(e) if pid_alive(e.pid) => out.push(e),
             _ => {
                 let _ = std::fs::remove_file(&p);
+                if let Some(stem) = p.file_stem() {
+                    let _ = std::fs::remove_file(p.with_file_name(stem).with_extension("progress"));
+                }
             }
         }
     }
@@ -90,6 +100,17 @@ pub fn find(run: &str) -> Result<RunEntry, String> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn an_entry_without_a_label_still_reads() {
+        // As launchers before labels wrote them.
+        let old = r#"{"run_id": "00000000000000ab", "pid": 7, "pipelines": 1, "slots": [2],
+                      "out": "o", "map": "tmaze", "started": 5}"#;
+        let e: RunEntry = serde_json::from_str(old).unwrap();
+        assert_eq!((e.label.as_str(), e.started, e.slots.as_slice()), ("", 5, &[2][..]));
+        let back: RunEntry = serde_json::from_slice(&serde_json::to_vec(&e).unwrap()).unwrap();
+        assert_eq!(back, e);
+    }
 
     #[test]
     fn own_pid_is_alive_and_a_free_pid_is_not() {

@@ -7,6 +7,7 @@
 //! workers, and stops them all when one fails or a signal arrives.
 
 use crate::ipc::{self, Ipc, Receiver, signals};
+use crate::progress::ProgressWriter;
 use crate::{cleanup, registry};
 use anyhow::{Context, Result, anyhow, bail};
 use iceoryx2::port::publisher::Publisher;
@@ -182,7 +183,32 @@ impl PipelineEnd {
 /// the process and its last words.
 ///
 /// `spec.run_id == 0` gets a fresh id; the spec actually run is saved as `<out>/spec.json`.
-pub fn run_pipeline(spec: &RunSpec, mut on_record: impl FnMut(&EpisodeRecord)) -> Result<RunOutcome> {
+/// `soda runs` labels the run by what its slots do ([`command_label`]); a caller that knows
+/// better names it with [`run_pipeline_labelled`].
+pub fn run_pipeline(spec: &RunSpec, on_record: impl FnMut(&EpisodeRecord)) -> Result<RunOutcome> {
+    run_pipeline_labelled(spec, command_label(spec), on_record)
+}
+
+/// The label of a run whose caller gave none: `babble` when every slot babbles, `train` when
+/// every slot navigates, else `run`.
+pub fn command_label(spec: &RunSpec) -> &'static str {
+    use soda_runner::spec::AgentSpec;
+    if spec.slots().all(|(_, _, s)| s.agent.babbles()) {
+        "babble"
+    } else if spec.slots().all(|(_, _, s)| matches!(s.agent, AgentSpec::Nav(_))) {
+        "train"
+    } else {
+        "run"
+    }
+}
+
+/// [`run_pipeline`], with the label `soda runs` shows for the run: `<experiment>/<stage>` for
+/// a stage of an experiment, or the command.
+pub fn run_pipeline_labelled(
+    spec: &RunSpec,
+    label: &str,
+    mut on_record: impl FnMut(&EpisodeRecord),
+) -> Result<RunOutcome> {
     let started = Instant::now();
     let mut spec = spec.clone();
     if spec.run_id == 0 {
@@ -206,6 +232,7 @@ pub fn run_pipeline(spec: &RunSpec, mut on_record: impl FnMut(&EpisodeRecord)) -
         out: spec.out.clone(),
         map: spec.map.clone(),
         started: std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).unwrap_or_default().as_secs(),
+        label: label.to_owned(),
     };
     registry::register(&entry).context("cannot register the run (see `soda runs`)")?;
     let result = launch_and_supervise(&spec, &spec_path, &bins, quit, &mut on_record);
@@ -323,8 +350,10 @@ fn supervise(
             ClockStart::Paused => {}
         }
     }
-    // 2. Collect episodes until every worker has finished.
+    // 2. Collect episodes until every worker has finished; `soda runs` reads the progress.
     let clocks_started = Instant::now();
+    let mut progress =
+        ProgressWriter::start(&RunId(spec.run_id).to_string(), spec.expected_episodes(), known_ticks(spec));
     let mut received = 0u64;
     let mut stopping = false;
     loop {
@@ -339,6 +368,7 @@ fn supervise(
                 got = true;
             }
         }
+        progress.update(received);
         if got {
             continue;
         }
@@ -370,6 +400,17 @@ fn supervise(
         );
     }
     Ok((received, clocks_started.elapsed()))
+}
+
+/// The ticks a run will take, when its length is fixed in advance: a babbling walk is an
+/// episode of exactly `nav.timeout` steps (bounded by `max_ticks`). Other agents end their
+/// episodes when they reach a goal, so their runs' lengths are not known.
+fn known_ticks(spec: &RunSpec) -> Option<u64> {
+    if !spec.slots().all(|(_, _, s)| s.agent.babbles()) {
+        return None;
+    }
+    let walk = u64::from(spec.episodes).saturating_mul(spec.agent.nav.timeout);
+    Some(spec.max_ticks.map_or(walk, |m| m.min(walk)))
 }
 
 /// Stops every worker still running: SIGTERM, then SIGKILL after a grace period; reaps all.

@@ -1,7 +1,9 @@
-//! `soda ctl RUN pause|resume|step N|rtf X|stop` and `soda runs`.
+//! `soda ctl RUN pause|resume|step N|rtf X|stop` and `soda runs`: the live runs, what each is,
+//! how long it has run, its episodes so far and an ETA.
 
 use anyhow::{Result, anyhow, bail};
 use soda_pipeline::control::{mode_name, send, state};
+use soda_pipeline::progress::{self, human};
 use soda_pipeline::registry;
 use soda_shared::msg::{ClockControl, ClockOp};
 use soda_shared::names::RunId;
@@ -17,7 +19,11 @@ pub struct CtlArgs {
 }
 
 #[derive(Debug, clap::Args)]
-pub struct RunsArgs {}
+pub struct RunsArgs {
+    /// One JSON object per run (one array), for scripts.
+    #[arg(long)]
+    pub json: bool,
+}
 
 fn parse_request(run_id: u64, req: &[String]) -> Result<ClockControl> {
     let arg = |what: &str| req.get(1).ok_or_else(|| anyhow!("`{}` needs {what}", req[0]));
@@ -50,29 +56,83 @@ pub fn ctl(a: CtlArgs) -> Result<()> {
     Ok(())
 }
 
-pub fn runs(_: RunsArgs) -> Result<()> {
-    let all = registry::alive();
-    if all.is_empty() {
+/// One live run as `soda runs` shows it.
+#[derive(Debug, serde::Serialize)]
+struct RunRow {
+    run: String,
+    pid: u32,
+    /// `<experiment>/<stage>` or the command; `-` for a launcher older than labels.
+    what: String,
+    pipelines: u32,
+    slots: u32,
+    mode: &'static str,
+    tick: Option<u64>,
+    elapsed_s: u64,
+    episodes: Option<u64>,
+    expected: Option<u64>,
+    eta_s: Option<u64>,
+    out: std::path::PathBuf,
+}
+
+fn row(e: registry::RunEntry, now_ms: u64) -> Result<RunRow> {
+    let run_id: RunId = e.run_id.parse().map_err(|e: String| anyhow!(e))?;
+    let (mode, tick) = match state(run_id, 0, Duration::from_millis(200)) {
+        Ok(s) => (mode_name(s.mode), Some(s.tick)),
+        Err(_) => ("starting", None),
+    };
+    let p = progress::read(&e.run_id);
+    // A paused run makes no progress: no ETA from a rate it does not have now.
+    let eta = match (p, mode) {
+        (Some(p), "headless" | "paced") => p.eta(now_ms, tick),
+        _ => None,
+    };
+    Ok(RunRow {
+        what: if e.label.is_empty() { "-".into() } else { e.label.clone() },
+        pid: e.pid,
+        pipelines: e.pipelines,
+        slots: e.slots.iter().sum(),
+        mode,
+        tick,
+        elapsed_s: (now_ms / 1000).saturating_sub(e.started),
+        episodes: p.map(|p| p.episodes),
+        expected: p.map(|p| p.expected),
+        eta_s: eta.map(|d| d.as_secs()),
+        out: e.out,
+        run: e.run_id,
+    })
+}
+
+pub fn runs(a: RunsArgs) -> Result<()> {
+    let now_ms = progress::now_ms();
+    let rows: Vec<RunRow> = registry::alive().into_iter().map(|e| row(e, now_ms)).collect::<Result<_>>()?;
+    if a.json {
+        println!("{}", serde_json::to_string_pretty(&rows)?);
+        return Ok(());
+    }
+    if rows.is_empty() {
         println!("no runs alive");
         return Ok(());
     }
-    println!("{:<16}  {:>7}  {:>9}  {:>6}  {:<10}  {:>10}  out", "run", "pid", "pipelines", "slots", "mode", "tick");
-    for e in all {
-        let run_id: RunId = e.run_id.parse().map_err(|e: String| anyhow!(e))?;
-        let (mode, tick) = match state(run_id, 0, Duration::from_millis(200)) {
-            Ok(s) => (mode_name(s.mode), s.tick.to_string()),
-            Err(_) => ("starting", "-".into()),
-        };
-        let slots: u32 = e.slots.iter().sum();
+    let what_w = rows.iter().map(|r| r.what.len()).max().unwrap_or(0).max(4);
+    println!(
+        "{:<16}  {:>7}  {:<what_w$}  {:>9}  {:>5}  {:<8}  {:>9}  {:>8}  {:>13}  {:>7}  out",
+        "run", "pid", "what", "pipelines", "slots", "mode", "tick", "elapsed", "episodes", "eta"
+    );
+    let or_dash = |v: Option<String>| v.unwrap_or_else(|| "-".into());
+    for r in rows {
         println!(
-            "{:<16}  {:>7}  {:>9}  {:>6}  {:<10}  {:>10}  {}",
-            e.run_id,
-            e.pid,
-            e.pipelines,
-            slots,
-            mode,
-            tick,
-            e.out.display()
+            "{:<16}  {:>7}  {:<what_w$}  {:>9}  {:>5}  {:<8}  {:>9}  {:>8}  {:>13}  {:>7}  {}",
+            r.run,
+            r.pid,
+            r.what,
+            r.pipelines,
+            r.slots,
+            r.mode,
+            or_dash(r.tick.map(|t| t.to_string())),
+            human(Duration::from_secs(r.elapsed_s)),
+            or_dash(r.episodes.zip(r.expected).map(|(d, t)| format!("{d}/{t}"))),
+            or_dash(r.eta_s.map(|s| human(Duration::from_secs(s)))),
+            r.out.display()
         );
     }
     Ok(())

@@ -81,7 +81,11 @@ fn run_stage(
     let failed = |message: String| ExperimentError::Pipeline { stage: stage.into(), folder: folder.clone(), message };
     match settings.backend {
         Backend::Pipeline => {
-            soda_pipeline::run::run_pipeline(&spec, on_record).map(|_| ()).map_err(|e| failed(format!("{e:#}")))
+            // `soda runs` shows the stage as `<experiment>/<stage>`.
+            let label = format!("{}/{stage}", config.experiment.name());
+            soda_pipeline::run::run_pipeline_labelled(&spec, &label, on_record)
+                .map(|_| ())
+                .map_err(|e| failed(format!("{e:#}")))
         }
         Backend::InProcess => soda_runner::run_spec(&spec, on_record).map_err(|e| failed(e.to_string())),
     }
