@@ -1,7 +1,7 @@
 //! One module per `soda` subcommand: its clap arguments and its `run`.
 
-pub mod bench;
 pub mod args;
+pub mod bench;
 pub mod config;
 pub mod ctl;
 pub mod experiment;
@@ -9,4 +9,5 @@ pub mod gng;
 pub mod map;
 pub mod observe;
 pub mod pipeline;
+pub mod results;
 pub mod trace_report;
