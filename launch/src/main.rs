@@ -40,6 +40,8 @@ enum Command {
     Runs(cmd::ctl::RunsArgs),
     /// The experiment folders under a results folder: finished or not, rows, wall time, how to repeat.
     Results(cmd::results::Args),
+    /// A babbling walk's laser scans, or their features through a network, as CSV or .npy.
+    Export(cmd::export::Args),
     /// Attach to a live run and watch one robot (lines, JSON lines, or its route as SVG).
     Observe(cmd::observe::Args),
     /// Per process and stage: latency percentiles, waiting, share of a tick, from `--trace DIR`.
@@ -73,6 +75,7 @@ fn dispatch(command: Command) -> Result<()> {
         Command::Ctl(a) => cmd::ctl::ctl(a),
         Command::Runs(a) => cmd::ctl::runs(a),
         Command::Results(a) => cmd::results::run(a),
+        Command::Export(a) => cmd::export::run(a),
         Command::Observe(a) => cmd::observe::run(a),
         Command::TraceReport(a) => cmd::trace_report::run(a),
         Command::Bench(a) => cmd::bench::run(a),

@@ -5,11 +5,13 @@
 //! - [`mod@run`]: the one tick loop over a world and its slots ([`Slots::run`]), babbling.
 //! - [`in_process`]: a whole run spec in this process, one thread per pipeline.
 //! - [`results`]: episode rows as flushed, resumable CSV.
+//! - [`export`]: a babbling walk's scans, or their features, as a CSV or `.npy` table.
 //!
 //! The libraries below (`soda-sim`, `soda-perception`, `soda-agent`) know nothing of each
 //! other; this crate chains them in the order the pipeline keeps across processes, so a run
 //! here and a run through the pipeline give the same bytes.
 
+pub mod export;
 pub mod in_process;
 pub mod results;
 pub mod run;

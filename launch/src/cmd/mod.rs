@@ -5,6 +5,7 @@ pub mod bench;
 pub mod config;
 pub mod ctl;
 pub mod experiment;
+pub mod export;
 pub mod gng;
 pub mod map;
 pub mod observe;
