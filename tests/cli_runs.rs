@@ -28,9 +28,10 @@ fn soda_cli() -> Cli {
 // ---------------------------------------------------------------------------------------------
 // soda runs
 
-/// Every live run as `soda runs --json` gives it.
-fn runs_json() -> Vec<Value> {
-    let out = soda_cli().args(["runs", "--json"]).output().unwrap();
+/// Run `run` as `soda runs RUN --json` gives it (asking for it alone: a test never attaches
+/// to another test's runs, which would hold their domains open while they check them).
+fn runs_json(run: RunId) -> Vec<Value> {
+    let out = soda_cli().args(["runs", "--json", &run.to_string()]).output().unwrap();
     assert!(out.status.success(), "soda runs --json: {}", String::from_utf8_lossy(&out.stderr));
     serde_json::from_slice::<Vec<Value>>(&out.stdout).unwrap()
 }
@@ -40,7 +41,7 @@ fn wait_listed(run: RunId, limit: Duration, ok: impl Fn(&Value) -> bool) -> Valu
     let t0 = Instant::now();
     let mut last = None;
     while t0.elapsed() < limit {
-        if let Some(r) = runs_json().into_iter().find(|r| r["run"] == run.to_string()) {
+        if let Some(r) = runs_json(run).into_iter().find(|r| r["run"] == run.to_string()) {
             if ok(&r) {
                 return r;
             }
@@ -53,7 +54,7 @@ fn wait_listed(run: RunId, limit: Duration, ok: impl Fn(&Value) -> bool) -> Valu
 
 /// The line of `soda runs` that shows run `run`.
 fn runs_line(run: RunId) -> String {
-    let out = soda_cli().arg("runs").output().unwrap();
+    let out = soda_cli().arg("runs").arg(run.to_string()).output().unwrap();
     assert!(out.status.success());
     let text = String::from_utf8(out.stdout).unwrap();
     let header = text.lines().next().unwrap_or_default().to_owned();
@@ -105,6 +106,12 @@ fn runs_says_so_when_nothing_runs() {
         .assert()
         .success()
         .stdout(predicate::str::diff("[]\n"));
+    soda_cli()
+        .args(["runs", "00ab"])
+        .env("SODA_RUNTIME_DIR", reg.path())
+        .assert()
+        .success()
+        .stdout("no live run `00ab`\n");
 }
 
 #[test]
@@ -481,6 +488,18 @@ fn exported_scans_are_the_ones_soda_babble_trains_its_network_on() {
     }
     let babbled = soda_perception::load_model(&gng).unwrap();
     assert_eq!(soda_perception::to_bytes(&g), soda_perception::to_bytes(&babbled), "the same scans in the same order");
+    // And through the commands alone: `soda gng fit` on the CSV gives babbling's model file.
+    let csv = dir.path().join("s.csv");
+    export(&["scans", "--steps", "400", "--seed", "5"], &csv);
+    let fitted = dir.path().join("fit.gng");
+    soda_cli()
+        .args(["gng", "fit", "--header", "--preset", "soda-laser", "--input"])
+        .arg(&csv)
+        .arg("--out")
+        .arg(&fitted)
+        .assert()
+        .success();
+    assert_eq!(std::fs::read(&fitted).unwrap(), std::fs::read(&gng).unwrap());
 }
 
 #[test]

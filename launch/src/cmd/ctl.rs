@@ -20,6 +20,8 @@ pub struct CtlArgs {
 
 #[derive(Debug, clap::Args)]
 pub struct RunsArgs {
+    /// Only the runs whose id starts with this (the others are not looked at).
+    pub run: Option<String>,
     /// One JSON object per run (one array), for scripts.
     #[arg(long)]
     pub json: bool,
@@ -104,13 +106,18 @@ fn row(e: registry::RunEntry, now_ms: u64) -> Result<RunRow> {
 
 pub fn runs(a: RunsArgs) -> Result<()> {
     let now_ms = progress::now_ms();
-    let rows: Vec<RunRow> = registry::alive().into_iter().map(|e| row(e, now_ms)).collect::<Result<_>>()?;
+    let wanted = |e: &registry::RunEntry| a.run.as_deref().is_none_or(|r| e.run_id.starts_with(r.trim()));
+    let rows: Vec<RunRow> =
+        registry::alive().into_iter().filter(wanted).map(|e| row(e, now_ms)).collect::<Result<_>>()?;
     if a.json {
         println!("{}", serde_json::to_string_pretty(&rows)?);
         return Ok(());
     }
     if rows.is_empty() {
-        println!("no runs alive");
+        match &a.run {
+            Some(r) => println!("no live run `{r}`"),
+            None => println!("no runs alive"),
+        }
         return Ok(());
     }
     let what_w = rows.iter().map(|r| r.what.len()).max().unwrap_or(0).max(4);
