@@ -7,7 +7,7 @@
 //! - [`registry`], [`cleanup`]: the live runs on this machine, and what dead ones left behind;
 //!   [`progress`]: how far each has got.
 //! - [`control`], [`observer`]: requests to a live run's clocks; watching one of its robots.
-//! - [`trace`]: per-stage timings of a traced run; [`bench`]: throughput against the floor.
+//! - [`trace`]: per-stage timings of a traced run; [`mod@bench`]: throughput against the floor.
 //!
 //! What runs in the processes is `soda-runner`'s business: the same libraries in the same
 //! order, so a pipeline run and an in-process run give the same bytes (`ARCHITECTURE.md`).

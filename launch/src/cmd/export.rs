@@ -24,7 +24,7 @@ pub enum What {
     /// reads the CSV as it is.
     Scans(ScansArgs),
     /// The primitive walk's scans through a frozen network, one row per tick: winner,
-    /// top1..topK (K = min(units, 8), nearest first), f0..f<units-1> (each unit's activation),
+    /// top1..topK (K = min(units, 8), nearest first), `f0..f<units-1>` (each unit's activation),
     /// then x, y, theta with --with-pose. A missing unit is -1.
     Features(FeaturesArgs),
 }
