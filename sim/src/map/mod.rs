@@ -69,6 +69,50 @@ impl Region {
     }
 }
 
+/// The error for a map name that is neither built in nor a file (a `Syntax` error: the name is
+/// what is wrong, and it has no line).
+fn unknown_name(name: &str, is_dir: bool) -> MapError {
+    let what =
+        if is_dir { "a folder, neither a built-in map nor a map file" } else { "neither a built-in map nor a file" };
+    let hint = closest_builtin(name).map_or("; fix:".to_owned(), |b| format!("; did you mean `{b}`? fix:"));
+    MapError::Syntax {
+        at: At::new(Path::new(name), None),
+        message: format!(
+            "{what}{hint} use a built-in map ({}) or the path of a map file (*.toml, or a map_server *.yaml or *.yml)",
+            BUILTIN_NAMES.join(", ")
+        ),
+    }
+}
+
+/// The built-in name closest to `name`, if it is close: the same but for case, or at most 2 edits
+/// (insertions, deletions, substitutions) away.
+fn closest_builtin(name: &str) -> Option<&'static str> {
+    let lower = name.to_lowercase();
+    BUILTIN_NAMES
+        .iter()
+        .map(|b| (edit_distance(&lower, b), *b))
+        .filter(|(d, _)| *d <= 2)
+        .min_by_key(|(d, _)| *d)
+        .map(|(_, b)| b)
+}
+
+/// Levenshtein distance, by characters.
+fn edit_distance(a: &str, b: &str) -> usize {
+    let b: Vec<char> = b.chars().collect();
+    let mut row: Vec<usize> = (0..=b.len()).collect();
+    for (i, ca) in a.chars().enumerate() {
+        let mut prev = row[0];
+        row[0] = i + 1;
+        for (j, cb) in b.iter().enumerate() {
+            let cost = usize::from(ca != *cb);
+            let next = (row[j] + 1).min(row[j + 1] + 1).min(prev + cost);
+            prev = row[j + 1];
+            row[j + 1] = next;
+        }
+    }
+    row[b.len()]
+}
+
 /// Parses a `--start` override, `x,y,theta_deg` (metres, metres, degrees).
 pub fn parse_pose(s: &str) -> Result<Pose2, String> {
     let v = parse_numbers(s, 3).map_err(|e| format!("`{s}`: {e}; expected x,y,theta_deg, e.g. 1.0,5.0,0"))?;
@@ -202,12 +246,18 @@ impl Map {
         BUILTIN_NAMES.iter().position(|n| *n == name).map(|i| maps[i].clone())
     }
 
-    /// A built-in map by name, else a map file by path.
+    /// A built-in map by name, else a map file by path. A name with no extension that is no
+    /// file is taken for a mistyped built-in name: the error lists the built-in maps and names
+    /// the closest one.
     pub fn open(name_or_path: &str) -> Result<Map, MapError> {
-        match Map::builtin(name_or_path) {
-            Some(m) => Ok(m),
-            None => Map::load(Path::new(name_or_path)),
+        if let Some(m) = Map::builtin(name_or_path) {
+            return Ok(m);
         }
+        let path = Path::new(name_or_path);
+        if path.extension().is_none() && !path.is_file() {
+            return Err(unknown_name(name_or_path, path.is_dir()));
+        }
+        Map::load(path)
     }
 
     /// Parses native TOML text; `path` names it in errors, `dir` resolves a relative `grid`.

@@ -91,6 +91,24 @@ fn open_takes_builtins_then_paths() {
 }
 
 #[test]
+fn an_unknown_name_lists_the_builtins_and_the_closest() {
+    let err = Map::open("tmaz").unwrap_err().to_string();
+    assert!(err.starts_with("map tmaz: "), "{err}");
+    assert!(err.contains("neither a built-in map nor a file") && err.contains("did you mean `tmaze`?"), "{err}");
+    assert!(err.contains("tmaze, aces"), "{err}");
+    let err = Map::open("ACES").unwrap_err().to_string();
+    assert!(err.contains("did you mean `aces`?"), "{err}");
+    let err = Map::open("office").unwrap_err().to_string();
+    assert!(err.contains("nor a file; fix: use a built-in map") && !err.contains("did you mean"), "{err}");
+    let dir = tempfile::tempdir().unwrap();
+    let err = Map::open(dir.path().to_str().unwrap()).unwrap_err().to_string();
+    assert!(err.contains("a folder"), "{err}");
+    assert_eq!(edit_distance("tmaz", "tmaze"), 1);
+    assert_eq!(edit_distance("", "aces"), 4);
+    assert_eq!(edit_distance("acse", "aces"), 2);
+}
+
+#[test]
 fn is_free_means_disc_clear_and_inside() {
     let m = toml_map(SQUARE).unwrap();
     assert!(m.is_free(2.0, 2.0, 1.99));
