@@ -1,11 +1,17 @@
 //! `soda map check FILE` and `soda map render FILE --out PICTURE`.
 
+use super::args::positive_f64;
+use super::output::{one_line, picture_format, write_whole};
+use super::place::Place;
 use crate::draw::{draw_map, picture_size};
-use anyhow::{Context, Result, bail};
+use anyhow::{Result, bail};
 use plotters::prelude::*;
 use soda_sim::{Map, Pose2, Region};
 use std::fmt::Write as _;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
+
+/// The widths `soda map render --width` accepts, pixels; pictures are at most this tall too.
+pub const WIDTHS: std::ops::RangeInclusive<u32> = 100..=8000;
 
 #[derive(Debug, clap::Args)]
 pub struct Args {
@@ -13,67 +19,48 @@ pub struct Args {
     pub what: What,
 }
 
-/// Overrides for maps without a start or goal (e.g. a bare map_server grid).
-#[derive(Debug, Clone, clap::Args)]
-pub struct Overrides {
-    /// Start pose `x,y,theta_deg` (metres, metres, degrees from east), replacing the map's.
-    #[arg(long, value_parser = soda_sim::parse_pose, allow_hyphen_values = true)]
-    pub start: Option<Pose2>,
-    /// An extra goal region, a disc `x,y,r` (metres).
-    #[arg(long, value_parser = soda_sim::parse_goal, allow_hyphen_values = true)]
-    pub goal: Vec<Region>,
-}
-
-impl Overrides {
-    /// Opens a map (a built-in name or a file) and applies the overrides.
-    pub fn open(&self, map: &str) -> Result<Map> {
-        let mut m = Map::open(map)?;
-        if let Some(s) = self.start {
-            m.set_start(s)?;
-        }
-        for g in &self.goal {
-            m.add_goal(*g)?;
-        }
-        Ok(m)
-    }
-}
-
 #[derive(Debug, clap::Subcommand)]
 pub enum What {
     /// Validate a map (a .toml or map_server .yaml file, or a built-in name) and summarise it.
     Check {
-        /// The map: tmaze, aces, or a path.
+        /// The map: a built-in name (tmaze, aces) or the path of a .toml or map_server .yaml file.
         map: String,
-        /// Radius of the robot the start and places must fit, m.
-        #[arg(long, default_value_t = 0.2)]
+        /// Radius of the robot the start and places must fit, m (greater than 0).
+        #[arg(long, default_value_t = 0.2, value_parser = positive_f64, allow_negative_numbers = true)]
         radius: f64,
         #[command(flatten)]
-        overrides: Overrides,
+        place: Place,
     },
     /// Draw a map to an .svg or .png picture: walls, start (arrow), goals, named places.
     Render {
+        /// The map: a built-in name (tmaze, aces) or the path of a .toml or map_server .yaml file.
         map: String,
-        /// The picture to write; .svg or .png.
+        /// The picture to write; its name must end in .svg or .png (written whole or not at all).
         #[arg(long)]
         out: PathBuf,
-        /// Width in pixels.
-        #[arg(long, default_value_t = 1000)]
+        /// Width in pixels, 100 to 8000 (the height follows the map's aspect ratio).
+        #[arg(long, default_value_t = 1000, value_parser = clap::value_parser!(u32).range(100..=8000), allow_negative_numbers = true)]
         width: u32,
         #[command(flatten)]
-        overrides: Overrides,
+        place: Place,
     },
 }
 
 pub fn run(args: Args) -> Result<()> {
-    match args.what {
-        What::Check { map, radius, overrides } => {
-            let m = overrides.open(&map)?;
+    run_what(args.what).map_err(one_line)
+}
+
+fn run_what(what: What) -> Result<()> {
+    match what {
+        What::Check { map, radius, place } => {
+            let m = place.open(&map)?;
             check_fits(&m, radius)?;
             println!("{}", summary(&m, radius));
             Ok(())
         }
-        What::Render { map, out, width, overrides } => {
-            let m = overrides.open(&map)?;
+        What::Render { map, out, width, place } => {
+            picture_format(&out, &["svg", "png"], "--out")?;
+            let m = place.open(&map)?;
             render(&m, &out, width)?;
             println!("wrote {}", out.display());
             Ok(())
@@ -81,11 +68,18 @@ pub fn run(args: Args) -> Result<()> {
     }
 }
 
+/// The commands that run on a map and take `--start X,Y,THETA_DEG` (and `--goal`).
+const START_TAKEN_BY: &str = "`soda babble`, `soda train` or `soda experiment`";
+/// The commands that need a goal and take `--goal`.
+const GOAL_TAKEN_BY: &str = "`soda train` or `soda experiment`";
+
 /// The start and every place must fit a robot of `radius`.
 fn check_fits(m: &Map, radius: f64) -> Result<()> {
     let src = m.source.display();
     if !m.has_start() {
-        eprintln!("note: {src} has no start pose (a bare occupancy grid); pass --start x,y,theta_deg to run on it");
+        eprintln!(
+            "note: {src} has no start pose (a bare occupancy grid); to run on it, pass --start X,Y,THETA_DEG to {START_TAKEN_BY}"
+        );
     } else if !m.is_free(m.start.x, m.start.y, radius) {
         bail!(
             "map {src}: `start` ({:.3}, {:.3}) is closer than the robot radius {radius} m to a wall; fix: move it at least {radius} m from every wall",
@@ -103,7 +97,9 @@ fn check_fits(m: &Map, radius: f64) -> Result<()> {
         }
     }
     if m.goals.is_empty() {
-        eprintln!("note: {src} has no goal region; navigation runs need one (--goal x,y,r)");
+        eprintln!(
+            "note: {src} has no goal region; navigation runs need one: pass --goal X0,Y0,X1,Y1 (a rectangle) or --goal X,Y,R (a disc) to {GOAL_TAKEN_BY}"
+        );
     }
     Ok(())
 }
@@ -157,30 +153,41 @@ pub fn summary(m: &Map, radius: f64) -> String {
     s
 }
 
-/// Draws `m` to `out`, SVG or PNG by extension.
-pub fn render(m: &Map, out: &std::path::Path, width: u32) -> Result<()> {
+/// Draws `m` to `out`, SVG or PNG by extension, `width` pixels wide (see [`WIDTHS`]).
+pub fn render(m: &Map, out: &Path, width: u32) -> Result<()> {
+    let ext = picture_format(out, &["svg", "png"], "--out")?;
+    if !WIDTHS.contains(&width) {
+        bail!("--width {width}: use {} to {} pixels", WIDTHS.start(), WIDTHS.end());
+    }
     let size = picture_size(m, width);
-    let ext = out.extension().and_then(|e| e.to_str()).unwrap_or("").to_ascii_lowercase();
-    if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir).with_context(|| format!("cannot create folder {}", dir.display()))?;
+    if !WIDTHS.contains(&size.1) {
+        let (x0, y0, x1, y1) = m.bounds();
+        bail!(
+            "map {}: a picture {width} px wide would be {} px tall (the map is {:.1} m × {:.1} m); fix: pick a --width that makes it {} to {} px tall",
+            m.source.display(),
+            size.1,
+            x1 - x0,
+            y1 - y0,
+            WIDTHS.start(),
+            WIDTHS.end()
+        );
     }
     let fail = |e: String| {
-        anyhow::anyhow!("cannot draw {}: {e} (PNG text needs fonts: install fonts-dejavu-core)", out.display())
+        let fonts = if ext == "png" { " (PNG text needs fonts: install fonts-dejavu-core)" } else { "" };
+        anyhow::anyhow!("cannot draw {}: {e}{fonts}", out.display())
     };
-    match ext.as_str() {
-        "svg" => {
-            let root = SVGBackend::new(out, size).into_drawing_area();
+    write_whole(out, |tmp| {
+        if ext == "svg" {
+            let root = SVGBackend::new(tmp, size).into_drawing_area();
+            draw_map(&root, m).map_err(|e| fail(e.to_string()))?;
+            root.present().map_err(|e| fail(e.to_string()))?;
+        } else {
+            let root = BitMapBackend::new(tmp, size).into_drawing_area();
             draw_map(&root, m).map_err(|e| fail(e.to_string()))?;
             root.present().map_err(|e| fail(e.to_string()))?;
         }
-        "png" => {
-            let root = BitMapBackend::new(out, size).into_drawing_area();
-            draw_map(&root, m).map_err(|e| fail(e.to_string()))?;
-            root.present().map_err(|e| fail(e.to_string()))?;
-        }
-        _ => bail!("{}: unknown picture format; fix: end the file name in .svg or .png", out.display()),
-    }
-    Ok(())
+        Ok(())
+    })
 }
 
 #[cfg(test)]
@@ -216,8 +223,10 @@ mod tests {
 
     #[test]
     fn overrides_apply_and_render_writes_both_formats() {
-        let o =
-            Overrides { start: Some(Pose2::new(5.0, 2.0, 0.0)), goal: vec![Region::Circle { x: 9.0, y: 5.0, r: 0.5 }] };
+        let o = Place {
+            start: Some(super::super::place::Start { x: 5.0, y: 2.0, theta_deg: 0.0 }),
+            goal: vec![Region::Circle { x: 9.0, y: 5.0, r: 0.5 }],
+        };
         let m = o.open("tmaze").unwrap();
         assert_eq!(m.start.x, 5.0);
         assert_eq!(m.goals.len(), 2);
@@ -228,5 +237,7 @@ mod tests {
             assert!(std::fs::metadata(&p).unwrap().len() > 1000);
         }
         assert!(render(&m, &dir.path().join("t.gif"), 400).unwrap_err().to_string().contains(".svg or .png"));
+        // Only the two pictures: no temporary file is left beside them.
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 2);
     }
 }

@@ -1,12 +1,14 @@
 //! One module per `soda` subcommand: its clap arguments and its `run`.
 
-pub mod bench;
 pub mod args;
+pub mod bench;
 pub mod config;
 pub mod ctl;
 pub mod experiment;
 pub mod gng;
 pub mod map;
 pub mod observe;
+pub mod output;
 pub mod pipeline;
+pub mod place;
 pub mod trace_report;
