@@ -1,5 +1,7 @@
 //! `soda gng fit | eval | show`: train a GNG on any CSV of vectors, measure it, look at it.
 
+use super::args::{DEFAULT_SEED, at_least_one};
+use super::output::{one_line, picture_format, write_whole};
 use anyhow::{Context, Result, bail};
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::Serialize;
@@ -25,29 +27,34 @@ pub enum What {
     Show(ShowArgs),
 }
 
+/// The GNG presets `--gng-preset` names (`soda gng fit`, `soda babble`).
+pub const GNG_PRESETS: [&str; 2] = ["fritzke", "soda-laser"];
+
 #[derive(Debug, clap::Args)]
 pub struct FitArgs {
     /// CSV file of numbers, one vector per row.
     #[arg(long)]
     pub input: PathBuf,
-    /// Where to write the model.
+    /// Where to write the model (written whole or not at all).
     #[arg(long)]
     pub out: PathBuf,
-    /// Starting parameters: fritzke (Fritzke 1995) or soda-laser (Provost's laser values).
-    #[arg(long, default_value = "fritzke", value_parser = ["fritzke", "soda-laser"], conflicts_with = "config")]
-    pub preset: String,
-    /// A GNG config file (TOML, as printed by `soda config defaults gng`) instead of a preset.
-    #[arg(long)]
-    pub config: Option<PathBuf>,
-    /// Override one parameter, `name=value`; repeatable. Nested: `decay.subtract.beta=0.0005`;
-    /// `error_threshold=none` clears the threshold.
-    #[arg(long = "param", value_name = "NAME=VALUE")]
-    pub params: Vec<String>,
-    /// Seed of the shuffle (stream `Gng` of trial 0).
-    #[arg(long, default_value_t = 0)]
+    /// Starting parameters. The default here is fritzke (Fritzke's 1995 values), because a CSV
+    /// may hold data of any kind and scale; soda-laser (Provost's values, tuned to 180-beam laser
+    /// scans in metres) is the default of `soda babble`, which always learns scans.
+    #[arg(long = "gng-preset", alias = "preset", default_value = "fritzke", value_parser = clap::builder::PossibleValuesParser::new(GNG_PRESETS), conflicts_with = "gng_config")]
+    pub gng_preset: String,
+    /// A GNG config file (TOML, as `soda config defaults gng` prints) instead of a preset.
+    #[arg(long = "gng-config", alias = "config")]
+    pub gng_config: Option<PathBuf>,
+    /// Change one GNG parameter after the preset or config, NAME=VALUE; repeatable. Nested:
+    /// `decay.subtract.beta=0.0005`; `error_threshold=none` clears the threshold.
+    #[arg(long = "set", alias = "param", value_name = "NAME=VALUE")]
+    pub set: Vec<String>,
+    /// Seed of the shuffle (stream `Gng` of trial 0); only --shuffle uses it.
+    #[arg(long, default_value_t = DEFAULT_SEED, allow_negative_numbers = true)]
     pub seed: u64,
-    /// Passes over the data.
-    #[arg(long, default_value_t = 1)]
+    /// Passes over the data, 1 or more.
+    #[arg(long, default_value_t = 1, value_parser = at_least_one, allow_negative_numbers = true)]
     pub epochs: usize,
     /// Shuffle the rows before every pass (else file order).
     #[arg(long)]
@@ -59,8 +66,10 @@ pub struct FitArgs {
 
 #[derive(Debug, clap::Args)]
 pub struct EvalArgs {
+    /// The model file (`soda gng fit --out`, `soda babble --out`).
     #[arg(long)]
     pub model: PathBuf,
+    /// CSV file of numbers, one vector per row, as wide as the model's inputs.
     #[arg(long)]
     pub input: PathBuf,
     /// The first line of the CSV names the columns.
@@ -73,8 +82,9 @@ pub struct EvalArgs {
 
 #[derive(Debug, clap::Args)]
 pub struct ShowArgs {
+    /// The model file (`soda gng fit --out`, `soda babble --out`).
     pub model: PathBuf,
-    /// Draw units and edges of a 2-D network to this SVG file.
+    /// Draw units and edges of a 2-D network to this SVG file (its name must end in .svg).
     #[arg(long)]
     pub svg: Option<PathBuf>,
     /// Data points to draw under the network (with `--svg`).
@@ -91,23 +101,60 @@ pub fn run(args: Args) -> Result<()> {
         What::Eval(a) => eval(a),
         What::Show(a) => show(a),
     }
+    .map_err(one_line)
 }
 
 /// Draw the progress bar only for fits long enough to watch.
 const PROGRESS_FROM: u64 = 200_000;
 
-fn fit(a: FitArgs) -> Result<()> {
-    let mut params = match &a.config {
+/// The GNG parameters of a command: a config file or a preset, then each `NAME=VALUE` of `sets`.
+/// The one place where the GNG flags become parameters: when soda-shared completes a partial
+/// config from a preset, its loader replaces the `match`.
+pub fn gng_params(preset: &str, config: Option<&Path>, sets: &[String]) -> Result<GngParams> {
+    let mut params = match config {
         Some(path) => config::load::<GngParams>(path)?,
-        None => GngParams::preset(&a.preset).expect("clap restricts the preset names"),
+        None => GngParams::preset(preset)
+            .with_context(|| format!("--gng-preset {preset}: no such preset; fix: use {}", GNG_PRESETS.join(" or ")))?,
     };
-    for spec in &a.params {
+    for spec in sets {
         params = apply_param(&params, spec)?;
     }
+    Ok(params)
+}
+
+/// Refuses an output path that cannot take the model before any work is done.
+fn check_out(out: &Path, input: &Path) -> Result<()> {
+    if out.is_dir() || out.file_name().is_none() {
+        bail!("--out {}: a folder; fix: name the model file to write", out.display());
+    }
+    if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty())
+        && dir.exists()
+        && !dir.is_dir()
+    {
+        bail!("--out {}: {} is a file, not a folder", out.display(), dir.display());
+    }
+    if let (Ok(a), Ok(b)) = (out.canonicalize(), input.canonicalize())
+        && a == b
+    {
+        bail!("--out {} is the --input file; fix: write the model to another file", out.display());
+    }
+    Ok(())
+}
+
+fn fit(a: FitArgs) -> Result<()> {
+    let params = gng_params(&a.gng_preset, a.gng_config.as_deref(), &a.set)?;
+    check_out(&a.out, &a.input)?;
     let data = read_csv(&a.input, a.header)?;
     let mut g = Gng::try_new(params, data.dim)
         .map_err(|i| anyhow::anyhow!("parameter `{}` {}; fix: {}", i.field, i.problem, i.fix))?;
-    let total = data.rows() as u64 * a.epochs as u64;
+    let Some(total) = (data.rows() as u64).checked_mul(a.epochs as u64) else {
+        bail!(
+            "--epochs {}: {} rows × {} epochs is more signals than the network counts (2^64); fix: use fewer epochs",
+            a.epochs,
+            data.rows(),
+            a.epochs
+        );
+    };
     let bar = if total >= PROGRESS_FROM { ProgressBar::new(total) } else { ProgressBar::hidden() };
     bar.set_style(ProgressStyle::with_template("{bar:40} {pos}/{len} signals, {per_sec}, eta {eta}")?);
     let mut rng = a.shuffle.then(|| seed::stream(a.seed, 0, Purpose::Gng));
@@ -123,7 +170,10 @@ fn fit(a: FitArgs) -> Result<()> {
         bar.set_position(g.signals());
     }
     bar.finish_and_clear();
-    save_model(&a.out, &g)?;
+    if let Some(dir) = a.out.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).with_context(|| format!("--out {}: cannot create its folder", a.out.display()))?;
+    }
+    save_model(&a.out, &g).with_context(|| format!("--out {}", a.out.display()))?;
     println!(
         "{}: {} units, {} edges, {} components, sigma {:.6} after {} signals ({} rows x {} epochs{})",
         a.out.display(),
@@ -139,16 +189,16 @@ fn fit(a: FitArgs) -> Result<()> {
     Ok(())
 }
 
-/// Returns `params` with one `name=value` override applied (see [`FitArgs::params`]).
+/// Returns `params` with one `name=value` override applied (see [`FitArgs::set`]).
 pub fn apply_param(params: &GngParams, spec: &str) -> Result<GngParams> {
     let (name, value) =
-        spec.split_once('=').with_context(|| format!("--param `{spec}`: expected NAME=VALUE, e.g. lambda=50"))?;
+        spec.split_once('=').with_context(|| format!("--set `{spec}`: expected NAME=VALUE, e.g. lambda=50"))?;
     let (name, value) = (name.trim(), value.trim());
     let path: Vec<&str> = name.split('.').collect();
     let valid = param_names();
     if !valid.iter().any(|v| v == path[0]) || path.iter().any(|p| p.is_empty()) {
         bail!(
-            "--param `{spec}`: no GNG parameter `{name}`; valid names: {} (decay takes decay.multiply.d=… or decay.subtract.beta=…)",
+            "--set `{spec}`: no GNG parameter `{name}`; valid names: {} (decay takes decay.multiply.d=… or decay.subtract.beta=…)",
             valid.join(", ")
         );
     }
@@ -164,8 +214,8 @@ pub fn apply_param(params: &GngParams, spec: &str) -> Result<GngParams> {
         }
         table.insert(path[0].to_owned(), v);
     }
-    let p: GngParams = toml::Value::Table(table).try_into().with_context(|| format!("--param `{spec}`"))?;
-    p.validate().map_err(|i| anyhow::anyhow!("--param `{spec}`: `{}` {}; fix: {}", i.field, i.problem, i.fix))?;
+    let p: GngParams = toml::Value::Table(table).try_into().with_context(|| format!("--set `{spec}`"))?;
+    p.validate().map_err(|i| anyhow::anyhow!("--set `{spec}`: `{}` {}; fix: {}", i.field, i.problem, i.fix))?;
     Ok(p)
 }
 
@@ -245,7 +295,18 @@ fn eval(a: EvalArgs) -> Result<()> {
 }
 
 fn show(a: ShowArgs) -> Result<()> {
+    if let Some(svg) = &a.svg {
+        picture_format(svg, &["svg"], "--svg")?;
+    }
     let g = load_model(&a.model)?;
+    // Everything --svg needs is checked before anything is printed.
+    let data = match (&a.svg, &a.input) {
+        (Some(_), _) if g.dim() != 2 => {
+            bail!("--svg draws 2-D networks; {} has inputs of dimension {}", a.model.display(), g.dim())
+        }
+        (Some(_), Some(input)) => Some(load_data_for(&g, &a.model, input, a.header)?),
+        _ => None,
+    };
     let s = stats(&a.model, &g);
     let c = g.counters();
     println!("# {}", s.model.display());
@@ -269,13 +330,6 @@ fn show(a: ShowArgs) -> Result<()> {
     }
     print!("{}", toml::to_string_pretty(g.params())?);
     if let Some(svg) = &a.svg {
-        if g.dim() != 2 {
-            bail!("--svg draws 2-D networks; {} has inputs of dimension {}", a.model.display(), g.dim());
-        }
-        let data = match &a.input {
-            Some(input) => Some(load_data_for(&g, &a.model, input, a.header)?),
-            None => None,
-        };
         draw_svg(svg, &g, data.as_ref(), &a.model)?;
         println!("# drew {}", svg.display());
     }
@@ -290,7 +344,17 @@ fn draw_svg(path: &Path, g: &Gng, data: Option<&Dataset>, model: &Path) -> Resul
         edges: g.edges().map(|(i, j, _)| (i, j)).collect(),
         data: data.map(|d| d.data.chunks_exact(2).map(|r| (r[0] as f64, r[1] as f64)).collect()).unwrap_or_default(),
     };
-    Ok(network_svg(path, &net)?)
+    write_whole(path, |tmp| {
+        network_svg(tmp, &net).map_err(|e| match e {
+            // The error names the temporary file; the user named `path`.
+            soda_report::plot::NetworkPlotError::Empty { .. } => {
+                anyhow::anyhow!("--svg {}: {} has no units and no data points to draw", path.display(), model.display())
+            }
+            soda_report::plot::NetworkPlotError::Draw { message, .. } => {
+                anyhow::anyhow!("--svg {}: cannot draw: {message}", path.display())
+            }
+        })
+    })
 }
 
 #[cfg(test)]
@@ -341,9 +405,9 @@ mod tests {
         FitArgs {
             input: input.to_owned(),
             out: dir.join("m.gng"),
-            preset: "fritzke".into(),
-            config: None,
-            params,
+            gng_preset: "fritzke".into(),
+            gng_config: None,
+            set: params,
             seed: 1,
             epochs: 3,
             shuffle: true,
