@@ -1,5 +1,9 @@
 //! `soda babble` and `soda train`: one command starts a whole run through the pipeline.
 
+use super::args::{DEFAULT_SEED, at_least_one, at_least_one_u64, default_pipelines, positive_f64};
+use super::gng::{GNG_PRESETS, gng_params};
+use super::output::one_line;
+use super::place::{Place, Placed};
 use crate::run::{RunOutcome, run_pipeline};
 use crate::spec::{AgentSpec, ClockStart, PerceptionSpec, RunSpec, SlotSpec};
 use anyhow::{Context, Result, bail};
@@ -10,17 +14,21 @@ use std::path::{Path, PathBuf};
 /// Options every run command shares.
 #[derive(Debug, clap::Args)]
 pub struct Common {
-    /// A built-in map (`tmaze`, `aces`) or a map file.
+    /// The map: a built-in name (tmaze, aces) or the path of a .toml or map_server .yaml file.
     #[arg(long, default_value = "tmaze")]
     pub map: String,
-    /// The run seed.
-    #[arg(long, default_value_t = 1)]
+    #[command(flatten)]
+    pub place: Place,
+    /// The run seed: with the trial ids it fixes every random number of the run.
+    #[arg(long, default_value_t = DEFAULT_SEED, allow_negative_numbers = true)]
     pub seed: u64,
-    /// Pipelines side by side (default: the number of cores).
-    #[arg(long)]
-    pub pipelines: Option<usize>,
-    /// Most slots (robots) per pipeline (default: all trials fit).
-    #[arg(long)]
+    /// Pipelines side by side, 1 or more (default: one per core). A speed knob only: the results
+    /// do not depend on it.
+    #[arg(long, default_value_t = default_pipelines(), value_parser = at_least_one, allow_negative_numbers = true)]
+    pub pipelines: usize,
+    /// Most slots (robots) per pipeline, 1 or more (default: as many as it takes for every trial
+    /// to fit in --pipelines).
+    #[arg(long, value_parser = at_least_one, allow_negative_numbers = true)]
     pub slots: Option<usize>,
     /// Simulator config (TOML; `soda config defaults sim`).
     #[arg(long)]
@@ -31,40 +39,59 @@ pub struct Common {
     /// Write Chrome trace JSON per process into this folder (`soda trace-report DIR`).
     #[arg(long)]
     pub trace: Option<PathBuf>,
-    /// Start paced at this real-time factor (1 = 10 ticks/s) instead of headless.
-    #[arg(long)]
+    /// Start paced at this real-time factor, greater than 0 (1 = 10 ticks/s), instead of headless.
+    #[arg(long, value_parser = positive_f32, allow_negative_numbers = true, conflicts_with = "paused")]
     pub rtf: Option<f32>,
     /// Start paused: nothing runs until `soda ctl RUN resume` or `step N`.
     #[arg(long)]
     pub paused: bool,
-    /// Stop after this many ticks even if the agents are not done.
-    #[arg(long)]
+    /// Stop after this many ticks (1 or more) even if the agents are not done.
+    #[arg(long, value_parser = at_least_one_u64, allow_negative_numbers = true)]
     pub max_ticks: Option<u64>,
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
 }
 
+/// A finite `f32` > 0 (clap value parser): `--rtf 2`.
+fn positive_f32(s: &str) -> Result<f32, String> {
+    let v = positive_f64(s)? as f32;
+    if !v.is_finite() || v <= 0.0 {
+        return Err(format!("`{s}` is outside the range of a 32-bit float (about 1e-38 to 3e38)"));
+    }
+    Ok(v)
+}
+
+/// A whole number from 1 to `u32::MAX` (clap value parser): `--episodes 300`.
+fn at_least_one_u32(s: &str) -> Result<u32, String> {
+    let v = at_least_one(s)?;
+    u32::try_from(v).map_err(|_| format!("`{s}` is too large: use 1 to {}", u32::MAX))
+}
+
 #[derive(Debug, clap::Args)]
 pub struct BabbleArgs {
     #[command(flatten)]
     pub common: Common,
-    /// Primitive steps of the random walk.
-    #[arg(long)]
+    /// Primitive steps of the random walk, 1 or more.
+    #[arg(long, value_parser = at_least_one_u64, allow_negative_numbers = true)]
     pub steps: u64,
-    /// Where to save the network (with `--gngs G` > 1: `GNG-0` .. `GNG-<G-1>`).
+    /// Where to save the network. With --gngs 1 the file is OUT itself; with --gngs G > 1 the
+    /// files are OUT-0, OUT-1, … OUT-<G-1> (the number goes after the whole name: g.gng-0). The
+    /// run folder (spec.json, episodes.csv, logs/) is OUT.run.
     #[arg(long)]
     pub out: PathBuf,
-    /// How many networks to babble, one robot (trial) each.
-    #[arg(long, default_value_t = 1)]
+    /// How many networks to babble (1 or more), one robot (trial) each, on its own random streams.
+    #[arg(long, default_value_t = 1, value_parser = at_least_one, allow_negative_numbers = true)]
     pub gngs: usize,
     /// The walk.
     #[arg(long, value_enum, default_value_t = Walk::Primitive)]
     pub walk: Walk,
-    /// GNG preset (`fritzke`, `soda-laser`) ...
-    #[arg(long, default_value = "soda-laser")]
+    /// Starting GNG parameters. The default here is soda-laser (Provost's values, tuned to
+    /// 180-beam laser scans in metres): babbling always learns laser scans. `soda gng fit`
+    /// defaults to fritzke instead, because its CSV may hold any data.
+    #[arg(long, default_value = "soda-laser", value_parser = clap::builder::PossibleValuesParser::new(GNG_PRESETS), conflicts_with = "gng_config")]
     pub gng_preset: String,
-    /// ... or a GNG config file (TOML; `soda config defaults gng`).
+    /// A GNG config file (TOML, as `soda config defaults gng` prints) instead of a preset.
     #[arg(long)]
     pub gng_config: Option<PathBuf>,
 }
@@ -85,22 +112,19 @@ pub struct TrainArgs {
     /// The navigation agent.
     #[arg(long, value_enum)]
     pub agent: NavAgent,
-    /// Trained networks; trial t uses network t mod (their number).
-    #[arg(long, value_delimiter = ',', required = true)]
+    /// Trained networks (from `soda babble`), a comma list (a.gng,b.gng) or the flag repeated:
+    /// trial t serves network t mod n, n the number of networks given.
+    #[arg(long, value_delimiter = ',', required = true, value_name = "GNG[,GNG...]")]
     pub gng: Vec<PathBuf>,
-    /// Trials (robots), each with its own random streams.
-    #[arg(long, default_value_t = 1)]
+    /// Trials (robots), 1 or more, each with its own random streams.
+    #[arg(long, default_value_t = 1, value_parser = at_least_one_u64, allow_negative_numbers = true)]
     pub trials: u64,
-    /// Episodes per trial.
-    #[arg(long)]
+    /// Episodes per trial, 1 or more.
+    #[arg(long, value_parser = at_least_one_u32, allow_negative_numbers = true)]
     pub episodes: u32,
-    /// The run folder: spec.json, episodes.csv, logs/.
+    /// The run folder: spec.json, episodes.csv, logs/ (and map.toml with --start or --goal).
     #[arg(long)]
     pub out: PathBuf,
-}
-
-fn cores() -> usize {
-    std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1)
 }
 
 fn configs(c: &Common) -> Result<(SimConfig, AgentConfig)> {
@@ -123,7 +147,8 @@ fn clock_start(c: &Common) -> ClockStart {
     }
 }
 
-/// The file network `k` of `g` is saved to.
+/// The file network `k` of `g` is saved to: `out` itself if `g` is 1, else `out` with `-k`
+/// appended to its file name.
 pub fn gng_path(out: &Path, k: usize, g: usize) -> PathBuf {
     if g == 1 {
         out.to_owned()
@@ -134,19 +159,46 @@ pub fn gng_path(out: &Path, k: usize, g: usize) -> PathBuf {
     }
 }
 
+/// A run ready to start: its spec, and the map changed by `--start`/`--goal` that goes into its
+/// run folder first ([`Placed::write`]).
+#[derive(Debug)]
+pub struct Prepared {
+    pub spec: RunSpec,
+    pub placed: Placed,
+}
+
+impl Prepared {
+    /// Checks the spec, then writes the changed map (if any) into the run folder and names it in
+    /// the spec: nothing is written for a run that cannot start.
+    pub fn finish(mut self) -> Result<RunSpec> {
+        self.spec.validate()?;
+        self.spec.map = self.placed.write(&self.spec.map, &self.spec.out)?;
+        Ok(self.spec)
+    }
+}
+
 /// The spec of `soda babble`.
-pub fn babble_spec(a: &BabbleArgs) -> Result<RunSpec> {
+pub fn babble_spec(a: &BabbleArgs) -> Result<Prepared> {
     if a.gngs == 0 {
         bail!("--gngs 0: babble at least one network");
     }
     let (sim, mut agent) = configs(&a.common)?;
     // A babbling walk is one episode of `steps` steps (the in-process `runner::babble` too).
     agent.nav.timeout = a.steps.max(1);
-    let gng = match &a.gng_config {
-        Some(p) => soda_shared::config::load(p)?,
-        None => GngParams::preset(&a.gng_preset)
-            .with_context(|| format!("unknown GNG preset `{}`: use fritzke or soda-laser", a.gng_preset))?,
-    };
+    let gng = gng_params(&a.gng_preset, a.gng_config.as_deref(), &[])?;
+    for k in 0..a.gngs {
+        let p = gng_path(&a.out, k, a.gngs);
+        if p.is_dir() || p.file_name().is_none() {
+            bail!("--out {}: {} is a folder; fix: name the network file to write", a.out.display(), p.display());
+        }
+    }
+    let placed = a.common.place.resolve(&a.common.map)?;
+    if !placed.map.has_start() {
+        eprintln!(
+            "note: map {} has no start pose; the robots start at ({:.2}, {:.2}); pass --start X,Y,THETA_DEG to choose",
+            a.common.map, placed.map.start.x, placed.map.start.y
+        );
+    }
     let walk = match a.walk {
         Walk::Primitive => AgentSpec::BabblePrimitive,
         Walk::Options => AgentSpec::BabbleOptions,
@@ -160,7 +212,7 @@ pub fn babble_spec(a: &BabbleArgs) -> Result<RunSpec> {
         .collect();
     let mut run_dir = a.out.clone().into_os_string();
     run_dir.push(".run");
-    Ok(RunSpec {
+    let spec = RunSpec {
         run_id: 0,
         seed: a.common.seed,
         map: a.common.map.clone(),
@@ -169,32 +221,52 @@ pub fn babble_spec(a: &BabbleArgs) -> Result<RunSpec> {
         gng,
         episodes: 1,
         max_ticks: a.common.max_ticks,
-        pipelines: RunSpec::layout(slots, a.common.pipelines.unwrap_or_else(cores), a.common.slots)?,
+        pipelines: RunSpec::layout(slots, a.common.pipelines, a.common.slots)?,
         out: PathBuf::from(run_dir),
         trace: a.common.trace.clone(),
         clock: clock_start(&a.common),
-    })
+    };
+    Ok(Prepared { spec, placed })
 }
 
 /// The spec of `soda train`.
-pub fn train_spec(a: &TrainArgs) -> Result<RunSpec> {
+pub fn train_spec(a: &TrainArgs) -> Result<Prepared> {
     let (sim, agent) = configs(&a.common)?;
     let kind = AgentSpec::Nav(a.agent);
+    let mut models = Vec::with_capacity(a.gng.len());
     for g in &a.gng {
-        if !g.exists() {
-            bail!("network {} does not exist: babble one with `soda babble --out {}`", g.display(), g.display());
+        if g.as_os_str().is_empty() {
+            bail!("--gng has an empty name; fix: list the networks as a.gng,b.gng without empty entries");
         }
+        if !g.exists() {
+            bail!("--gng {}: no such file; fix: babble one with `soda babble --out {}`", g.display(), g.display());
+        }
+        // A network the perception worker would refuse is refused here, before any process starts.
+        soda_perception::load_model_expecting(g, soda_shared::msg::BEAMS)
+            .with_context(|| format!("--gng {}", g.display()))?;
+        models.push(std::path::absolute(g).with_context(|| format!("--gng {}", g.display()))?);
+    }
+    let placed = a.common.place.resolve(&a.common.map)?;
+    if !placed.map.has_start() {
+        bail!(
+            "map {} has no start pose; fix: pass --start X,Y,THETA_DEG (metres, metres, degrees from east)",
+            a.common.map
+        );
+    }
+    if placed.map.goals.is_empty() {
+        bail!(
+            "map {} has no goal region, and navigation runs to a goal; fix: pass --goal X0,Y0,X1,Y1 (a rectangle) or --goal X,Y,R (a disc)",
+            a.common.map
+        );
     }
     let slots: Vec<SlotSpec> = (0..a.trials)
         .map(|t| SlotSpec {
             trial: t,
             agent: kind.clone(),
-            perception: PerceptionSpec::Serve {
-                model: std::path::absolute(&a.gng[t as usize % a.gng.len()]).unwrap_or_default(),
-            },
+            perception: PerceptionSpec::Serve { model: models[t as usize % models.len()].clone() },
         })
         .collect();
-    Ok(RunSpec {
+    let spec = RunSpec {
         run_id: 0,
         seed: a.common.seed,
         map: a.common.map.clone(),
@@ -203,11 +275,12 @@ pub fn train_spec(a: &TrainArgs) -> Result<RunSpec> {
         gng: GngParams::soda_laser(),
         episodes: a.episodes,
         max_ticks: a.common.max_ticks,
-        pipelines: RunSpec::layout(slots, a.common.pipelines.unwrap_or_else(cores), a.common.slots)?,
+        pipelines: RunSpec::layout(slots, a.common.pipelines, a.common.slots)?,
         out: a.out.clone(),
         trace: a.common.trace.clone(),
         clock: clock_start(&a.common),
-    })
+    };
+    Ok(Prepared { spec, placed })
 }
 
 /// Runs a spec with a progress bar of episodes on stderr.
@@ -247,7 +320,11 @@ fn report(o: &RunOutcome) {
 }
 
 pub fn babble(a: BabbleArgs) -> Result<()> {
-    let spec = babble_spec(&a)?;
+    run_babble(a).map_err(one_line)
+}
+
+fn run_babble(a: BabbleArgs) -> Result<()> {
+    let spec = babble_spec(&a)?.finish()?;
     let o = run_with_progress(&spec, a.common.quiet)?;
     report(&o);
     for k in 0..a.gngs {
@@ -257,7 +334,11 @@ pub fn babble(a: BabbleArgs) -> Result<()> {
 }
 
 pub fn train(a: TrainArgs) -> Result<()> {
-    let spec = train_spec(&a)?;
+    run_train(a).map_err(one_line)
+}
+
+fn run_train(a: TrainArgs) -> Result<()> {
+    let spec = train_spec(&a)?.finish()?;
     let o = run_with_progress(&spec, a.common.quiet)?;
     report(&o);
     Ok(())
