@@ -1,10 +1,16 @@
 //! `soda observe RUN`: attach to a live run ([`soda_pipeline::observer`]), watch one robot,
 //! detach at any time.
 
+use super::args::{at_least_one_u64, positive_f64};
+use super::output::{one_line, picture_format, write_whole};
 use crate::registry;
+use crate::spec::{AgentSpec, RunSpec, SPEC_FILE};
 use anyhow::{Context, Result, anyhow};
+use soda_agent::actions::A0_NAMES;
 use soda_pipeline::ipc;
-use soda_pipeline::observer::Observer;
+use soda_pipeline::observer::{Observation, Observer};
+use soda_shared::NavAgent;
+use soda_shared::msg::MAX_UNITS;
 use soda_shared::names::RunId;
 use std::io::Write;
 use std::path::PathBuf;
@@ -12,33 +18,133 @@ use std::time::{Duration, Instant};
 
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// The run id (or a unique prefix), as `soda runs` lists it.
+    /// The run id (or a unique prefix of it, 1 to 16 hex digits), as `soda runs` lists it.
+    #[arg(value_parser = run_id_prefix)]
     pub run: String,
-    #[arg(long, default_value_t = 0)]
+    /// The pipeline to watch (0-based, as `soda runs` counts them).
+    #[arg(long, default_value_t = 0, allow_negative_numbers = true)]
     pub pipeline: u32,
-    #[arg(long, default_value_t = 0)]
+    /// The robot (slot) of that pipeline to watch (0-based).
+    #[arg(long, default_value_t = 0, allow_negative_numbers = true)]
     pub slot: u32,
-    /// Print a line per observed tick (the default).
+    /// Print a line per observed tick (the default). Actions are named: a primitive action
+    /// (forward, backward, left, right), TF(i=…, j=…) for the TF option on progress action i from
+    /// prototype j (j=none: no unit wins), macro(i=…, j=…), HC(j=…).
     #[arg(long)]
     pub print: bool,
-    /// Write a JSON line per observed tick to this file.
+    /// Write a JSON line per observed tick to this file: `action` is the agent's number, and
+    /// `action_name` its name as --print shows it.
     #[arg(long)]
     pub jsonl: Option<PathBuf>,
-    /// Draw the robot's route over the map into this SVG when detaching.
+    /// Draw the robot's route over the map into this SVG when detaching (its name must end in .svg).
     #[arg(long)]
     pub svg: Option<PathBuf>,
-    /// Detach after this many observed ticks.
-    #[arg(long)]
+    /// Detach after this many observed ticks (1 or more).
+    #[arg(long, value_parser = at_least_one_u64, allow_negative_numbers = true)]
     pub ticks: Option<u64>,
-    /// Detach after this many seconds.
-    #[arg(long)]
+    /// Detach after this many seconds (greater than 0).
+    #[arg(long, value_parser = positive_f64, allow_negative_numbers = true)]
     pub seconds: Option<f64>,
-    /// How often to look, milliseconds.
-    #[arg(long, default_value_t = 10)]
+    /// How often to look, milliseconds (1 to 60000).
+    #[arg(long, default_value_t = 10, value_parser = clap::value_parser!(u64).range(1..=60_000), allow_negative_numbers = true)]
     pub every_ms: u64,
 }
 
+/// A run id or a prefix of one (clap value parser): 1 to 16 hex digits, lower case as `soda runs`
+/// prints them. An empty prefix would match whichever single run is alive.
+fn run_id_prefix(s: &str) -> Result<String, String> {
+    let t = s.trim().to_ascii_lowercase();
+    if t.is_empty() || t.len() > 16 || !t.bytes().all(|b| b.is_ascii_hexdigit()) {
+        return Err(format!("`{s}` is not a run id: give 1 to 16 hex digits of one, as `soda runs` lists them"));
+    }
+    Ok(t)
+}
+
+/// What a slot's action labels (`MotorCommand::action`) mean: it depends on its agent.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Labels {
+    /// The index in A⁰ (navigation over primitives, the primitive babbling walk).
+    Primitive,
+    /// `i + 4·j`: the TF option (alone, or the A¹ option that starts with it) on progress action
+    /// `A⁰[i]` from prototype `j` (`soda_agent::option_label`; `j` = `MAX_UNITS` for no unit).
+    Tf,
+    /// `i + 4·j`, the hard-coded macro pair on `A⁰[i]` from prototype `j`.
+    Macro,
+    /// The babbling walk over TF options: a TF label while a unit wins, an A⁰ index otherwise;
+    /// below 4 the two cannot be told apart.
+    TfOrPrimitive,
+    /// The feature (unit) whose HC option runs (the HC experiment).
+    Hc,
+    /// The agent is not known (no readable spec): every reading is given.
+    Unknown,
+}
+
+impl Labels {
+    pub fn of(agent: &AgentSpec) -> Self {
+        match agent {
+            AgentSpec::Nav(NavAgent::Primitive) | AgentSpec::BabblePrimitive => Self::Primitive,
+            AgentSpec::Nav(NavAgent::Options) | AgentSpec::TfExperiment { .. } => Self::Tf,
+            AgentSpec::Nav(NavAgent::Macros) => Self::Macro,
+            AgentSpec::BabbleOptions => Self::TfOrPrimitive,
+            AgentSpec::HcExperiment { .. } => Self::Hc,
+        }
+    }
+
+    /// The agent of `pipeline`/`slot` in the run folder's spec, if it can be read.
+    fn from_run(out: &std::path::Path, pipeline: u32, slot: u32) -> Self {
+        RunSpec::load(&out.join(SPEC_FILE))
+            .ok()
+            .and_then(|s| s.pipelines.get(pipeline as usize)?.get(slot as usize).map(|k| Self::of(&k.agent)))
+            .unwrap_or(Self::Unknown)
+    }
+}
+
+/// The name of action label `a` under `labels`: `forward`, `TF(i=left, j=12)`, `HC(j=3)`, ...
+pub fn action_name(a: u16, labels: Labels) -> String {
+    let primitive = |a: u16| A0_NAMES.get(a as usize).map(|n| n.to_string());
+    let pair = |what: &str| {
+        let (i, j) = (a as usize % A0_NAMES.len(), a as usize / A0_NAMES.len());
+        let j = match j {
+            j if j == MAX_UNITS => "none".to_owned(),
+            j if j > MAX_UNITS => return None,
+            j => j.to_string(),
+        };
+        Some(format!("{what}(i={}, j={j})", A0_NAMES[i]))
+    };
+    let name = match labels {
+        Labels::Primitive => primitive(a),
+        Labels::Tf => pair("TF"),
+        Labels::Macro => pair("macro"),
+        Labels::Hc => (a as usize <= MAX_UNITS).then(|| format!("HC(j={a})")),
+        Labels::TfOrPrimitive => match (primitive(a), pair("TF")) {
+            (Some(p), Some(t)) => Some(format!("{p}|{t}")),
+            (p, t) => p.or(t),
+        },
+        Labels::Unknown => {
+            let all: Vec<String> =
+                [primitive(a), pair("TF"), Some(format!("HC(j={a})"))].into_iter().flatten().collect();
+            Some(all.join("|"))
+        }
+    };
+    name.unwrap_or_else(|| format!("{a} (not a label of this agent)"))
+}
+
+/// One JSON line: the observation as the observer gives it, and the action's name.
+#[derive(serde::Serialize)]
+struct Line<'a> {
+    #[serde(flatten)]
+    observation: &'a Observation,
+    action_name: Option<String>,
+}
+
 pub fn run(a: Args) -> Result<()> {
+    observe(a).map_err(one_line)
+}
+
+fn observe(a: Args) -> Result<()> {
+    if let Some(svg) = &a.svg {
+        picture_format(svg, &["svg"], "--svg")?;
+    }
     let entry = registry::find(&a.run).map_err(|e| anyhow!(e))?;
     let run_id: RunId = entry.run_id.parse().map_err(|e: String| anyhow!(e))?;
     if a.pipeline >= entry.pipelines {
@@ -53,6 +159,7 @@ pub fn run(a: Args) -> Result<()> {
     if a.slot >= slots {
         anyhow::bail!("pipeline {} has {slots} slots; --slot {} does not exist", a.pipeline, a.slot);
     }
+    let labels = Labels::from_run(&entry.out, a.pipeline, a.slot);
     let quit = ipc::signals::install();
     let mut obs = Observer::attach(run_id, a.pipeline, a.slot)?;
     let mut jsonl = match &a.jsonl {
@@ -69,7 +176,7 @@ pub fn run(a: Args) -> Result<()> {
         if let Some(o) = obs.look()? {
             seen += 1;
             if print {
-                let act = o.action.map_or("-".to_string(), |a| a.to_string());
+                let act = o.action.map_or("-".to_string(), |a| action_name(a, labels));
                 println!(
                     "tick {:>8}  episode {:>5}  x {:>7.3}  y {:>7.3}  θ {:>6.3}  action {act}{}{}",
                     o.tick,
@@ -82,7 +189,8 @@ pub fn run(a: Args) -> Result<()> {
                 );
             }
             if let Some(w) = jsonl.as_mut() {
-                serde_json::to_writer(&mut *w, &o)?;
+                let line = Line { observation: &o, action_name: o.action.map(|a| action_name(a, labels)) };
+                serde_json::to_writer(&mut *w, &line)?;
                 w.write_all(b"\n")?;
             }
             route.push((o.x, o.y));
@@ -109,10 +217,66 @@ fn draw_route(map: &str, route: &[(f64, f64)], path: &std::path::Path) -> Result
     use plotters::prelude::*;
     let map = soda_sim::Map::open(map)?;
     let size = crate::draw::picture_size(&map, 800);
-    let area = SVGBackend::new(path, size).into_drawing_area();
-    area.fill(&WHITE).map_err(|e| anyhow!("{e:?}"))?;
-    let frame = crate::draw::draw_map(&area, &map).map_err(|e| anyhow!("{e:?}"))?;
-    crate::draw::draw_path(&area, &frame, route, RGBColor(200, 30, 30)).map_err(|e| anyhow!("{e:?}"))?;
-    area.present().map_err(|e| anyhow!("{e:?}"))?;
-    Ok(())
+    let fail = |e: String| anyhow!("--svg {}: cannot draw: {e}", path.display());
+    write_whole(path, |tmp| {
+        let area = SVGBackend::new(tmp, size).into_drawing_area();
+        area.fill(&WHITE).map_err(|e| fail(format!("{e:?}")))?;
+        let frame = crate::draw::draw_map(&area, &map).map_err(|e| fail(format!("{e:?}")))?;
+        crate::draw::draw_path(&area, &frame, route, RGBColor(200, 30, 30)).map_err(|e| fail(format!("{e:?}")))?;
+        area.present().map_err(|e| fail(format!("{e:?}")))?;
+        Ok(())
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use soda_agent::option_label;
+    use soda_shared::msg::NO_UNIT;
+
+    #[test]
+    fn actions_are_named_by_what_the_agent_labels() {
+        // A⁰ in its order: forward, backward, left, right.
+        let names: Vec<String> = (0..4).map(|a| action_name(a, Labels::Primitive)).collect();
+        assert_eq!(names, ["forward", "backward", "left", "right"]);
+        assert_eq!(action_name(option_label(2, 12), Labels::Tf), "TF(i=left, j=12)");
+        assert_eq!(action_name(option_label(0, NO_UNIT), Labels::Tf), "TF(i=forward, j=none)");
+        assert_eq!(action_name(option_label(3, 0), Labels::Macro), "macro(i=right, j=0)");
+        assert_eq!(action_name(7, Labels::Hc), "HC(j=7)");
+        assert_eq!(action_name(1, Labels::TfOrPrimitive), "backward|TF(i=backward, j=0)");
+        assert_eq!(action_name(option_label(1, 9), Labels::TfOrPrimitive), "TF(i=backward, j=9)");
+        assert_eq!(action_name(5, Labels::Unknown), "TF(i=backward, j=1)|HC(j=5)");
+        assert_eq!(action_name(9, Labels::Primitive), "9 (not a label of this agent)");
+        assert_eq!(action_name(u16::MAX, Labels::Tf), "65535 (not a label of this agent)");
+        assert_eq!(Labels::of(&AgentSpec::Nav(NavAgent::Options)), Labels::Tf);
+        assert_eq!(Labels::of(&AgentSpec::BabblePrimitive), Labels::Primitive);
+    }
+
+    #[test]
+    fn run_ids_are_hex_prefixes() {
+        assert_eq!(run_id_prefix("D565").unwrap(), "d565");
+        for bad in ["", " ", "xyz", "0123456789abcdef0"] {
+            assert!(run_id_prefix(bad).unwrap_err().contains("1 to 16 hex digits"), "{bad:?}");
+        }
+    }
+
+    #[test]
+    fn json_lines_keep_the_number_and_add_the_name() {
+        let o = Observation {
+            tick: 3,
+            episode: 0,
+            x: 1.0,
+            y: 5.0,
+            theta: 0.0,
+            stall: false,
+            in_goal: false,
+            action: Some(option_label(0, 4)),
+            new_decision: Some(true),
+        };
+        let line = Line { observation: &o, action_name: o.action.map(|a| action_name(a, Labels::Tf)) };
+        let v: serde_json::Value = serde_json::from_str(&serde_json::to_string(&line).unwrap()).unwrap();
+        assert_eq!(v["action"], 16);
+        assert_eq!(v["action_name"], "TF(i=forward, j=4)");
+        assert_eq!(v["tick"], 3);
+    }
 }
