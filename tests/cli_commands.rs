@@ -518,7 +518,13 @@ fn wrong_inputs_get_one_clear_line_each() {
         (vec!["babble", "--steps", "5", "--out", "adir"], 1, "--out adir: adir is a folder"),
         (vec!["babble", "--steps", "5", "--out", "g.gng", "--start", "2,2,0"], 1, "`--start` is not inside the walls"),
         (vec!["babble", "--steps", "5", "--out", "g.gng", "--goal", "1,2"], 2, "2 numbers instead of 4 or 3"),
+        (
+            vec!["babble", "--steps", "5", "--out", "g.gng", "--trace", "afile"],
+            1,
+            "--trace afile: a file, not a folder",
+        ),
         (vec!["observe", ""], 2, "`` is not a run id"),
+        (vec!["observe", "0000000000000000", "--jsonl", "adir"], 1, "--jsonl adir: a folder"),
         (vec!["observe", "0000000000000000"], 1, "no live run `0000000000000000`"),
         (vec!["observe", "0000000000000000", "--svg", "route.png"], 1, "--svg route.png: cannot write .png pictures"),
     ];

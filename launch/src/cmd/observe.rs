@@ -145,6 +145,9 @@ fn observe(a: Args) -> Result<()> {
     if let Some(svg) = &a.svg {
         picture_format(svg, &["svg"], "--svg")?;
     }
+    if let Some(p) = a.jsonl.as_ref().filter(|p| p.is_dir()) {
+        anyhow::bail!("--jsonl {}: a folder; fix: name the file to write", p.display());
+    }
     let entry = registry::find(&a.run).map_err(|e| anyhow!(e))?;
     let run_id: RunId = entry.run_id.parse().map_err(|e: String| anyhow!(e))?;
     if a.pipeline >= entry.pipelines {

@@ -127,7 +127,12 @@ pub struct TrainArgs {
     pub out: PathBuf,
 }
 
+/// The configs of a run; also refuses a `--trace` folder that is a file (every worker would fail
+/// to create it, each with a bare "File exists").
 fn configs(c: &Common) -> Result<(SimConfig, AgentConfig)> {
+    if let Some(t) = c.trace.as_ref().filter(|t| t.exists() && !t.is_dir()) {
+        bail!("--trace {}: a file, not a folder; fix: name a folder for the trace files", t.display());
+    }
     let sim = match &c.sim_config {
         Some(p) => soda_shared::config::load(p)?,
         None => SimConfig::default(),
