@@ -415,7 +415,7 @@ fn help_texts_say_how_networks_are_named_and_shared() {
     assert!(help.contains("a comma list") && help.contains("trial t serves network t mod n"), "{help}");
     let help = stdout_of(&soda(d.path()).args(["babble", "--help"]).assert().success());
     assert!(
-        help.contains("OUT-0, OUT-1, … OUT-<G-1>") && help.contains("g.gng-0") && help.contains("OUT.run"),
+        help.contains("`OUT-0`, `OUT-1`, … `OUT-<G-1>`") && help.contains("g.gng-0") && help.contains("OUT.run"),
         "{help}"
     );
     // The names the help gives are the names written.

@@ -76,8 +76,8 @@ pub struct BabbleArgs {
     #[arg(long, value_parser = at_least_one_u64, allow_negative_numbers = true)]
     pub steps: u64,
     /// Where to save the network. With --gngs 1 the file is OUT itself; with --gngs G > 1 the
-    /// files are OUT-0, OUT-1, … OUT-<G-1> (the number goes after the whole name: g.gng-0). The
-    /// run folder (spec.json, episodes.csv, logs/) is OUT.run.
+    /// files are `OUT-0`, `OUT-1`, … `OUT-<G-1>` (the number goes after the whole name: g.gng-0).
+    /// The run folder (spec.json, episodes.csv, logs/) is OUT.run.
     #[arg(long)]
     pub out: PathBuf,
     /// How many networks to babble (1 or more), one robot (trial) each, on its own random streams.
