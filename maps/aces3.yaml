@@ -1,4 +1,4 @@
-# Made by `soda map import` from the Radish "aces3" CARMEN log (SLAM-corrected, `aces-corrected.log.gz`; see README.md):
+# Made by `soda map import` from aces-corrected.log.gz:
 # a cell is occupied when hit at least 2 times and in at least 25 % of the beams that reached it.
 image: aces3.pgm
 resolution: 0.1

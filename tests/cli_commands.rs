@@ -541,3 +541,68 @@ fn wrong_inputs_get_one_clear_line_each() {
     }
     assert_eq!(std::fs::read(p.join("sq.csv")).unwrap(), sq, "the input is untouched");
 }
+
+/// The excerpt of the real ACES log the repository ships (`tests/data/`).
+fn aces_excerpt() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../tests/data/aces3-excerpt.log")
+}
+
+#[test]
+fn map_import_makes_a_grid_that_loads_and_repeats_byte_for_byte() {
+    let dir = tempfile::tempdir().unwrap();
+    let log = aces_excerpt();
+    for out in ["a", "b"] {
+        soda(dir.path())
+            .args(["map", "import", log.to_str().unwrap(), "--out", out, "--name", "floor"])
+            .assert()
+            .success()
+            .stdout(contains("40 scans").and(contains("wall segments")));
+    }
+    for f in ["floor.pgm", "floor.yaml"] {
+        let a = std::fs::read(dir.path().join("a").join(f)).unwrap();
+        assert_eq!(a, std::fs::read(dir.path().join("b").join(f)).unwrap(), "{f} repeats");
+    }
+    assert_eq!(files(&dir.path().join("a")), ["floor.pgm", "floor.yaml"], "no temporary file is left");
+    // The grid is a map once it has a start: the first scan's pose (x, y, θ in degrees).
+    let first = std::fs::read_to_string(&log).unwrap();
+    let f: Vec<f64> = first
+        .lines()
+        .find(|l| l.starts_with("FLASER"))
+        .unwrap()
+        .split_whitespace()
+        .skip(182)
+        .take(3)
+        .map(|t| t.parse().unwrap())
+        .collect();
+    let start = format!("{},{},{}", f[0], f[1], f[2].to_degrees());
+    soda(dir.path())
+        .args(["map", "check", "a/floor.yaml", "--start", &start])
+        .assert()
+        .success()
+        .stdout(contains("wall segments").and(contains("free space")));
+}
+
+#[test]
+fn map_import_names_the_bad_line_and_refuses_bad_thresholds() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = std::fs::read_to_string(aces_excerpt()).unwrap();
+    let mut lines: Vec<&str> = text.lines().collect();
+    let broken = lines[5].replacen(" 0.", " x.", 1);
+    lines[5] = &broken;
+    std::fs::write(dir.path().join("bad.log"), lines.join("\n")).unwrap();
+    let a = soda(dir.path()).args(["map", "import", "bad.log", "--out", "m"]).assert().code(1);
+    let err = stderr_of(&a);
+    assert!(err.contains("bad.log:6") && err.contains("`x."), "{err}");
+    assert!(!dir.path().join("m").exists(), "nothing is written for a bad log");
+    std::fs::write(dir.path().join("odom.log"), "ODOM 0 0 0 0 0 0 1 host 1\n").unwrap();
+    let a = soda(dir.path()).args(["map", "import", "odom.log", "--out", "m"]).assert().code(1);
+    assert!(stderr_of(&a).contains("no FLASER lines"));
+    let log = aces_excerpt();
+    let a = soda(dir.path())
+        .args(["map", "import", log.to_str().unwrap(), "--out", "m", "--min-hit-ratio", "2"])
+        .assert()
+        .code(2);
+    assert!(stderr_of(&a).contains("at most 1"), "{}", stderr_of(&a));
+    let a = soda(dir.path()).args(["map", "import", "missing.log", "--out", "m"]).assert().code(1);
+    assert!(stderr_of(&a).contains("cannot read log missing.log"));
+}

@@ -28,7 +28,7 @@ enum Command {
     Experiment(cmd::experiment::Args),
     /// Growing Neural Gas on any CSV of vectors: fit, eval, show.
     Gng(cmd::gng::Args),
-    /// Maps: check a map file and summarise it, or render it to SVG/PNG.
+    /// Maps: check a map file and summarise it, render it to SVG/PNG, or import one from a laser log.
     Map(cmd::map::Args),
     /// Babble: a random walk through the pipeline while GNGs learn the scans; saves them.
     Babble(cmd::pipeline::BabbleArgs),
@@ -60,7 +60,7 @@ fn main() -> ExitCode {
     match cmd::workers::build_under_cargo().and_then(|()| dispatch(command)) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("error: {e:#}");
+            eprintln!("error: {}", cmd::output::one_line(e));
             ExitCode::FAILURE
         }
     }

@@ -44,6 +44,8 @@ pub enum What {
         #[command(flatten)]
         place: Place,
     },
+    /// Make a map_server grid (YAML + PGM) from a laser log with corrected poses.
+    Import(crate::cmd::map_import::ImportArgs),
 }
 
 pub fn run(args: Args) -> Result<()> {
@@ -65,6 +67,7 @@ fn run_what(what: What) -> Result<()> {
             println!("wrote {}", out.display());
             Ok(())
         }
+        What::Import(a) => crate::cmd::map_import::run(a),
     }
 }
 

@@ -6,9 +6,16 @@
 use anyhow::{Context, Result, bail};
 use std::process::Command;
 
-/// Builds the worker binaries beside `soda` when `soda` was started by `cargo run`.
+/// Builds the worker binaries beside `soda` when `soda` was started by `cargo run` (cargo is
+/// its parent; a test that runs `soda` under `cargo test` is not, and its workers are built).
 pub fn build_under_cargo() -> Result<()> {
-    let Some(cargo) = std::env::var_os("CARGO") else { return Ok(()) };
+    let (Some(cargo), Some(manifest)) = (std::env::var_os("CARGO"), std::env::var_os("CARGO_MANIFEST_DIR")) else {
+        return Ok(());
+    };
+    let parent = std::fs::read_link(format!("/proc/{}/exe", std::os::unix::process::parent_id()));
+    if parent.ok() != std::fs::canonicalize(&cargo).ok() {
+        return Ok(());
+    }
     let exe = std::env::current_exe().context("cannot locate the running executable")?;
     if exe.file_stem().and_then(|s| s.to_str()) != Some("soda") {
         return Ok(());
@@ -20,7 +27,8 @@ pub fn build_under_cargo() -> Result<()> {
         None => return Ok(()),
     };
     let status = Command::new(cargo)
-        .args(["build", "--quiet", "--package", "soda-launch", "--bins", "--profile", &profile])
+        .args(["build", "--quiet", "--package", "soda-launch", "--bins", "--profile", &profile, "--manifest-path"])
+        .arg(std::path::Path::new(&manifest).join("Cargo.toml"))
         .status()
         .context("cannot run cargo to build the worker binaries")?;
     if !status.success() {
