@@ -1,25 +1,29 @@
 //! Learning parameters of the options and the navigation agents (paper §4.2–§4.4).
 
 use super::{Invalid, Validate, non_negative, positive, within};
+use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
 /// Tabular Sarsa(λ) with replacing traces and annealed ε-greedy selection.
 /// `ε_t = ε_∞ + (ε_0 − ε_∞)·2^(−t/h)`, t counted in the learner's own primitive steps.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct SarsaParams {
+    /// λ, the eligibility-trace decay (per decision or per step: `trace_decay`), no unit (0–1).
     pub lambda: f64,
+    /// α, the learning rate, no unit (0–1).
     pub alpha: f64,
+    /// γ, the discount per primitive step, no unit (0–1).
     pub gamma: f64,
-    /// ε_0.
+    /// ε_0, the probability of a random action at the start, no unit (0–1).
     pub epsilon_0: f64,
-    /// ε_∞.
+    /// ε_∞, the probability of a random action it anneals to, no unit (0–1).
     pub epsilon_inf: f64,
     /// h, the half-life of ε, in primitive steps.
     pub half_life: f64,
-    /// Initial Q value of every state-action pair.
+    /// Initial Q value of every state-action pair, in reward units.
     pub q0: f64,
-    /// Traces below this are dropped, so a long episode stays cheap.
+    /// Traces below this are dropped, so a long episode stays cheap; no unit.
     pub trace_threshold: f64,
     /// How traces decay after a decision that lasted k primitive steps (SMDP updates).
     pub trace_decay: TraceDecay,
@@ -34,7 +38,7 @@ pub struct SarsaParams {
 /// from ~9,500 to ~900 steps after episode 200; with `PerStep` (a trace is gone after one
 /// option of ~40 steps, 0.9^40 ≈ 0.015) no block of 10 episodes reached the goal more than
 /// 4 times.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema, Default)]
 #[serde(rename_all = "snake_case")]
 pub enum TraceDecay {
     /// `(λγ)^k`: as if λγ applied at every primitive step the option took.
@@ -96,13 +100,14 @@ impl SarsaParams {
 }
 
 /// Trajectory-following options TF_ij (§3.3, §4.2).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct TfConfig {
+    /// The TF options' learner (§4.2).
     pub sarsa: SarsaParams,
-    /// N of the Top-N state: the top three winners (§4.2).
+    /// N of the Top-N state, in units (prototypes): the top three winners (§4.2).
     pub top_n: usize,
-    /// c_TF, the weight of the corrective component of Eq. 3: 0.1 (§4.2).
+    /// c_TF, the weight of the corrective component of Eq. 3, no unit: 0.1 (§4.2).
     pub c_tf: f64,
     /// Also terminate (β = 1) on a stalled step. Not in Eq. 1: our reading. A robot that
     /// drives into a wall sees the same scan every tick, so under Eq. 1 alone its TF option
@@ -117,26 +122,27 @@ impl Default for TfConfig {
 }
 
 /// Hill-climbing options HC_i (§3.4, §4.3).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct HcConfig {
+    /// The HC options' learner (§4.3).
     pub sarsa: SarsaParams,
-    /// N of the Top-N state: 4 (§4.3 shows n = 4).
+    /// N of the Top-N state, in units (prototypes): 4 (§4.3 shows n = 4).
     pub top_n: usize,
     /// c_w, the window of Eq. 4: 10 steps.
     pub c_w: usize,
-    /// c_stop, the threshold of Eq. 4: 0.005.
+    /// c_stop, the threshold of Eq. 4, a change of feature value (features lie in 0–1, no unit): 0.005.
     pub c_stop: f64,
-    /// c_R1, the weight of Δf in Eq. 5: 10.
+    /// c_R1, the weight of Δf in Eq. 5, reward per unit of feature value: 10.
     pub c_r1: f64,
-    /// c_R2, the step penalty of Eq. 5: 0.001.
+    /// c_R2, the step penalty of Eq. 5, reward per primitive step: 0.001.
     pub c_r2: f64,
     /// The hard-coded HC macro (the baseline) takes its best probe only if that raises the
-    /// feature by more than this; else it stops. 0: "stop when no probe improves f". Not in
+    /// feature by more than this (a feature value, no unit); else it stops. 0: "stop when no probe improves f". Not in
     /// the paper. Measured (T-maze, seed 1, 200 episodes): with 0 the macro ran 50–180 steps
     /// an episode, with c_stop (0.005) 23–32 steps, at much the same maximum feature.
     pub macro_min_gain: f64,
-    /// Cut a learned HC option off after this many steps (a truncation: its learner
+    /// Cut a learned HC option off after this many primitive steps (a truncation: its learner
     /// bootstraps). Not in the paper, whose Eq. 4 is the only termination: `None` (the
     /// default) is the paper's rule. Why a cap can be needed: turning changes a feature by
     /// about 0.02 a step (4 × c_stop) on the T-maze, so an untrained HC that spins in place
@@ -160,15 +166,16 @@ impl Default for HcConfig {
 }
 
 /// The navigation task (§4.4).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct NavConfig {
+    /// The navigation learner over primitives, macros or options (§4.4).
     pub sarsa: SarsaParams,
-    /// Reward on reaching the goal: 0.
+    /// Reward on reaching the goal, in reward units: 0.
     pub reward_goal: f64,
-    /// Reward for a step: −1.
+    /// Reward for a primitive step, in reward units: −1.
     pub reward_step: f64,
-    /// Reward for a step that stalls: −6 (in place of the step's −1).
+    /// Reward for a primitive step that stalls, in reward units: −6 (in place of the step's −1).
     pub reward_stall: f64,
     /// Primitive steps before an episode times out: 10,000 (30,000 in ACES).
     pub timeout: u64,
@@ -190,12 +197,16 @@ impl Default for NavConfig {
 }
 
 /// Everything an agent is configured with.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema, Default)]
 #[serde(default, deny_unknown_fields)]
 pub struct AgentConfig {
+    /// The navigation task (§4.4).
     pub nav: NavConfig,
+    /// Trajectory-following options TF_ij (§3.3, §4.2).
     pub tf: TfConfig,
+    /// Hill-climbing options HC_i (§3.4, §4.3).
     pub hc: HcConfig,
+    /// The random walk that trains the GNG (§2.1).
     pub babble: BabbleConfig,
 }
 
@@ -212,11 +223,13 @@ impl AgentConfig {
 /// The random walk over A⁰ that trains the GNG (§2.1): hold a uniformly random primitive
 /// for a uniformly random number of ticks in `min_hold..=max_hold`, and draw a new one at
 /// once on a stalled step. Not given in the paper: our choice.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct BabbleConfig {
+    /// The shortest hold of a primitive, ticks: 1.
     pub min_hold: u32,
-    /// 30 ticks: 0.75 m forward or 60° of turn at the T-maze's motor basis.
+    /// The longest hold of a primitive, ticks: 30 (0.75 m forward or 60° of turn at the T-maze's
+    /// motor basis).
     pub max_hold: u32,
 }
 

@@ -4,23 +4,28 @@
 //! be compared like for like. `Default` is Fritzke's paper; [`GngParams::soda_laser`] holds
 //! the values of Provost's own toolkit (PLASTK `vq/gng.py`) used on laser scans.
 
-use super::{Invalid, Validate, positive, within};
+use super::{Invalid, Validate, checked, positive, within};
+use crate::error::ConfigError;
+use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
+use std::path::Path;
 
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+/// The parameters of a Growing Neural Gas: Fritzke's by default, every disputed choice a field.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct GngParams {
-    /// ε_b: how far the winner moves toward the signal.
+    /// ε_b: how far the winner moves toward the signal, a fraction of the distance (no unit).
     pub epsilon_b: f64,
-    /// ε_n: how far the winner's topological neighbours move.
+    /// ε_n: how far the winner's topological neighbours move, a fraction of the distance (no unit).
     pub epsilon_n: f64,
-    /// λ: a unit is inserted every λ signals.
+    /// λ: a unit is inserted every λ signals (input vectors; one per babbling step).
     pub lambda: u64,
-    /// α: error reduction of q and f at an insertion.
+    /// α: error reduction of q and f at an insertion, a factor (no unit).
     pub alpha: f64,
-    /// a_max: edges older than this are removed.
+    /// a_max: edges older than this are removed; an edge's age counts the signals one of
+    /// its ends won, signals.
     pub a_max: u32,
-    /// How all errors decay after each signal.
+    /// How all errors decay after each signal: a factor d or a fraction β per signal (no unit).
     pub decay: Decay,
     /// What is added to the winner's error.
     pub error: ErrorMeasure,
@@ -40,14 +45,15 @@ pub struct GngParams {
     pub insertion_counter: InsertionCounter,
     /// Remove units left without edges (Fritzke: yes).
     pub remove_isolated: bool,
-    /// Stop inserting at this many units.
+    /// Stop inserting at this many units (prototypes).
     pub max_units: usize,
     /// Stop inserting while the mean error per unit is below this (PLASTK's rule); none: never.
+    /// In the error's unit: m² for laser scans with the squared error, m with the plain one.
     pub error_threshold: Option<f64>,
 }
 
 /// Error decay after every signal.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(rename_all = "snake_case", deny_unknown_fields)]
 pub enum Decay {
     /// `E ← d·E` (Fritzke).
@@ -56,7 +62,7 @@ pub enum Decay {
     Subtract { beta: f64 },
 }
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum ErrorMeasure {
     /// `‖x − w_s1‖²` (Fritzke).
@@ -65,7 +71,7 @@ pub enum ErrorMeasure {
     Plain,
 }
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum EdgeOrder {
     /// Age all of s1's edges, then set s1–s2 to age 0 (Fritzke's step order).
@@ -75,7 +81,7 @@ pub enum EdgeOrder {
 }
 
 /// When an edge is removed for its age.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum EdgeRemoval {
     /// `age > a_max` (Fritzke: "edges with an age larger than a_max").
@@ -84,7 +90,7 @@ pub enum EdgeRemoval {
     AtLeast,
 }
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum NewUnitError {
     /// `E_r = E_q` after `E_q` was reduced by α (Fritzke).
@@ -95,7 +101,7 @@ pub enum NewUnitError {
     Zero,
 }
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum InsertionCounter {
     /// Insert when the total number of signals is a multiple of λ (Fritzke).
@@ -144,13 +150,36 @@ impl GngParams {
         }
     }
 
-    /// A named preset: `fritzke` or `soda-laser`.
+    /// A named preset: `fritzke` or `soda-laser` (see [`GngPreset`]).
     pub fn preset(name: &str) -> Option<Self> {
-        match name {
-            "fritzke" => Some(Self::default()),
-            "soda-laser" | "soda_laser" => Some(Self::soda_laser()),
-            _ => None,
-        }
+        name.parse::<GngPreset>().ok().map(GngPreset::params)
+    }
+
+    /// Parses a GNG config file that may give only some keys, taking every key it leaves out
+    /// from `base` (a preset, [`GngPreset::params`]): the file's keys replace the base's in its
+    /// full TOML table, then the whole is read and validated. `#[serde(default)]` alone (what
+    /// [`super::load`] does) would fill the gaps from Fritzke's values even in a file copied
+    /// from the laser preset. An unknown key, a wrong type or a bad value is refused, naming
+    /// `path`, the key (and its line) and the fix. `path` only names the text in errors.
+    pub fn from_toml_over(text: &str, base: &GngParams, path: &Path) -> Result<GngParams, ConfigError> {
+        let parse = |message: String| ConfigError::Parse { path: path.to_owned(), message };
+        // The file alone first: its syntax, unknown keys and types, with their lines.
+        toml::from_str::<GngParams>(text).map_err(|e| parse(e.to_string()))?;
+        let file: toml::Table = toml::from_str(text).map_err(|e| parse(e.to_string()))?;
+        // Top-level keys replace the base's whole: the one table-valued key, `decay`, is an
+        // enum, whose variant the file chooses.
+        let mut table = toml::Table::try_from(base).map_err(|e| parse(format!("the base parameters: {e}")))?;
+        table.extend(file);
+        let params: GngParams =
+            toml::Value::Table(table).try_into().map_err(|e: toml::de::Error| parse(e.to_string()))?;
+        checked(params, path)
+    }
+
+    /// Reads a GNG config file with [`GngParams::from_toml_over`].
+    pub fn load_over(path: &Path, base: &GngParams) -> Result<GngParams, ConfigError> {
+        let text =
+            std::fs::read_to_string(path).map_err(|source| ConfigError::Read { path: path.to_owned(), source })?;
+        Self::from_toml_over(&text, base, path)
     }
 
     /// The per-signal error decay factor.
@@ -158,6 +187,60 @@ impl GngParams {
         match self.decay {
             Decay::Multiply { d } => d,
             Decay::Subtract { beta } => 1.0 - beta,
+        }
+    }
+}
+
+/// A named set of GNG parameters, the base a partial GNG config file is completed from
+/// ([`GngParams::from_toml_over`]). On the command line (feature `clap`) and in files:
+/// `fritzke`, `soda-laser`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, JsonSchema)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
+#[serde(rename_all = "kebab-case")]
+pub enum GngPreset {
+    /// Fritzke (1995), §4: λ 100, ε_b 0.2, ε_n 0.006, α 0.5, a_max 50, d 0.995 (`GngParams::default()`).
+    Fritzke,
+    /// Provost's toolkit on laser scans (PLASTK `vq/gng.py`): λ 200, ε_b 0.05, ε_n 0.0006, α 0.5,
+    /// β 0.0005, a_max 100, at most 100 units (`GngParams::soda_laser()`).
+    #[serde(alias = "soda_laser")]
+    #[cfg_attr(feature = "clap", value(alias = "soda_laser"))]
+    SodaLaser,
+}
+
+impl GngPreset {
+    /// Every preset, in the order `--help` lists them.
+    pub const ALL: [GngPreset; 2] = [GngPreset::Fritzke, GngPreset::SodaLaser];
+
+    /// The preset's parameters.
+    pub fn params(self) -> GngParams {
+        match self {
+            GngPreset::Fritzke => GngParams::default(),
+            GngPreset::SodaLaser => GngParams::soda_laser(),
+        }
+    }
+
+    /// The name on the command line and in files.
+    pub fn name(self) -> &'static str {
+        match self {
+            GngPreset::Fritzke => "fritzke",
+            GngPreset::SodaLaser => "soda-laser",
+        }
+    }
+}
+
+impl std::fmt::Display for GngPreset {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl std::str::FromStr for GngPreset {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s.trim() {
+            "fritzke" => Ok(GngPreset::Fritzke),
+            "soda-laser" | "soda_laser" => Ok(GngPreset::SodaLaser),
+            other => Err(format!("unknown GNG preset `{other}`; use fritzke or soda-laser")),
         }
     }
 }
@@ -225,6 +308,56 @@ mod tests {
         assert_eq!(p.validate().unwrap_err().field, "a_max");
         assert!(GngParams { edge_removal: EdgeRemoval::OlderThan, ..p.clone() }.validate().is_ok());
         assert!(GngParams { a_max: 2, ..p }.validate().is_ok());
+    }
+
+    #[test]
+    fn presets_have_names_both_ways() {
+        for p in GngPreset::ALL {
+            assert_eq!(p.name().parse::<GngPreset>(), Ok(p));
+            assert_eq!(GngParams::preset(p.name()), Some(p.params()));
+            let t: toml::Table = toml::from_str(&format!("p = \"{p}\"")).unwrap();
+            assert_eq!(t["p"].clone().try_into::<GngPreset>().unwrap(), p, "serde uses the same name");
+        }
+        assert_eq!("soda_laser".parse::<GngPreset>(), Ok(GngPreset::SodaLaser));
+        assert!("plastk".parse::<GngPreset>().unwrap_err().contains("fritzke or soda-laser"));
+    }
+
+    #[test]
+    fn a_partial_file_is_completed_from_the_chosen_preset() {
+        let at = Path::new("g.toml");
+        let laser = GngParams::soda_laser();
+        let p = GngParams::from_toml_over("max_units = 35\n", &laser, at).unwrap();
+        assert_eq!(p, GngParams { max_units: 35, ..laser.clone() }, "not Fritzke's λ, ε and decay");
+        let fritzke = GngParams::from_toml_over("max_units = 35\n", &GngParams::default(), at).unwrap();
+        assert_eq!(fritzke, GngParams { max_units: 35, ..GngParams::default() });
+        // The file's decay replaces the preset's, variant and all.
+        let p = GngParams::from_toml_over("[decay.multiply]\nd = 0.99\n", &laser, at).unwrap();
+        assert_eq!((p.decay, p.lambda), (Decay::Multiply { d: 0.99 }, 200));
+        // An unset option stays the preset's; a set one is taken.
+        let p = GngParams::from_toml_over("error_threshold = 0.5\n", &laser, at).unwrap();
+        assert_eq!(p.error_threshold, Some(0.5));
+        // An empty file is the preset itself.
+        assert_eq!(GngParams::from_toml_over("", &laser, at).unwrap(), laser);
+    }
+
+    #[test]
+    fn a_partial_file_with_a_bad_key_or_value_names_file_key_and_fix() {
+        let at = Path::new("g.toml");
+        let e = GngParams::from_toml_over("lambda = 5\nlamda = 3\n", &GngParams::soda_laser(), at).unwrap_err();
+        let m = e.to_string();
+        assert!(m.contains("g.toml") && m.contains("lamda") && m.contains("line 2"), "{m}");
+        let m = GngParams::from_toml_over("max_units = 1\n", &GngParams::soda_laser(), at).unwrap_err().to_string();
+        assert!(m.contains("g.toml") && m.contains("`max_units`") && m.contains("fix: use 2 to"), "{m}");
+        let m = GngParams::from_toml_over("lambda = \"x\"\n", &GngParams::soda_laser(), at).unwrap_err().to_string();
+        assert!(m.contains("g.toml") && m.contains("lambda"), "{m}");
+        let dir = std::env::temp_dir().join(format!("soda-gng-over-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let p = dir.join("g.toml");
+        std::fs::write(&p, "lambda = 50\n").unwrap();
+        assert_eq!(GngParams::load_over(&p, &GngParams::soda_laser()).unwrap().decay_factor(), 1.0 - 0.0005);
+        let m = GngParams::load_over(&dir.join("none.toml"), &GngParams::soda_laser()).unwrap_err().to_string();
+        assert!(m.contains("none.toml"), "{m}");
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 
     #[test]

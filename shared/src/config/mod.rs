@@ -6,10 +6,12 @@
 
 mod agent;
 mod gng;
+mod print;
 mod sim;
 
 pub use agent::*;
 pub use gng::*;
+pub use print::{PrintError, commented_toml};
 pub use sim::*;
 
 use crate::error::ConfigError;
@@ -66,6 +68,11 @@ pub fn within(field: &str, value: f64, lo: f64, hi: f64) -> Result<(), Invalid> 
 pub fn from_toml_str<T: DeserializeOwned + Validate>(text: &str, path: &Path) -> Result<T, ConfigError> {
     let value: T =
         toml::from_str(text).map_err(|e| ConfigError::Parse { path: path.to_owned(), message: e.to_string() })?;
+    checked(value, path)
+}
+
+/// `value` if it validates, else the error naming `path`, the field and the fix.
+fn checked<T: Validate>(value: T, path: &Path) -> Result<T, ConfigError> {
     value.validate().map_err(|i| ConfigError::Invalid {
         path: path.to_owned(),
         field: i.field,

@@ -1,10 +1,11 @@
 //! The robot and its world (paper §4.1).
 
 use super::{Invalid, Validate, non_negative, positive};
+use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
 /// Everything the simulator needs besides the map.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct SimConfig {
     /// Radius of the robot's disc footprint, m. A Pioneer 2DX (0.44 × 0.38 m, Stage's
@@ -16,7 +17,9 @@ pub struct SimConfig {
     pub turn_rate_deg: f64,
     /// Duration of one tick, s: the robot takes commands 10 times a second (§4.1).
     pub tick_seconds: f64,
+    /// The motors' noise (Eq. 6).
     pub motor_noise: MotorNoise,
+    /// The laser rangefinder (§4.1).
     pub laser: LaserConfig,
     /// Side of the square position tiles given to the agent, m (ACES: 10 m, §4.4); none by default.
     pub tile_size: Option<f64>,
@@ -64,14 +67,18 @@ impl Validate for SimConfig {
 
 /// Eq. 6: `v̂ ~ N(v, k_vv|v| + k_vω|ω|)`, `ω̂ ~ N(ω, k_ωv|v| + k_ωω|ω|)`, the second argument a
 /// standard deviation, in SI units (m/s, rad/s). The paper's constants are (0.1, 0.1, 0.2, 0.1).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct MotorNoise {
     /// Off gives exact motion (for tests).
     pub enabled: bool,
+    /// k_vv: standard deviation of the forward speed per unit of |v|, (m/s)/(m/s), no unit: 0.1.
     pub k_vv: f64,
+    /// k_vω: standard deviation of the forward speed per unit of |ω|, (m/s)/(rad/s) = m: 0.1.
     pub k_vw: f64,
+    /// k_ωv: standard deviation of the turn rate per unit of |v|, (rad/s)/(m/s) = rad/m: 0.2.
     pub k_wv: f64,
+    /// k_ωω: standard deviation of the turn rate per unit of |ω|, (rad/s)/(rad/s), no unit: 0.1.
     pub k_ww: f64,
 }
 
@@ -92,14 +99,15 @@ impl Validate for MotorNoise {
 
 /// The laser rangefinder: 180 beams (fixed by the message layout) over `fov_deg`, spaced as
 /// Stage spaces them, `fov / (n − 1)`, end beams at ±fov/2 (§4.1; Stage `model_ranger.cc`).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct LaserConfig {
     /// Field of view, degrees: the forward semicircle.
     pub fov_deg: f64,
     /// Maximum range, m: 8000 mm; a miss reads this (§4.1).
     pub max_range: f64,
-    /// "Alternately adding Gaussian error and rounding", applied per beam, in order (§4.1).
+    /// "Alternately adding Gaussian error and rounding", applied per beam, in order (§4.1):
+    /// each stage adds N(0, sigma) then rounds to a multiple of round_to, both in m.
     pub noise: Vec<NoiseStage>,
 }
 
@@ -130,9 +138,11 @@ impl Validate for LaserConfig {
 
 /// One stage of laser noise: add `N(0, sigma)`, then round to a multiple of `round_to`
 /// (0 means no rounding). Metres.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct NoiseStage {
+    /// Standard deviation of the Gaussian error added to each beam, m.
     pub sigma: f64,
+    /// The beam is then rounded to a multiple of this, m (0: no rounding).
     pub round_to: f64,
 }
