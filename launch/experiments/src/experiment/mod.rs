@@ -155,21 +155,34 @@ pub struct RunConfig {
 }
 
 impl RunConfig {
-    /// The paper's configuration of experiment `kind` at `scale`.
+    /// The paper's configuration of experiment `kind` at `scale`: its map and configs, with
+    /// the changes the scale makes to them (before any `--set`).
     pub fn new(kind: Kind, scale: Scale, seed: u64) -> Self {
+        let nav = matches!(kind, Kind::Tmaze | Kind::Aces);
         let (map, sim, mut agent) = match kind {
             Kind::Aces => ("aces", SimConfig::aces(), AgentConfig::aces()),
             _ => ("tmaze", SimConfig::default(), AgentConfig::default()),
         };
-        let protocol = Protocol::new(kind, scale);
-        if let Some(t) = protocol.timeout_override {
-            agent.nav.timeout = t;
+        // Navigation: a learned HC option is cut off after 50 steps (not in the paper; see
+        // `HcConfig::max_steps`); the TF and HC experiments keep the paper's rule. Measured
+        // in-process (T-maze, 35 units, 5 networks × 3 trials × 200 episodes, the last 10 %):
+        // options 1315 steps with a limit of 50, 3162 without (5 of 15 trials still near the
+        // 10,000 timeout, each decision there often a 300–1500-step HC spinning in place); a
+        // limit of 100 left 2 of 15 trials near the timeout.
+        if nav {
+            agent.hc.max_steps = Some(50);
         }
-        agent.hc.max_steps = protocol.hc_max_steps;
+        // The test scale shortens navigation episodes to 400 steps.
+        if nav && scale == Scale::Test {
+            agent.nav.timeout = 400;
+        }
+        // The paper does not give its networks' size: the quick T-maze caps them at 35 units
+        // (why: `Protocol::new`); everywhere else the preset's 100.
         let mut gng = GngParams::soda_laser();
-        if let Some(n) = protocol.max_units {
-            gng.max_units = n;
+        if (kind, scale) == (Kind::Tmaze, Scale::Quick) {
+            gng.max_units = 35;
         }
+        let protocol = Protocol::new(kind, scale);
         Self { experiment: kind, scale, seed, map: map.into(), sim, agent, gng, protocol }
     }
 }

@@ -7,16 +7,24 @@
 //! changed configuration is checked as a whole (types, then the configs' own validation), so a
 //! wrong path, type or value is refused before anything runs, with the field and the fix.
 //!
-//! The overrides apply after the scale's protocol has filled the configuration in, so
-//! `protocol.hc_max_steps` (which seeds `agent.hc.max_steps`) is not the knob: set
-//! `agent.hc.max_steps` itself.
+//! The overrides apply after the scale has filled the configuration in (`RunConfig::new`), so
+//! every field set here is the one the run uses. The protocol's old `hc_max_steps`,
+//! `max_units` and `timeout_override` are gone: `--set` refuses them and names the field that
+//! does the job (`agent.hc.max_steps`, `gng.max_units`, `agent.nav.timeout`).
 
 use super::{ExperimentError, Kind, RunConfig};
 use serde_json::Value;
 use soda_shared::config::Validate;
 
 /// Fields that have their own flags.
-const FLAGS: [(&str, &str); 3] = [("experiment", "the first argument"), ("scale", "--scale"), ("seed", "--seed")];
+const FLAGS: [(&str, &str); 6] = [
+    ("experiment", "the first argument"),
+    ("scale", "--scale"),
+    ("seed", "--seed"),
+    ("map", "--map"),
+    ("start", "--start"),
+    ("goals", "--goal"),
+];
 
 /// `config` with every `PATH=VALUE` of `sets` applied, in order.
 pub fn apply(config: RunConfig, sets: &[String]) -> Result<RunConfig, ExperimentError> {
@@ -31,8 +39,16 @@ pub fn apply(config: RunConfig, sets: &[String]) -> Result<RunConfig, Experiment
             bad(format!("--set {set:?} has no `=`"), "write --set PATH=VALUE, e.g. --set agent.hc.max_steps=100".into())
         })?;
         let path = path.trim();
-        if let Some((_, flag)) = FLAGS.iter().find(|(f, _)| *f == path) {
+        if let Some((_, flag)) = FLAGS.iter().find(|(f, _)| path == *f || path.starts_with(&format!("{f}."))) {
             return Err(bad(format!("--set {path} is not a config field to override"), format!("use {flag}")));
+        }
+        if let Some((_, instead)) = super::protocol::MOVED.iter().find(|(old, _)| *old == path) {
+            return Err(bad(
+                format!(
+                    "--set {path}: the protocol has no such field any more (it was read before --set applied, so it did nothing)"
+                ),
+                format!("set `{instead}` instead, e.g. --set {instead}={}", raw.trim()),
+            ));
         }
         let slot = field(&mut tree, path).map_err(|(problem, fix)| bad(format!("--set {path}: {problem}"), fix))?;
         *slot = value(raw.trim());
@@ -146,5 +162,18 @@ mod tests {
         assert!(e.contains("use --seed"), "{e}");
         let e = set(&["agent.hc.max_steps"]).unwrap_err();
         assert!(e.contains("no `=`"), "{e}");
+        let e = set(&["map=aces"]).unwrap_err();
+        assert!(e.contains("use --map"), "{e}");
+    }
+
+    #[test]
+    fn the_protocol_fields_that_did_nothing_are_refused_naming_the_field_to_use() {
+        for (old, instead) in crate::experiment::protocol::MOVED {
+            let e = set(&[&format!("{old}=60")]).unwrap_err();
+            assert!(e.contains(old) && e.contains(&format!("--set {instead}=60")), "{e}");
+        }
+        // The fields named instead do change the run.
+        let c = set(&["agent.hc.max_steps=60", "gng.max_units=60", "agent.nav.timeout=60"]).unwrap();
+        assert_eq!((c.agent.hc.max_steps, c.gng.max_units, c.agent.nav.timeout), (Some(60), 60, 60));
     }
 }

@@ -51,15 +51,15 @@ pub struct Protocol {
     pub top_ns: Vec<usize>,
     /// Navigation: episodes averaged into one point of a learning curve.
     pub curve_window: usize,
-    /// Navigation: the step limit of an episode, when the scale shortens the paper's.
-    pub timeout_override: Option<u64>,
-    /// The GNG's unit cap, when the scale changes the preset's 100. The paper does not give
-    /// its networks' size.
-    pub max_units: Option<usize>,
-    /// Navigation: `hc.max_steps`, the step limit of a learned HC option (not in the paper;
-    /// see `HcConfig::max_steps`). The TF and HC experiments keep the paper's rule.
-    pub hc_max_steps: Option<u32>,
 }
+
+/// Fields that `Protocol` once had and that now live in the configs they set: `--set` names
+/// the field to use instead (each scale sets it in `RunConfig::new`).
+pub const MOVED: [(&str, &str); 3] = [
+    ("protocol.hc_max_steps", "agent.hc.max_steps"),
+    ("protocol.max_units", "gng.max_units"),
+    ("protocol.timeout_override", "agent.nav.timeout"),
+];
 
 impl Protocol {
     pub fn new(kind: Kind, scale: Scale) -> Self {
@@ -80,13 +80,6 @@ impl Protocol {
             compare_last: 0,
             top_ns: Vec::new(),
             curve_window: 1,
-            timeout_override: None,
-            max_units: None,
-            // Measured in-process (T-maze, 35 units, 5 networks × 3 trials × 200 episodes, the
-            // last 10 %): options 1315 steps with a limit of 50, 3162 without (5 of 15 trials
-            // still near the 10,000 timeout, each decision there often a 300–1500-step HC
-            // spinning in place); a limit of 100 left 2 of 15 trials near the timeout.
-            hc_max_steps: if matches!(kind, Kind::Tmaze | Kind::Aces) { Some(50) } else { None },
         };
         match (kind, scale) {
             // §4.2: 2000 episodes from each place, 100 open-loop runs, the last 100 compared.
@@ -117,18 +110,17 @@ impl Protocol {
                 curve_window: 10,
                 ..base
             },
-            // 35 units: measured in-process over 5 networks × 3 trials × 200 episodes (30,000
-            // babbling steps, HC limit 50, the last 10 %): options 1315, macros 5423, primitive
-            // 9159 steps. With 100 units neither abstraction had learned by episode 200 (both
-            // above 9000). With 10,000 babbling steps (about 50 units; the walk from the start
-            // is short) whole networks failed: on 2 of 3, no agent's last 20 episodes averaged
-            // under 7000 steps. Through the pipeline, 4 × 3 × 200 episodes took 270 s and left
-            // macros and primitive only 52 steps clear of overlapping; 300 episodes let the
-            // macros fall further (they were still falling steeply at 200).
+            // 35 units (`RunConfig::new`): measured in-process over 5 networks × 3 trials × 200
+            // episodes (30,000 babbling steps, HC limit 50, the last 10 %): options 1315, macros
+            // 5423, primitive 9159 steps. With 100 units neither abstraction had learned by
+            // episode 200 (both above 9000). With 10,000 babbling steps (about 50 units; the walk
+            // from the start is short) whole networks failed: on 2 of 3, no agent's last 20
+            // episodes averaged under 7000 steps. Through the pipeline, 4 × 3 × 200 episodes took
+            // 270 s and left macros and primitive only 52 steps clear of overlapping; 300 episodes
+            // let the macros fall further (they were still falling steeply at 200).
             (Kind::Tmaze, Scale::Quick) => Protocol {
                 networks: 4,
                 babble_steps: 30_000,
-                max_units: Some(35),
                 agents: nav_agents(kind),
                 trials: 3,
                 episodes: 300,
@@ -154,9 +146,66 @@ impl Protocol {
                 trials: 1,
                 episodes: 3,
                 curve_window: 1,
-                timeout_override: Some(400),
                 ..base
             },
         }
     }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::experiment::RunConfig;
+
+    /// FNV-1a, 64 bits.
+    fn fnv(text: &str) -> u64 {
+        text.bytes().fold(0xcbf2_9ce4_8422_2325, |h, b| (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3))
+    }
+
+    /// The map and the sim, agent and GNG configs of every experiment at every scale, as
+    /// hashes of their JSON. Taken before the protocol's `hc_max_steps`, `max_units` and
+    /// `timeout_override` moved into `RunConfig::new`: each scale still resolves to the same
+    /// configs, so the same results. A deliberate change of a default changes these too:
+    /// print the new ones with `SODA_PRINT_CONFIG_HASHES=1` and say why in the commit.
+    #[test]
+    fn each_scale_resolves_to_the_configs_it_always_had() {
+        let want: [(Kind, Scale, u64); 12] = PINNED;
+        for (kind, scale, hash) in want {
+            let c = RunConfig::new(kind, scale, 1);
+            let text = format!(
+                "{}\n{}\n{}\n{}",
+                c.map,
+                serde_json::to_string(&c.sim).unwrap(),
+                serde_json::to_string(&c.agent).unwrap(),
+                serde_json::to_string(&c.gng).unwrap()
+            );
+            if std::env::var_os("SODA_PRINT_CONFIG_HASHES").is_some() {
+                println!("(Kind::{kind:?}, Scale::{scale:?}, 0x{:016x}),", fnv(&text));
+                continue;
+            }
+            assert_eq!(fnv(&text), hash, "{kind} {scale:?} resolves to another config:\n{text}");
+        }
+        let tmaze = |s| RunConfig::new(Kind::Tmaze, s, 1);
+        assert_eq!(tmaze(Scale::Quick).gng.max_units, 35);
+        assert_eq!(tmaze(Scale::Paper).gng.max_units, 100);
+        assert_eq!(tmaze(Scale::Test).agent.nav.timeout, 400);
+        assert_eq!(RunConfig::new(Kind::Aces, Scale::Paper, 1).agent.nav.timeout, 30_000);
+        assert_eq!(RunConfig::new(Kind::Aces, Scale::Quick, 1).agent.hc.max_steps, Some(50));
+        assert_eq!(RunConfig::new(Kind::Hc, Scale::Quick, 1).agent.hc.max_steps, None);
+    }
+
+    const PINNED: [(Kind, Scale, u64); 12] = [
+        (Kind::Tf, Scale::Test, 0x4270_3cdd_e2cf_2d03),
+        (Kind::Tf, Scale::Quick, 0x4270_3cdd_e2cf_2d03),
+        (Kind::Tf, Scale::Paper, 0x4270_3cdd_e2cf_2d03),
+        (Kind::Hc, Scale::Test, 0x4270_3cdd_e2cf_2d03),
+        (Kind::Hc, Scale::Quick, 0x4270_3cdd_e2cf_2d03),
+        (Kind::Hc, Scale::Paper, 0x4270_3cdd_e2cf_2d03),
+        (Kind::Tmaze, Scale::Test, 0xf3b1_4eed_c18f_90c4),
+        (Kind::Tmaze, Scale::Quick, 0xf63a_e638_eaf8_dd88),
+        (Kind::Tmaze, Scale::Paper, 0xeac5_c025_4b66_e05f),
+        (Kind::Aces, Scale::Test, 0x9917_205b_b32f_18d2),
+        (Kind::Aces, Scale::Quick, 0x614c_461a_709b_10e5),
+        (Kind::Aces, Scale::Paper, 0x614c_461a_709b_10e5),
+    ];
 }
