@@ -3,7 +3,8 @@
 
 use assert_cmd::Command;
 use predicates::prelude::*;
-use soda_shared::config::{AgentConfig, GngParams, SimConfig, load};
+use soda_launch::experiment::{Kind, MapOverrides, RunConfig, Scale};
+use soda_shared::config::{AgentConfig, GngParams, GngPreset, SimConfig, load};
 use std::path::Path;
 
 fn soda() -> Command {
@@ -56,4 +57,204 @@ fn config_defaults_refuse_an_unknown_part_or_preset_naming_the_choices() {
         .assert()
         .code(2)
         .stderr(predicate::str::contains("--gng-preset").and(predicate::str::contains("fritzke, soda-laser")));
+}
+
+/// A 6 m × 4 m room as a bare map_server grid (no start, no goal): a black border, white inside.
+fn grid_room(dir: &Path) -> String {
+    let (w, h) = (60usize, 40usize);
+    let mut pgm = format!("P5 {w} {h} 255\n").into_bytes();
+    for y in 0..h {
+        for x in 0..w {
+            pgm.push(if x == 0 || y == 0 || x == w - 1 || y == h - 1 { 0 } else { 255 });
+        }
+    }
+    std::fs::write(dir.join("room.pgm"), pgm).unwrap();
+    let yaml = "image: room.pgm\nresolution: 0.1\norigin: [0.0, 0.0, 0.0]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n";
+    write(dir, "room.yaml", yaml).to_str().unwrap().to_owned()
+}
+
+#[test]
+fn print_config_shows_the_resolved_config_reads_back_and_runs_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("never");
+    let never = out.to_str().unwrap();
+    let text = stdout_of(&["experiment", "tmaze", "--print-config", "--out", never, "--set", "agent.hc.c_w=12"]);
+    assert!(!out.exists(), "--print-config runs nothing and writes nothing");
+    let back: RunConfig = toml::from_str(&text).unwrap_or_else(|e| panic!("{e}\n{text}"));
+    let want =
+        RunConfig::resolve(Kind::Tmaze, Scale::Quick, 1, None, &MapOverrides::default(), &["agent.hc.c_w=12".into()])
+            .unwrap();
+    assert_eq!(back, want, "the printed config is the resolved one, --set included");
+    // The scale's own changes and the fields unset by default are all there, with comments.
+    for line in
+        ["max_steps = 50", "max_units = 35", "c_w = 12", "# tile_size = …  (unset:", "# error_threshold = …  (unset:"]
+    {
+        assert!(text.contains(line), "no `{line}`:\n{text}");
+    }
+    assert!(text.contains("[agent.hc]\n") && text.contains("[gng]\n") && text.contains("[protocol]\n"), "{text}");
+    assert!(text.contains("# Radius of the robot's disc footprint, m."), "meanings and units from the doc comments");
+    // Where the paper's rule holds, the HC step limit is an unset option.
+    let tf = stdout_of(&["experiment", "tf", "--print-config"]);
+    assert!(tf.contains("# max_steps = …  (unset:"), "{tf}");
+    // A bad --set is refused as it would be by a run: field and fix.
+    soda()
+        .args(["experiment", "tmaze", "--print-config", "--set", "gng.max_units=1"])
+        .assert()
+        .code(1)
+        .stderr(predicate::str::contains("`gng.max_units` is 1").and(predicate::str::contains("use 2 to 256")));
+}
+
+#[test]
+fn the_protocol_fields_that_did_nothing_are_refused_naming_the_field_to_set() {
+    for (old, instead) in [
+        ("protocol.hc_max_steps", "agent.hc.max_steps"),
+        ("protocol.max_units", "gng.max_units"),
+        ("protocol.timeout_override", "agent.nav.timeout"),
+    ] {
+        soda()
+            .args(["experiment", "tmaze", "--print-config", "--set", &format!("{old}=60")])
+            .assert()
+            .code(1)
+            .stderr(predicate::str::contains(old).and(predicate::str::contains(format!("set `{instead}` instead"))));
+        let text = stdout_of(&["experiment", "tmaze", "--print-config", "--set", &format!("{instead}=60")]);
+        let field = instead.rsplit('.').next().unwrap();
+        assert!(text.contains(&format!("\n{field} = 60\n")), "{instead} takes effect:\n{text}");
+    }
+}
+
+#[test]
+fn resume_on_a_folder_without_a_run_is_refused_naming_the_folder() {
+    let dir = tempfile::tempdir().unwrap();
+    let empty = dir.path().join("empty");
+    std::fs::create_dir(&empty).unwrap();
+    soda().args(["experiment", "tmaze", "--resume", "--out", empty.to_str().unwrap()]).assert().code(1).stderr(
+        predicate::str::contains(empty.to_str().unwrap())
+            .and(predicate::str::contains("holds neither manifest.json nor episodes.csv"))
+            .and(predicate::str::contains("drop --resume to start afresh")),
+    );
+    assert_eq!(std::fs::read_dir(&empty).unwrap().count(), 0, "nothing was started in it");
+    let missing = dir.path().join("missing");
+    soda()
+        .args(["experiment", "tmaze", "--resume", "--out", missing.to_str().unwrap()])
+        .assert()
+        .code(1)
+        .stderr(predicate::str::contains("does not exist").and(predicate::str::contains("drop --resume")));
+    assert!(!missing.exists());
+}
+
+#[test]
+fn pipelines_seed_and_out_have_the_shared_defaults_and_say_them() {
+    soda()
+        .args(["experiment", "tmaze", "--pipelines", "0"])
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("--pipelines").and(predicate::str::contains("use 1 or more")));
+    let help = stdout_of(&["experiment", "--help"]);
+    let flat = help.split_whitespace().collect::<Vec<_>>().join(" ");
+    for want in [
+        "[default: results/<experiment>-<scale>-seed<seed>]",
+        "[default: one per core]",
+        "[default: 1]",
+        "--start <X,Y,THETA_DEG>",
+        "--goal <X0,Y0,X1,Y1>",
+        "--print-config",
+    ] {
+        assert!(flat.contains(want), "help lacks `{want}`:\n{help}");
+    }
+    let text = stdout_of(&["experiment", "hc", "--print-config"]);
+    assert!(text.contains("\nseed = 1\n"), "the default seed is DEFAULT_SEED");
+}
+
+#[test]
+fn a_bare_grid_runs_with_start_and_goal_flags_recorded_in_the_manifest() {
+    let dir = tempfile::tempdir().unwrap();
+    let map = grid_room(dir.path());
+    let out = dir.path().join("run");
+    let out_s = out.to_str().unwrap();
+    let base = ["experiment", "tmaze", "--scale", "test", "--backend", "in-process", "--quiet", "--map", &map];
+    // Without a start, then without a goal: refused, naming the flag to pass.
+    soda()
+        .args(base)
+        .args(["--out", out_s])
+        .assert()
+        .code(1)
+        .stderr(predicate::str::contains("no start pose").and(predicate::str::contains("pass --start X,Y,THETA_DEG")));
+    soda()
+        .args(base)
+        .args(["--start", "1,1,0", "--out", out_s])
+        .assert()
+        .code(1)
+        .stderr(predicate::str::contains("no goal region").and(predicate::str::contains("pass --goal X0,Y0,X1,Y1")));
+    // Values that cannot be used: the flag and the fix.
+    soda()
+        .args(base)
+        .args(["--start", "1,1", "--out", out_s])
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("--start").and(predicate::str::contains("fix: give X,Y,THETA_DEG")));
+    soda()
+        .args(base)
+        .args(["--start", "1,1,0", "--goal", "4,1,4,2", "--out", out_s])
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("--goal").and(predicate::str::contains("no area")));
+    soda()
+        .args(base)
+        .args(["--start", "0.15,1,0", "--goal", "4.5,2.5,5.5,3.5", "--out", out_s])
+        .assert()
+        .code(1)
+        .stderr(predicate::str::contains("--start (0.150, 1.000) is closer than the robot radius 0.2 m"));
+    soda()
+        .args(base)
+        .args(["--start", "1,1,0", "--goal", "7,7,8,8", "--out", out_s])
+        .assert()
+        .code(1)
+        .stderr(predicate::str::contains("`--goal`").and(predicate::str::contains("outside free space")));
+    soda()
+        .args(["experiment", "tmaze", "--start", "1,1,0", "--out", out_s])
+        .assert()
+        .code(1)
+        .stderr(predicate::str::contains("built-in map").and(predicate::str::contains("copy maps/tmaze.toml")));
+    assert!(!out.exists(), "no refused run leaves a folder");
+
+    let flags = ["--start", "1,1,0", "--goal", "4.5,2.5,5.5,3.5", "--out", out_s];
+    soda()
+        .args(base)
+        .args(flags)
+        .assert()
+        .success()
+        .stdout(predicate::str::contains(format!("--map {map} --start 1,1,0 --goal 4.5,2.5,5.5,3.5")));
+    let manifest: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("manifest.json")).unwrap()).unwrap();
+    let c = &manifest["config"];
+    assert_eq!(c["map"], serde_json::json!(map));
+    assert_eq!(c["start"], serde_json::json!({ "x": 1.0, "y": 1.0, "theta_deg": 0.0 }));
+    assert_eq!(c["goals"], serde_json::json!([{ "min_x": 4.5, "min_y": 2.5, "max_x": 5.5, "max_y": 3.5 }]));
+    let m = soda_sim::Map::open(out.join("map.toml").to_str().unwrap()).unwrap();
+    assert!(m.has_start() && m.in_goal(5.0, 3.0) && m.name == "room", "the map the run's processes opened");
+    // Resuming needs the same flags.
+    soda().args(base).args(flags).arg("--resume").assert().success();
+    soda()
+        .args(base)
+        .args(["--start", "1.5,1,0", "--goal", "4.5,2.5,5.5,3.5", "--out", out_s, "--resume"])
+        .assert()
+        .code(1)
+        .stderr(predicate::str::contains("`start` differs"));
+}
+
+#[test]
+fn a_partial_gng_file_from_the_laser_defaults_is_completed_from_the_laser_preset() {
+    let dir = tempfile::tempdir().unwrap();
+    let full = stdout_of(&["config", "defaults", "gng", "--gng-preset", "soda-laser"]);
+    // Keep one key of the printed defaults, changed: the rest comes from the preset chosen.
+    let part: String =
+        full.lines().filter(|l| l.starts_with('#') || l.starts_with("max_units")).collect::<Vec<_>>().join("\n");
+    let p = write(dir.path(), "g.toml", &part.replace("max_units = 100", "max_units = 40"));
+    let laser = GngPreset::SodaLaser.params();
+    assert_eq!(GngParams::load_over(&p, &laser).unwrap(), GngParams { max_units: 40, ..laser });
+    let fritzke: GngParams = load(&p).unwrap();
+    assert_eq!(fritzke, GngParams { max_units: 40, ..GngParams::default() }, "what serde(default) alone gives");
+    let bad = write(dir.path(), "bad.toml", "max_units = 40\nlamda = 3\n");
+    let e = GngParams::load_over(&bad, &laser).unwrap_err().to_string();
+    assert!(e.contains("bad.toml") && e.contains("lamda"), "{e}");
 }

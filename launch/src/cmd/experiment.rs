@@ -1,6 +1,7 @@
 //! `soda experiment tf|hc|tmaze|aces`: one of the paper's experiments, its figures and summary.
 
-use crate::experiment::{self, Backend, Kind, Scale, Settings};
+use crate::cmd::args::{DEFAULT_SEED, at_least_one, default_pipelines};
+use crate::experiment::{self, Backend, Kind, MapOverrides, RunConfig, Scale, Settings};
 use anyhow::Result;
 use std::path::PathBuf;
 
@@ -11,17 +12,18 @@ pub struct Args {
     /// quick (minutes on 2 cores) or paper (the paper's protocol: 10 networks × 5 trials, …).
     #[arg(long, value_enum, default_value = "quick")]
     pub scale: Scale,
-    /// The experiment folder (default: `results/<experiment>-<scale>-seed<seed>`).
+    /// The experiment folder [default: results/<experiment>-<scale>-seed<seed>].
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// The run seed: with it the experiment repeats bit for bit.
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = DEFAULT_SEED)]
     pub seed: u64,
     /// Continue an interrupted run in --out: complete trials are kept, partial ones rerun.
     #[arg(long)]
     pub resume: bool,
-    /// Pipelines side by side (speed only: results do not depend on it).
-    #[arg(long, default_value_t = 2)]
+    /// Pipelines side by side, at least 1 (speed only: results do not depend on it)
+    /// [default: one per core].
+    #[arg(long, value_parser = at_least_one, default_value_t = default_pipelines(), hide_default_value = true)]
     pub pipelines: usize,
     /// pipeline (the multi-process pipeline) or in-process (the reference runner: same numbers).
     #[arg(long, value_enum, default_value = "pipeline")]
@@ -29,14 +31,30 @@ pub struct Args {
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
+    /// The map: a built-in name (tmaze, aces) or a map file (native .toml, or a map_server
+    /// .yaml, which needs --start and, for navigation, --goal) [default: the experiment's own:
+    /// aces for aces, else tmaze]. Recorded in manifest.json as `config.map`.
+    #[arg(long, value_name = "MAP")]
+    pub map: Option<String>,
+    #[command(flatten)]
+    pub site: MapOverrides,
     /// Change one config field before the run: a dotted path as manifest.json shows it under
     /// `config`, and a TOML value (e.g. `--set agent.hc.max_steps=100 --set protocol.episodes=500`;
     /// `none` clears an optional field). Repeatable; recorded in the manifest.
     #[arg(long = "set", value_name = "PATH=VALUE")]
     pub set: Vec<String>,
+    /// Print the resolved config (the scale's, with --map, --start, --goal and every --set) as
+    /// commented TOML, every field with its meaning and unit, and exit without running.
+    #[arg(long)]
+    pub print_config: bool,
 }
 
 pub fn run(args: Args) -> Result<()> {
+    let config = RunConfig::resolve(args.which, args.scale, args.seed, args.map.as_deref(), &args.site, &args.set)?;
+    if args.print_config {
+        print!("{}", print_config(&config, &args.set)?);
+        return Ok(());
+    }
     let out = args
         .out
         .unwrap_or_else(|| PathBuf::from(format!("results/{}-{}-seed{}", args.which, args.scale.name(), args.seed)));
@@ -52,15 +70,13 @@ pub fn run(args: Args) -> Result<()> {
         backend: args.backend,
         sets: args.set,
     };
-    let outcome = experiment::run(&settings).map_err(|e| match e {
+    let repeat = config.repeat_flags(&settings.sets);
+    let outcome = experiment::run_config(&settings, config).map_err(|e| match e {
         // An interrupted or failed stage keeps every finished row: say how to go on.
         experiment::ExperimentError::Pipeline { .. } => anyhow::anyhow!(
-            "{e}\nThe finished episodes are kept in {}; continue with: soda experiment {} --scale {} --seed {}{} --out {} --resume",
+            "{e}\nThe finished episodes are kept in {}; continue with: soda experiment {} {repeat} --out {} --resume",
             settings.out.join("episodes.csv").display(),
             settings.kind,
-            settings.scale.name(),
-            settings.seed,
-            settings.set_flags(),
             settings.out.display()
         ),
         e => e.into(),
@@ -76,4 +92,16 @@ pub fn run(args: Args) -> Result<()> {
         println!("  {}  {}", w.svg.display(), w.png.display());
     }
     Ok(())
+}
+
+/// The text of `--print-config`.
+fn print_config(config: &RunConfig, sets: &[String]) -> Result<String> {
+    Ok(format!(
+        "# The resolved config of `soda experiment {} {}`:\n\
+         # the scale's, then every --set. Every field is shown, with its meaning and unit above it;\n\
+         # options that are unset are commented out. Nothing was run.\n#\n{}",
+        config.experiment,
+        config.repeat_flags(sets),
+        soda_shared::config::commented_toml(config)?
+    ))
 }

@@ -181,6 +181,23 @@ impl<'s> Printer<'s> {
         format!("{{ {} }}", parts.join(", "))
     }
 
+    /// An unset option's value to fill in: `…`, or the shape of a table or a list of tables.
+    fn placeholder(&self, s: &'s Value) -> String {
+        let r = self.resolve(s);
+        if self.is_struct(r)
+            && let Some(props) = r.get("properties").and_then(Value::as_object)
+        {
+            return self.shape(props);
+        }
+        if let Some(items) = r.get("items")
+            && self.is_struct(items)
+            && let Some(props) = self.resolve(items).get("properties").and_then(Value::as_object)
+        {
+            return format!("[{}]", self.shape(props));
+        }
+        "…".into()
+    }
+
     /// What an unset option takes, in words.
     fn kind_words(&self, s: &'s Value) -> String {
         if !self.variants(s).is_empty() {
@@ -291,7 +308,13 @@ impl<'s> Printer<'s> {
         }
         match node {
             Some(Node::Null) | None => {
-                let _ = writeln!(out, "# {} = …  (unset: uncomment with {} to set it)", key(name), self.kind_words(s));
+                let shape = self.placeholder(s);
+                let how = if shape == "…" {
+                    format!("uncomment with {} to set it", self.kind_words(s))
+                } else {
+                    "fill in the values and uncomment to set it".to_owned()
+                };
+                let _ = writeln!(out, "# {} = {shape}  (unset: {how})", key(name));
             }
             Some(n) => {
                 let v =

@@ -20,6 +20,7 @@
 
 mod hc;
 mod manifest;
+pub mod map_overrides;
 mod nav;
 pub mod overrides;
 pub mod protocol;
@@ -31,7 +32,9 @@ mod tf;
 pub mod trace;
 
 use crate::plot::{PlotError, Written};
+pub use map_overrides::{GoalRect, MapFileError, MapOverrides, StartPose};
 pub use protocol::{Protocol, Scale};
+use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 use soda_runner::results::ResultsError;
 use soda_runner::spec::{AgentSpec, SpecError};
@@ -46,7 +49,7 @@ pub const MANIFEST: &str = "manifest.json";
 pub const SUMMARY: &str = "summary.md";
 
 /// Which experiment.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, clap::ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, JsonSchema, clap::ValueEnum)]
 #[serde(rename_all = "snake_case")]
 pub enum Kind {
     /// §4.2, Figs. 3–4: learned vs open-loop trajectory following from three T-maze places.
@@ -91,8 +94,15 @@ pub enum ExperimentError {
     Model(#[from] soda_perception::ModelError),
     #[error(transparent)]
     Map(#[from] soda_sim::MapError),
+    #[error(transparent)]
+    MapFile(#[from] MapFileError),
     #[error("{out} already holds results of an experiment: pass --resume to continue them, or choose another --out")]
     Exists { out: PathBuf },
+    #[error(
+        "--resume: the folder {out} {why}, so there is no run to resume; fix: drop --resume to start afresh there, \
+         or pass the --out of the run to continue"
+    )]
+    NothingToResume { out: PathBuf, why: String },
     #[error("{path}: cannot resume: {problem}; use another --out, or delete the folder to start over")]
     Mismatch { path: PathBuf, problem: String },
     #[error("pipeline stage `{stage}` (run folder {folder}): {message}")]
@@ -142,15 +152,33 @@ pub enum Backend {
 }
 
 /// Everything that fixes an experiment's results: compared with the manifest on `--resume`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct RunConfig {
+    /// The experiment (the first argument of `soda experiment`).
     pub experiment: Kind,
+    /// Its size (`--scale`).
     pub scale: Scale,
+    /// The run seed (`--seed`): every random stream comes from it and a trial id, so a run
+    /// repeats bit for bit.
     pub seed: u64,
+    /// The map (`--map`): a built-in name (`tmaze`, `aces`) or a map file (native .toml or
+    /// map_server .yaml).
     pub map: String,
+    /// `--start`: a start pose replacing the map's (x, y in m; heading in degrees
+    /// counter-clockwise from east). A bare occupancy grid has none.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub start: Option<StartPose>,
+    /// `--goal`: goal rectangles added to the map's (edges in m). Navigation needs a goal.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub goals: Vec<GoalRect>,
+    /// The robot and its world (§4.1).
     pub sim: SimConfig,
+    /// The learners: navigation, TF and HC options, babbling (§4.2–4.4).
     pub agent: AgentConfig,
+    /// The Growing Neural Gas that learns the scans (§2.1): the laser preset, with the scale's
+    /// unit cap.
     pub gng: GngParams,
+    /// The experiment's sizes at this scale.
     pub protocol: Protocol,
 }
 
@@ -183,8 +211,105 @@ impl RunConfig {
             gng.max_units = 35;
         }
         let protocol = Protocol::new(kind, scale);
-        Self { experiment: kind, scale, seed, map: map.into(), sim, agent, gng, protocol }
+        Self {
+            experiment: kind,
+            scale,
+            seed,
+            map: map.into(),
+            start: None,
+            goals: Vec::new(),
+            sim,
+            agent,
+            gng,
+            protocol,
+        }
     }
+
+    /// The configuration a command line asks for: the scale's ([`RunConfig::new`]) on `map`
+    /// (`None`: the experiment's own) with `--start`/`--goal`, then every `--set` in order.
+    pub fn resolve(
+        kind: Kind,
+        scale: Scale,
+        seed: u64,
+        map: Option<&str>,
+        site: &MapOverrides,
+        sets: &[String],
+    ) -> Result<Self, ExperimentError> {
+        let mut c = Self::new(kind, scale, seed);
+        if let Some(m) = map {
+            c.map = m.to_owned();
+        }
+        c.start = site.start;
+        c.goals = site.goals.clone();
+        overrides::apply(c, sets)
+    }
+
+    /// `--start` and `--goal` as [`MapOverrides`].
+    pub fn map_overrides(&self) -> MapOverrides {
+        MapOverrides { start: self.start, goals: self.goals.clone() }
+    }
+
+    /// The flags after `soda experiment KIND` that give this config again (with `sets`, the
+    /// `--set` flags it came from): `--scale S --seed N [--map M] [--start …] [--goal …] [--set …]`.
+    pub fn repeat_flags(&self, sets: &[String]) -> String {
+        let mut f = format!("--scale {} --seed {}", self.scale.name(), self.seed);
+        if self.map != Self::new(self.experiment, self.scale, self.seed).map {
+            f.push_str(&format!(" --map {}", self.map));
+        }
+        if let Some(s) = self.start {
+            f.push_str(&format!(" --start {s}"));
+        }
+        for g in &self.goals {
+            f.push_str(&format!(" --goal {g}"));
+        }
+        for s in sets {
+            f.push_str(&format!(" --set {s}"));
+        }
+        f
+    }
+}
+
+/// The map file a run on `config` writes beside its results when `--start` or `--goal` is given.
+pub const MAP_FILE: &str = "map.toml";
+
+/// Checks the map of `config` (with its `--start` and `--goal`) for this experiment: a start
+/// that fits the robot, and for navigation a goal. Returns the map the stages open: the
+/// config's own, or `out/map.toml` written with the overrides (when `write` is set).
+fn check_map(config: &RunConfig, out: &Path, write: bool) -> Result<String, ExperimentError> {
+    let site = config.map_overrides();
+    if !site.is_empty() && soda_sim::Map::builtin(&config.map).is_some() {
+        return Err(MapFileError::Builtin { map: config.map.clone() }.into());
+    }
+    let map = site.open(&config.map)?;
+    let bad = |problem: String, fix: String| ExperimentError::Invalid { experiment: config.experiment, problem, fix };
+    let src = map.source.display();
+    if !map.has_start() {
+        return Err(bad(
+            format!("map {src} has no start pose (a bare occupancy grid)"),
+            "pass --start X,Y,THETA_DEG (m, m, degrees counter-clockwise from east), e.g. --start 1.0,2.0,0".into(),
+        ));
+    }
+    let r = config.sim.robot_radius;
+    if !map.is_free(map.start.x, map.start.y, r) {
+        let what = if config.start.is_some() { "--start" } else { "the map's start" };
+        return Err(bad(
+            format!(
+                "map {src}: {what} ({:.3}, {:.3}) is closer than the robot radius {r} m to a wall",
+                map.start.x, map.start.y
+            ),
+            format!("move {what} at least {r} m from every wall"),
+        ));
+    }
+    if matches!(config.experiment, Kind::Tmaze | Kind::Aces) && map.goals.is_empty() {
+        return Err(bad(
+            format!("map {src} has no goal region, so no navigation episode could reach one"),
+            "pass --goal X0,Y0,X1,Y1 (two opposite corners, m), or add a [[goals]] table to the map".into(),
+        ));
+    }
+    if !write {
+        return Ok(config.map.clone());
+    }
+    Ok(site.write_map(&config.map, &out.join(MAP_FILE))?)
 }
 
 /// One trial of one agent in one condition: one pipeline slot.
@@ -234,22 +359,55 @@ pub struct Outcome {
     pub wall_seconds: f64,
 }
 
-/// Runs an experiment into `settings.out` (or resumes it) and writes its report.
+/// Runs an experiment into `settings.out` (or resumes it) and writes its report: the scale's
+/// configuration with `settings.sets` applied, on the experiment's own map.
 pub fn run(settings: &Settings) -> Result<Outcome, ExperimentError> {
-    let started = Instant::now();
     let config = overrides::apply(RunConfig::new(settings.kind, settings.scale, settings.seed), &settings.sets)?;
+    run_config(settings, config)
+}
+
+/// Runs an experiment on a resolved `config` ([`RunConfig::resolve`]) into `settings.out`, or
+/// resumes it. `settings.sets` only goes into the summary's repeat line; the experiment, scale
+/// and seed must be the config's.
+pub fn run_config(settings: &Settings, config: RunConfig) -> Result<Outcome, ExperimentError> {
+    let started = Instant::now();
+    if (settings.kind, settings.scale, settings.seed) != (config.experiment, config.scale, config.seed) {
+        return Err(ExperimentError::Invalid {
+            experiment: config.experiment,
+            problem: format!(
+                "the settings ask for {} --scale {} --seed {}, the config is {} --scale {} --seed {}",
+                settings.kind,
+                settings.scale.name(),
+                settings.seed,
+                config.experiment,
+                config.scale.name(),
+                config.seed
+            ),
+            fix: "resolve the config from the same experiment, scale and seed".into(),
+        });
+    }
     let out = settings.out.as_path();
-    std::fs::create_dir_all(out).map_err(io_err(out))?;
     let manifest_path = out.join(MANIFEST);
     let csv = out.join(EPISODES);
     if settings.resume {
         if manifest_path.exists() {
             let old = read_manifest(&manifest_path)?;
             check_same_config(&manifest_path, &old.config, &config)?;
+        } else if !csv.exists() {
+            let why = if out.is_dir() {
+                format!("holds neither {MANIFEST} nor {EPISODES}")
+            } else {
+                "does not exist".to_owned()
+            };
+            return Err(ExperimentError::NothingToResume { out: out.to_owned(), why });
         }
     } else if csv.exists() || manifest_path.exists() {
         return Err(ExperimentError::Exists { out: out.to_owned() });
     }
+    check_map(&config, out, false)?;
+    std::fs::create_dir_all(out).map_err(io_err(out))?;
+    // The stages open the map with --start and --goal applied; the manifest keeps the config.
+    let staged = RunConfig { map: check_map(&config, out, true)?, ..config.clone() };
     let mut manifest = Manifest {
         config: config.clone(),
         command_line: settings.command_line.clone(),
@@ -261,21 +419,21 @@ pub fn run(settings: &Settings) -> Result<Outcome, ExperimentError> {
     };
     write_manifest(&manifest_path, &manifest)?;
 
-    let networks = babble(&config, settings)?;
+    let networks = babble(&staged, settings)?;
     manifest.networks = networks.clone();
     let (units, choices) = match config.experiment {
-        Kind::Tf => (tf::plan(&config, &networks)?, BTreeMap::new()),
-        Kind::Hc => hc::plan(&config, &networks)?,
-        Kind::Tmaze | Kind::Aces => (nav::plan(&config, &networks), BTreeMap::new()),
+        Kind::Tf => (tf::plan(&staged, &networks)?, BTreeMap::new()),
+        Kind::Hc => hc::plan(&staged, &networks)?,
+        Kind::Tmaze | Kind::Aces => (nav::plan(&staged, &networks), BTreeMap::new()),
     };
     manifest.units = units.clone();
     manifest.choices = choices.clone();
     write_manifest(&manifest_path, &manifest)?;
 
-    run_units(&config, settings, &units, &csv)?;
+    run_units(&staged, settings, &units, &csv)?;
     let rows = canonicalise(&csv, &units)?;
 
-    let ctx = Context { config: &config, out, units: &units, networks: &networks, choices: &choices };
+    let ctx = Context { config: &staged, out, units: &units, networks: &networks, choices: &choices };
     let (figures, body) = match config.experiment {
         Kind::Tf => tf::report(&ctx, &rows)?,
         Kind::Hc => hc::report(&ctx, &rows)?,
@@ -284,16 +442,14 @@ pub fn run(settings: &Settings) -> Result<Outcome, ExperimentError> {
     let wall_seconds = started.elapsed().as_secs_f64();
     let summary = format!(
         "{body}\n---\nSeed {}, scale `{}`, {} rows in `{EPISODES}`; this invocation took {:.0} s of wall time{}.\n\
-         Repeat with: `soda experiment {} --scale {} --seed {}{}`.\n",
+         Repeat with: `soda experiment {} {}`.\n",
         config.seed,
         config.scale.name(),
         rows.len(),
         wall_seconds,
         if settings.resume { " (resumed)" } else { "" },
         config.experiment,
-        config.scale.name(),
-        config.seed,
-        settings.set_flags()
+        config.repeat_flags(&settings.sets)
     );
     let path = out.join(SUMMARY);
     std::fs::write(&path, &summary).map_err(io_err(&path))?;

@@ -1,11 +1,12 @@
 //! How big each experiment is: the paper's protocol, a quick one, and a tiny one for tests.
 
 use super::Kind;
+use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 use soda_shared::NavAgent;
 
 /// The size of a run.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema, clap::ValueEnum)]
 #[serde(rename_all = "snake_case")]
 pub enum Scale {
     /// Seconds: checks the files and the machinery, not the science.
@@ -28,7 +29,7 @@ impl Scale {
 }
 
 /// The sizes and choices of one experiment at one scale.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct Protocol {
     /// G: networks babbled; each unit uses one.
     pub networks: u32,
@@ -37,7 +38,8 @@ pub struct Protocol {
     pub babble_steps: u64,
     /// Babble over TF options (ACES) instead of primitive actions.
     pub babble_options: bool,
-    /// Navigation: the agents compared, in plot order.
+    /// Navigation: the agents compared, in plot order (`primitive`, `macros`, `options`).
+    #[schemars(with = "Vec<String>")]
     pub agents: Vec<NavAgent>,
     /// Navigation: T, trials of each agent on each network.
     pub trials: u32,
