@@ -258,3 +258,47 @@ fn a_partial_gng_file_from_the_laser_defaults_is_completed_from_the_laser_preset
     let e = GngParams::load_over(&bad, &laser).unwrap_err().to_string();
     assert!(e.contains("bad.toml") && e.contains("lamda"), "{e}");
 }
+
+#[test]
+fn printed_defaults_used_as_config_files_change_nothing_and_bad_files_name_line_field_and_fix() {
+    let dir = tempfile::tempdir().unwrap();
+    let agent = write(dir.path(), "a.toml", &stdout_of(&["config", "defaults", "agent"]));
+    let sim = write(dir.path(), "s.toml", &stdout_of(&["config", "defaults", "sim"]));
+    let babble = |out: &Path, extra: &[&Path]| {
+        let mut c = soda();
+        c.args(["babble", "--map", "tmaze", "--steps", "300", "--pipelines", "1", "--quiet", "--out"]).arg(out);
+        for (flag, file) in ["--agent-config", "--sim-config"].iter().zip(extra) {
+            c.arg(flag).arg(file);
+        }
+        c.assert().success();
+        std::fs::read(out).unwrap()
+    };
+    let plain = babble(&dir.path().join("plain.gng"), &[]);
+    let with = babble(&dir.path().join("with.gng"), &[&agent, &sim]);
+    assert!(plain == with, "a network babbled with the printed defaults as config files is the same bytes");
+
+    let bad = write(dir.path(), "bad.toml", "robot_radius = 0.2\nrobot_radiu = 3\n");
+    soda()
+        .args(["babble", "--map", "tmaze", "--steps", "300", "--out"])
+        .arg(dir.path().join("bad.gng"))
+        .arg("--sim-config")
+        .arg(&bad)
+        .assert()
+        .code(1)
+        .stderr(
+            predicate::str::contains("bad.toml: line 2 (`robot_radiu = 3`): unknown field `robot_radiu`")
+                .and(predicate::str::contains("fix: "))
+                .and(predicate::str::contains("\n").count(1)),
+        );
+    let invalid = write(dir.path(), "neg.toml", "[laser]\nmax_range = -8\n");
+    soda()
+        .args(["babble", "--map", "tmaze", "--steps", "300", "--out"])
+        .arg(dir.path().join("neg.gng"))
+        .arg("--sim-config")
+        .arg(&invalid)
+        .assert()
+        .code(1)
+        .stderr(predicate::str::contains(
+            "neg.toml: field `laser.max_range` is -8; fix: use a finite number greater than 0",
+        ));
+}

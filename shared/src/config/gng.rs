@@ -4,7 +4,7 @@
 //! be compared like for like. `Default` is Fritzke's paper; [`GngParams::soda_laser`] holds
 //! the values of Provost's own toolkit (PLASTK `vq/gng.py`) used on laser scans.
 
-use super::{Invalid, Validate, checked, positive, within};
+use super::{Invalid, Validate, checked, parse_error, positive, within};
 use crate::error::ConfigError;
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
@@ -164,8 +164,8 @@ impl GngParams {
     pub fn from_toml_over(text: &str, base: &GngParams, path: &Path) -> Result<GngParams, ConfigError> {
         let parse = |message: String| ConfigError::Parse { path: path.to_owned(), message };
         // The file alone first: its syntax, unknown keys and types, with their lines.
-        toml::from_str::<GngParams>(text).map_err(|e| parse(e.to_string()))?;
-        let file: toml::Table = toml::from_str(text).map_err(|e| parse(e.to_string()))?;
+        toml::from_str::<GngParams>(text).map_err(|e| parse_error(text, path, &e))?;
+        let file: toml::Table = toml::from_str(text).map_err(|e| parse_error(text, path, &e))?;
         // Top-level keys replace the base's whole: the one table-valued key, `decay`, is an
         // enum, whose variant the file chooses.
         let mut table = toml::Table::try_from(base).map_err(|e| parse(format!("the base parameters: {e}")))?;

@@ -66,9 +66,30 @@ pub fn within(field: &str, value: f64, lo: f64, hi: f64) -> Result<(), Invalid> 
 
 /// Parses TOML text; `path` only names the source in errors.
 pub fn from_toml_str<T: DeserializeOwned + Validate>(text: &str, path: &Path) -> Result<T, ConfigError> {
-    let value: T =
-        toml::from_str(text).map_err(|e| ConfigError::Parse { path: path.to_owned(), message: e.to_string() })?;
+    let value: T = toml::from_str(text).map_err(|e| parse_error(text, path, &e))?;
     checked(value, path)
+}
+
+/// A TOML error in `text` as one line: the line and its text, what is wrong (naming the key),
+/// and the fix.
+fn parse_error(text: &str, path: &Path, e: &toml::de::Error) -> ConfigError {
+    let at = e
+        .span()
+        .map(|s| {
+            let start = s.start.min(text.len());
+            let number = text.as_bytes()[..start].iter().filter(|&&b| b == b'\n').count() + 1;
+            let line = text.lines().nth(number - 1).unwrap_or("").trim();
+            format!("line {number} (`{line}`): ")
+        })
+        .unwrap_or_default();
+    ConfigError::Parse {
+        path: path.to_owned(),
+        message: format!(
+            "{at}{}; fix: write only fields that `soda config defaults sim|gng|agent` prints, each with a value \
+             of the type shown there",
+            e.message().trim_end()
+        ),
+    }
 }
 
 /// `value` if it validates, else the error naming `path`, the field and the fix.
@@ -105,7 +126,12 @@ mod tests {
     fn unknown_keys_are_errors_that_name_the_key() {
         let err = from_toml_str::<SimConfig>("robot_radius = 0.2\nrobot_radiu = 3\n", Path::new("x.toml")).unwrap_err();
         let msg = err.to_string();
-        assert!(msg.contains("x.toml") && msg.contains("robot_radiu"), "{msg}");
+        assert!(msg.contains("x.toml") && msg.contains("line 2 (`robot_radiu = 3`)"), "{msg}");
+        assert!(msg.contains("unknown field `robot_radiu`") && msg.contains("fix: "), "{msg}");
+        assert!(!msg.contains('\n'), "one line: {msg}");
+        let msg =
+            from_toml_str::<AgentConfig>("[nav]\ntimeout = \"long\"\n", Path::new("a.toml")).unwrap_err().to_string();
+        assert!(msg.contains("a.toml") && msg.contains("`timeout = \"long\"`") && msg.contains("fix: "), "{msg}");
     }
 
     #[test]
