@@ -12,6 +12,10 @@
 //!
 //! Trial ids: babbling network `g` is trial `g`; unit `k` of the plan is trial `G + k`.
 //!
+//! The map is the experiment's own or `--map`; `--start` and `--goal` ([`map_overrides`]) give
+//! a bare occupancy grid its start and goals. The manifest records all three under `config`;
+//! the stages open `map.toml`, written into the folder with the overrides applied.
+//!
 //! `episodes.csv` gets one row per finished episode, flushed as it arrives. On `--resume` the
 //! rows of complete units are kept, the rows of a partial unit are dropped and the unit is
 //! rerun from its start (it is deterministic), so no row is lost or duplicated; networks already
