@@ -606,3 +606,23 @@ fn map_import_names_the_bad_line_and_refuses_bad_thresholds() {
     let a = soda(dir.path()).args(["map", "import", "missing.log", "--out", "m"]).assert().code(1);
     assert!(stderr_of(&a).contains("cannot read log missing.log"));
 }
+
+#[test]
+fn a_partial_gng_config_is_completed_from_the_chosen_preset() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("part.toml"), "lambda = 50\n").unwrap();
+    let laser = fit(dir.path(), "laser.gng", &["--gng-preset", "soda-laser", "--gng-config", "part.toml"]);
+    let fritzke = fit(dir.path(), "fritzke.gng", &["--gng-preset", "fritzke", "--gng-config", "part.toml"]);
+    assert_ne!(laser, fritzke, "the preset fills what the file leaves out");
+    let shown = |m: &str| stdout_of(&soda(dir.path()).args(["gng", "show", m]).assert().success());
+    let (l, f) = (shown("laser.gng"), shown("fritzke.gng"));
+    assert!(l.contains("lambda = 50") && l.contains("epsilon_b = 0.05"), "{l}");
+    assert!(f.contains("lambda = 50") && f.contains("epsilon_b = 0.2"), "{f}");
+    std::fs::write(dir.path().join("typo.toml"), "lambdaa = 50\n").unwrap();
+    let a = soda(dir.path())
+        .args(["gng", "fit", "--input", "sq.csv", "--header", "--out", "x.gng", "--gng-config", "typo.toml"])
+        .assert()
+        .code(1);
+    assert!(stderr_of(&a).contains("lambdaa"), "{}", stderr_of(&a));
+    assert!(!dir.path().join("x.gng").exists());
+}

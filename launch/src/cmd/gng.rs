@@ -7,7 +7,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 use serde::Serialize;
 use soda_perception::{Dataset, Gng, epoch_order, load_model, read_csv, save_model};
 use soda_report::plot::{Network2d, network_svg};
-use soda_shared::config::{self, GngParams, Validate};
+use soda_shared::config::{GngParams, Validate};
 use soda_shared::seed::{self, Purpose};
 use std::path::{Path, PathBuf};
 
@@ -41,9 +41,10 @@ pub struct FitArgs {
     /// Starting parameters. The default here is fritzke (Fritzke's 1995 values), because a CSV
     /// may hold data of any kind and scale; soda-laser (Provost's values, tuned to 180-beam laser
     /// scans in metres) is the default of `soda babble`, which always learns scans.
-    #[arg(long = "gng-preset", alias = "preset", default_value = "fritzke", value_parser = clap::builder::PossibleValuesParser::new(GNG_PRESETS), conflicts_with = "gng_config")]
+    #[arg(long = "gng-preset", alias = "preset", default_value = "fritzke", value_parser = clap::builder::PossibleValuesParser::new(GNG_PRESETS))]
     pub gng_preset: String,
-    /// A GNG config file (TOML, as `soda config defaults gng` prints) instead of a preset.
+    /// A GNG config file (TOML, as `soda config defaults gng` prints); the fields it leaves out
+    /// come from `--gng-preset`.
     #[arg(long = "gng-config", alias = "config")]
     pub gng_config: Option<PathBuf>,
     /// Change one GNG parameter after the preset or config, NAME=VALUE; repeatable. Nested:
@@ -111,10 +112,12 @@ const PROGRESS_FROM: u64 = 200_000;
 /// The one place where the GNG flags become parameters: when soda-shared completes a partial
 /// config from a preset, its loader replaces the `match`.
 pub fn gng_params(preset: &str, config: Option<&Path>, sets: &[String]) -> Result<GngParams> {
+    let base = GngParams::preset(preset)
+        .with_context(|| format!("--gng-preset {preset}: no such preset; fix: use {}", GNG_PRESETS.join(" or ")))?;
+    // A config file names only what it changes; the rest comes from the chosen preset.
     let mut params = match config {
-        Some(path) => config::load::<GngParams>(path)?,
-        None => GngParams::preset(preset)
-            .with_context(|| format!("--gng-preset {preset}: no such preset; fix: use {}", GNG_PRESETS.join(" or ")))?,
+        Some(path) => GngParams::load_over(path, &base)?,
+        None => base,
     };
     for spec in sets {
         params = apply_param(&params, spec)?;

@@ -89,9 +89,10 @@ pub struct BabbleArgs {
     /// Starting GNG parameters. The default here is soda-laser (Provost's values, tuned to
     /// 180-beam laser scans in metres): babbling always learns laser scans. `soda gng fit`
     /// defaults to fritzke instead, because its CSV may hold any data.
-    #[arg(long, default_value = "soda-laser", value_parser = clap::builder::PossibleValuesParser::new(GNG_PRESETS), conflicts_with = "gng_config")]
+    #[arg(long, default_value = "soda-laser", value_parser = clap::builder::PossibleValuesParser::new(GNG_PRESETS))]
     pub gng_preset: String,
-    /// A GNG config file (TOML, as `soda config defaults gng` prints) instead of a preset.
+    /// A GNG config file (TOML, as `soda config defaults gng` prints); the fields it leaves out
+    /// come from `--gng-preset`.
     #[arg(long)]
     pub gng_config: Option<PathBuf>,
 }
