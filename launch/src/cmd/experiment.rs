@@ -12,7 +12,7 @@ pub struct Args {
     /// quick (minutes on 2 cores) or paper (the paper's protocol: 10 networks × 5 trials, …).
     #[arg(long, value_enum, default_value = "quick")]
     pub scale: Scale,
-    /// The experiment folder [default: `results/<experiment>-<scale>-seed<seed>`].
+    /// The experiment folder (default: `results/<experiment>-<scale>-seed<seed>`).
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// The run seed: with it the experiment repeats bit for bit.
