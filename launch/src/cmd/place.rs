@@ -133,6 +133,11 @@ impl Place {
     fn native_text(&self, map: &str, opened: &Map) -> Result<String> {
         let mut table: toml::Table = match builtin_text(map) {
             Some(text) => text.parse()?,
+            // A built-in grid map's image is inside the binary: the changed copy could not name it.
+            None if Map::builtin(map).is_some() => bail!(
+                "map {map}: a built-in grid map cannot take --start or --goal; fix: copy maps/{map}.toml, \
+                 maps/{map}.yaml and maps/{map}.pgm from the repository and pass the copy's .toml"
+            ),
             None => {
                 let path = Path::new(map);
                 let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("").to_ascii_lowercase();
@@ -266,7 +271,8 @@ mod tests {
 
     #[test]
     fn a_changed_builtin_map_reads_back_the_same() {
-        for name in soda_sim::map::BUILTIN_NAMES {
+        // Every built-in map but the grid (aces3, whose image is embedded) has its text here.
+        for name in soda_sim::map::BUILTIN_NAMES.iter().filter(|n| **n != "aces3") {
             assert!(builtin_text(name).is_some(), "{name} has no embedded text here");
             let m = Map::builtin(name).unwrap();
             same_map(&m, &Map::from_toml_str(builtin_text(name).unwrap(), Path::new("x.toml"), None).unwrap()).unwrap();
@@ -282,6 +288,8 @@ mod tests {
         let written = placed.write("tmaze", dir.path()).unwrap();
         assert!(Path::new(&written).is_absolute() && written.ends_with(MAP_FILE));
         same_map(&placed.map, &Map::open(&written).unwrap()).unwrap();
+        let e = p.resolve("aces3").map(|_| ()).unwrap_err().to_string();
+        assert!(e.contains("copy maps/aces3.toml"), "{e}");
         // Without a flag nothing is written and the run names the map itself.
         let plain = Place::default().resolve("tmaze").unwrap();
         assert!(plain.native.is_none());

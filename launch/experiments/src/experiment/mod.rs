@@ -62,7 +62,7 @@ pub enum Kind {
     Hc,
     /// §4.4, Figs. 6–7: T-maze navigation with primitives, macros and options.
     Tmaze,
-    /// §4.4, Figs. 8–9: navigation on the ACES office floor, options vs primitives.
+    /// §4.4, Figs. 8–9: navigation in the ACES building (`aces3`), options vs primitives.
     Aces,
 }
 
@@ -192,7 +192,8 @@ impl RunConfig {
     pub fn new(kind: Kind, scale: Scale, seed: u64) -> Self {
         let nav = matches!(kind, Kind::Tmaze | Kind::Aces);
         let (map, sim, mut agent) = match kind {
-            Kind::Aces => ("aces", SimConfig::aces(), AgentConfig::aces()),
+            // The real building's grid (`maps/README.md`); the hand-drawn `aces` is `--map aces`.
+            Kind::Aces => ("aces3", SimConfig::aces(), AgentConfig::aces()),
             _ => ("tmaze", SimConfig::default(), AgentConfig::default()),
         };
         // Navigation: a learned HC option is cut off after 50 steps (not in the paper; see

@@ -127,7 +127,7 @@ pub fn report(ctx: &Context, rows: &[ExpRow]) -> Result<(Vec<Written>, String), 
     let res = results(ctx, rows);
     let mut s = String::new();
     let (name, section) = match cfg.experiment {
-        Kind::Aces => ("ACES office-floor navigation", "§4.4, Figs. 8–9"),
+        Kind::Aces => ("ACES building navigation", "§4.4, Figs. 8–9"),
         _ => ("T-maze navigation", "§4.4, Figs. 6–7"),
     };
     let _ = writeln!(s, "# {name} ({section})\n");
@@ -156,6 +156,14 @@ pub fn report(ctx: &Context, rows: &[ExpRow]) -> Result<(Vec<Written>, String), 
         "- The networks have at most {} units (the paper does not give its networks' size).",
         cfg.gng.max_units
     );
+    if cfg.experiment == Kind::Aces && cfg.map == "aces3" {
+        let _ = writeln!(
+            s,
+            "- The map is the real ACES building's third floor, a grid made from a public SLAM laser log (Radish \
+             \"aces3\"; `maps/README.md`). The paper's Fig. 8 is the fourth floor; start and goal are placed by \
+             analogy with it."
+        );
+    }
     match cfg.agent.hc.max_steps {
         Some(m) => {
             let _ = writeln!(

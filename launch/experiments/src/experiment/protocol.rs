@@ -168,7 +168,8 @@ mod tests {
     /// hashes of their JSON. Taken before the protocol's `hc_max_steps`, `max_units` and
     /// `timeout_override` moved into `RunConfig::new`: each scale still resolves to the same
     /// configs, so the same results. A deliberate change of a default changes these too:
-    /// print the new ones with `SODA_PRINT_CONFIG_HASHES=1` and say why in the commit.
+    /// print the new ones with `SODA_PRINT_CONFIG_HASHES=1` and say why in the commit. (ACES moved
+    /// to the real building, `aces3`, on purpose.)
     #[test]
     fn each_scale_resolves_to_the_configs_it_always_had() {
         let want: [(Kind, Scale, u64); 12] = PINNED;
@@ -206,8 +207,8 @@ mod tests {
         (Kind::Tmaze, Scale::Test, 0xf3b1_4eed_c18f_90c4),
         (Kind::Tmaze, Scale::Quick, 0xf63a_e638_eaf8_dd88),
         (Kind::Tmaze, Scale::Paper, 0xeac5_c025_4b66_e05f),
-        (Kind::Aces, Scale::Test, 0x9917_205b_b32f_18d2),
-        (Kind::Aces, Scale::Quick, 0x614c_461a_709b_10e5),
-        (Kind::Aces, Scale::Paper, 0x614c_461a_709b_10e5),
+        (Kind::Aces, Scale::Test, 0xcba7_fd00_5777_9847),
+        (Kind::Aces, Scale::Quick, 0x7660_10bf_bc0c_2d18),
+        (Kind::Aces, Scale::Paper, 0x7660_10bf_bc0c_2d18),
     ];
 }

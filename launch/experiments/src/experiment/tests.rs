@@ -141,7 +141,7 @@ fn aces_uses_the_papers_changes() {
         (c.sim.forward_speed, c.sim.tile_size, c.agent.nav.timeout, c.agent.nav.use_tile),
         (0.5, Some(10.0), 30_000, true)
     );
-    assert_eq!(c.map, "aces");
+    assert_eq!(c.map, "aces3", "the real building's grid");
     let t = RunConfig::new(Kind::Tmaze, Scale::Paper, 0);
     assert_eq!((t.sim.forward_speed, t.agent.nav.timeout, t.map.as_str()), (0.25, 10_000, "tmaze"));
 }
