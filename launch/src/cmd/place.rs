@@ -288,7 +288,8 @@ mod tests {
         let written = placed.write("tmaze", dir.path()).unwrap();
         assert!(Path::new(&written).is_absolute() && written.ends_with(MAP_FILE));
         same_map(&placed.map, &Map::open(&written).unwrap()).unwrap();
-        let e = p.resolve("aces3").map(|_| ()).unwrap_err().to_string();
+        let on_aces3 = Place { start: Some(Start { x: 23.5, y: -18.6, theta_deg: 180.0 }), goal: vec![] };
+        let e = on_aces3.resolve("aces3").map(|_| ()).unwrap_err().to_string();
         assert!(e.contains("copy maps/aces3.toml"), "{e}");
         // Without a flag nothing is written and the run names the map itself.
         let plain = Place::default().resolve("tmaze").unwrap();
