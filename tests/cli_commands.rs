@@ -232,8 +232,8 @@ fn gng_fit_takes_the_babble_flag_names_and_keeps_the_old_ones() {
             "g.toml",
         ])
         .assert()
-        .code(2)
-        .stderr(contains("cannot be used with"));
+        .code(1)
+        .stderr(contains("config g.toml"));
     // The seed defaults to 1 (it was 0): only --shuffle reads it.
     let shuffled = ["--shuffle", "--set", "max_units=8", "--set", "lambda=20"];
     let default = fit(d.path(), "s.gng", &shuffled);
@@ -269,7 +269,7 @@ fn an_unknown_map_name_lists_the_builtins_in_every_command() {
     ];
     for args in runs {
         soda(d.path()).args(args).assert().code(1).stderr(
-            "error: map tmaz: neither a built-in map nor a file; did you mean `tmaze`? fix: use a built-in map (tmaze, aces) or the path of a map file (*.toml, or a map_server *.yaml or *.yml)\n",
+            "error: map tmaz: neither a built-in map nor a file; did you mean `tmaze`? fix: use a built-in map (tmaze, aces, aces3) or the path of a map file (*.toml, or a map_server *.yaml or *.yml)\n",
         );
         assert_eq!(files(d.path()), ["small.gng"], "{args:?}");
     }
@@ -277,7 +277,7 @@ fn an_unknown_map_name_lists_the_builtins_in_every_command() {
         .args(["map", "check", "office"])
         .assert()
         .code(1)
-        .stderr(contains("neither a built-in map nor a file; fix: use a built-in map (tmaze, aces)"))
+        .stderr(contains("neither a built-in map nor a file; fix: use a built-in map (tmaze, aces, aces3)"))
         .stderr(contains("did you mean").not());
 }
 

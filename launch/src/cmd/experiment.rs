@@ -31,7 +31,7 @@ pub struct Args {
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
-    /// The map: a built-in name (tmaze, aces) or a map file (native .toml, or a map_server
+    /// The map: a built-in name (tmaze, aces, aces3) or a map file (native .toml, or a map_server
     /// .yaml, which needs --start and, for navigation, --goal) [default: the experiment's own:
     /// aces for aces, else tmaze]. Recorded in manifest.json as `config.map`.
     #[arg(long, value_name = "MAP")]
