@@ -152,7 +152,7 @@ fn pipelines_seed_and_out_have_the_shared_defaults_and_say_them() {
     let help = stdout_of(&["experiment", "--help"]);
     let flat = help.split_whitespace().collect::<Vec<_>>().join(" ");
     for want in [
-        "[default: results/<experiment>-<scale>-seed<seed>]",
+        "(default: `results/<experiment>-<scale>-seed<seed>`)",
         "[default: one per core]",
         "[default: 1]",
         "--start <X,Y,THETA_DEG>",
