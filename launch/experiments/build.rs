@@ -20,19 +20,12 @@ fn main() {
     }
     // And when any source of the workspace changes, so that `-dirty` is never stale (cargo
     // scans a directory's files' mtimes).
-    for d in [
-        "build.rs",
-        "src",
-        "../src",
-        "../runner/src",
-        "../pipeline/src",
-        "../../shared/src",
-        "../../sim/src",
-        "../../perception/src",
-        "../../agent/src",
-        "../../maps",
-    ] {
+    // This crate's sources, its launch/ siblings', and the workspace's library crates and maps.
+    for d in ["build.rs", "src", "../src", "../runner/src", "../pipeline/src"] {
         println!("cargo:rerun-if-changed={d}");
+    }
+    for d in ["shared/src", "sim/src", "perception/src", "agent/src", "maps"] {
+        println!("cargo:rerun-if-changed=../../{d}");
     }
     if let Some(commit) = git(&["rev-parse", "HEAD"]) {
         let dirty = git(&["status", "--porcelain", "--untracked-files=no"]).is_some_and(|s| !s.is_empty());

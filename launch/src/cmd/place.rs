@@ -12,6 +12,7 @@
 //! the map changed in memory before it is written.
 
 use anyhow::{Context, Result, bail};
+use soda_sim::map::builtin_text;
 use soda_sim::{Map, Pose2, Region};
 use std::path::{Path, PathBuf};
 
@@ -221,16 +222,6 @@ fn goal_value(g: &Region) -> toml::Value {
         )]),
     };
     toml::Value::Table(t)
-}
-
-/// The TOML text of a built-in map (the files `soda_sim` embeds).
-fn builtin_text(name: &str) -> Option<&'static str> {
-    Map::builtin(name)?;
-    match name {
-        "tmaze" => Some(include_str!("../../../maps/tmaze.toml")),
-        "aces" => Some(include_str!("../../../maps/aces.toml")),
-        _ => None,
-    }
 }
 
 /// Fails unless `a` and `b` are the same map to every question a run asks.

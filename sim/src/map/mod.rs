@@ -12,8 +12,11 @@
 //! or 0.1 m cells for a native map), by flooding from the start; a point is inside when it
 //! sees, across no wall, the centre of a flooded cell among its 3 × 3 neighbourhood.
 
+mod builtin;
 pub mod grid;
 pub mod native;
+
+pub use builtin::{BUILTIN_NAMES, builtin_text};
 
 use crate::error::{At, MapError};
 use crate::geom::{P2, Pose2, point_segment_dist_sq, segment_segment_dist_sq, segments_intersect};
@@ -22,15 +25,6 @@ use rand::{Rng, RngExt};
 use std::collections::{BTreeMap, VecDeque};
 use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
-use std::sync::OnceLock;
-
-/// The maps embedded in the library.
-pub const BUILTIN_NAMES: &[&str] = &["tmaze", "aces", "aces3"];
-const TMAZE_TOML: &str = include_str!("../../../maps/tmaze.toml");
-const ACES_TOML: &str = include_str!("../../../maps/aces.toml");
-const ACES3_TOML: &str = include_str!("../../../maps/aces3.toml");
-const ACES3_YAML: &str = include_str!("../../../maps/aces3.yaml");
-const ACES3_PGM: &[u8] = include_bytes!("../../../maps/aces3.pgm");
 
 /// Side of the free-space raster cells of a native map, m. Free-space sampling is exactly
 /// uniform for robot radii of at least `cell/√2` (see [`Map::random_free_pose`]).
@@ -70,50 +64,6 @@ impl Region {
             Region::Circle { r, .. } => PI * r * r,
         }
     }
-}
-
-/// The error for a map name that is neither built in nor a file (a `Syntax` error: the name is
-/// what is wrong, and it has no line).
-fn unknown_name(name: &str, is_dir: bool) -> MapError {
-    let what =
-        if is_dir { "a folder, neither a built-in map nor a map file" } else { "neither a built-in map nor a file" };
-    let hint = closest_builtin(name).map_or("; fix:".to_owned(), |b| format!("; did you mean `{b}`? fix:"));
-    MapError::Syntax {
-        at: At::new(Path::new(name), None),
-        message: format!(
-            "{what}{hint} use a built-in map ({}) or the path of a map file (*.toml, or a map_server *.yaml or *.yml)",
-            BUILTIN_NAMES.join(", ")
-        ),
-    }
-}
-
-/// The built-in name closest to `name`, if it is close: the same but for case, or at most 2 edits
-/// (insertions, deletions, substitutions) away.
-fn closest_builtin(name: &str) -> Option<&'static str> {
-    let lower = name.to_lowercase();
-    BUILTIN_NAMES
-        .iter()
-        .map(|b| (edit_distance(&lower, b), *b))
-        .filter(|(d, _)| *d <= 2)
-        .min_by_key(|(d, _)| *d)
-        .map(|(_, b)| b)
-}
-
-/// Levenshtein distance, by characters.
-fn edit_distance(a: &str, b: &str) -> usize {
-    let b: Vec<char> = b.chars().collect();
-    let mut row: Vec<usize> = (0..=b.len()).collect();
-    for (i, ca) in a.chars().enumerate() {
-        let mut prev = row[0];
-        row[0] = i + 1;
-        for (j, cb) in b.iter().enumerate() {
-            let cost = usize::from(ca != *cb);
-            let next = (row[j] + 1).min(row[j + 1] + 1).min(prev + cost);
-            prev = row[j + 1];
-            row[j + 1] = next;
-        }
-    }
-    row[b.len()]
 }
 
 /// Parses a `--start` override, `x,y,theta_deg` (metres, metres, degrees).
@@ -231,42 +181,6 @@ impl Map {
             }
             _ => Err(MapError::Format { path: path.to_owned() }),
         }
-    }
-
-    /// An embedded map: `tmaze` (the paper's Fig. 1), `aces` (an office floor after Fig. 8) or
-    /// `aces3` (the real ACES building's third floor, a SLAM grid; see `maps/README.md`).
-    pub fn builtin(name: &str) -> Option<Map> {
-        static CACHE: OnceLock<Vec<Map>> = OnceLock::new();
-        let maps = CACHE.get_or_init(|| {
-            let aces3 = native::GridFiles::Embedded { yaml: ACES3_YAML, image: ACES3_PGM };
-            [
-                ("tmaze", TMAZE_TOML, native::GridFiles::None),
-                ("aces", ACES_TOML, native::GridFiles::None),
-                ("aces3", ACES3_TOML, aces3),
-            ]
-            .iter()
-            .map(|&(n, text, files)| {
-                let p = PathBuf::from(format!("builtin:{n}"));
-                // The embedded maps are checked by this crate's tests.
-                native::parse(text, &p, files).unwrap_or_else(|e| panic!("embedded map {n} is broken: {e}"))
-            })
-            .collect()
-        });
-        BUILTIN_NAMES.iter().position(|n| *n == name).map(|i| maps[i].clone())
-    }
-
-    /// A built-in map by name, else a map file by path. A name with no extension that is no
-    /// file is taken for a mistyped built-in name: the error lists the built-in maps and names
-    /// the closest one.
-    pub fn open(name_or_path: &str) -> Result<Map, MapError> {
-        if let Some(m) = Map::builtin(name_or_path) {
-            return Ok(m);
-        }
-        let path = Path::new(name_or_path);
-        if path.extension().is_none() && !path.is_file() {
-            return Err(unknown_name(name_or_path, path.is_dir()));
-        }
-        Map::load(path)
     }
 
     /// Parses native TOML text; `path` names it in errors, `dir` resolves a relative `grid`.

@@ -1,5 +1,6 @@
 use super::*;
 use crate::error::MapError;
+use builtin::edit_distance;
 use soda_shared::seed::{Purpose, stream};
 use std::path::Path;
 
