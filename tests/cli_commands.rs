@@ -339,7 +339,10 @@ fn map_check_tells_a_bare_grid_which_flags_and_commands_to_use() {
     assert!(e.contains("pass --goal X0,Y0,X1,Y1 (a rectangle) or --goal X,Y,R (a disc) to `soda train`"), "{e}");
     for cmd in ["babble", "train"] {
         let help = stdout_of(&soda(d.path()).args([cmd, "--help"]).assert().success());
-        assert!(help.contains("--start <X,Y,THETA_DEG>") && help.contains("--goal <X0,Y0,X1,Y1>"), "{cmd}: {help}");
+        assert!(
+            help.contains("--start <X,Y,THETA_DEG>") && help.contains("--goal <X0,Y0,X1,Y1|X,Y,R>"),
+            "{cmd}: {help}"
+        );
     }
     let a = soda(d.path()).args(["map", "check", "room.yaml", "--start", "2,1.5,0", "--goal", "3,1,3.5,2"]).assert();
     let out = stdout_of(&a.success());
@@ -404,6 +407,12 @@ fn a_start_equal_to_the_maps_own_gives_the_same_network() {
     assert!(!d.path().join("plain.gng.run/map.toml").exists(), "no flag, no map file");
     assert!(d.path().join("moved.gng.run/map.toml").is_file());
     assert_eq!(std::fs::read(d.path().join("plain.gng")).unwrap(), std::fs::read(d.path().join("moved.gng")).unwrap());
+    // The built-in grid map too: its embedded grid files go into the run folder beside the copy.
+    let on_aces3 = [&run[..], &["--map", "aces3"]].concat();
+    soda(d.path()).args(&on_aces3).args(["--out", "a.gng"]).assert().success();
+    soda(d.path()).args(&on_aces3).args(["--out", "b.gng", "--start", "23.5,-18.6,180"]).assert().success();
+    assert!(d.path().join("b.gng.run/aces3.pgm").is_file() && d.path().join("b.gng.run/map.toml").is_file());
+    assert_eq!(std::fs::read(d.path().join("a.gng")).unwrap(), std::fs::read(d.path().join("b.gng")).unwrap());
 }
 
 // --- 8. help texts ---
@@ -517,7 +526,7 @@ fn wrong_inputs_get_one_clear_line_each() {
         (train("missing.gng"), 1, "--gng missing.gng: no such file; fix: babble one"),
         (vec!["babble", "--steps", "5", "--out", "adir"], 1, "--out adir: adir is a folder"),
         (vec!["babble", "--steps", "5", "--out", "g.gng", "--start", "2,2,0"], 1, "`--start` is not inside the walls"),
-        (vec!["babble", "--steps", "5", "--out", "g.gng", "--goal", "1,2"], 2, "2 numbers instead of 4 or 3"),
+        (vec!["babble", "--steps", "5", "--out", "g.gng", "--goal", "1,2"], 2, "has 2 numbers, not 4 or 3"),
         (
             vec!["babble", "--steps", "5", "--out", "g.gng", "--trace", "afile"],
             1,

@@ -3,7 +3,7 @@
 
 use assert_cmd::Command;
 use predicates::prelude::*;
-use soda_launch::experiment::{Kind, MapOverrides, RunConfig, Scale};
+use soda_launch::experiment::{Kind, RunConfig, Scale};
 use soda_shared::config::{AgentConfig, GngParams, GngPreset, SimConfig, load};
 use std::path::Path;
 
@@ -81,9 +81,15 @@ fn print_config_shows_the_resolved_config_reads_back_and_runs_nothing() {
     let text = stdout_of(&["experiment", "tmaze", "--print-config", "--out", never, "--set", "agent.hc.c_w=12"]);
     assert!(!out.exists(), "--print-config runs nothing and writes nothing");
     let back: RunConfig = toml::from_str(&text).unwrap_or_else(|e| panic!("{e}\n{text}"));
-    let want =
-        RunConfig::resolve(Kind::Tmaze, Scale::Quick, 1, None, &MapOverrides::default(), &["agent.hc.c_w=12".into()])
-            .unwrap();
+    let want = RunConfig::resolve(
+        Kind::Tmaze,
+        Scale::Quick,
+        1,
+        None,
+        &soda_sim::Placement::default(),
+        &["agent.hc.c_w=12".into()],
+    )
+    .unwrap();
     assert_eq!(back, want, "the printed config is the resolved one, --set included");
     // The scale's own changes and the fields unset by default are all there, with comments.
     for line in
@@ -156,7 +162,7 @@ fn pipelines_seed_and_out_have_the_shared_defaults_and_say_them() {
         "[default: one per core]",
         "[default: 1]",
         "--start <X,Y,THETA_DEG>",
-        "--goal <X0,Y0,X1,Y1>",
+        "--goal <X0,Y0,X1,Y1|X,Y,R>",
         "--print-config",
     ] {
         assert!(flat.contains(want), "help lacks `{want}`:\n{help}");
@@ -210,33 +216,36 @@ fn a_bare_grid_runs_with_start_and_goal_flags_recorded_in_the_manifest() {
         .assert()
         .code(1)
         .stderr(predicate::str::contains("`--goal`").and(predicate::str::contains("outside free space")));
+    // A built-in map takes the flags too, checked on its walls (1,1 is outside the T).
     soda()
         .args(["experiment", "tmaze", "--start", "1,1,0", "--out", out_s])
         .assert()
         .code(1)
-        .stderr(predicate::str::contains("built-in map").and(predicate::str::contains("copy maps/tmaze.toml")));
+        .stderr(predicate::str::contains("builtin:tmaze").and(predicate::str::contains("`--start`")));
     assert!(!out.exists(), "no refused run leaves a folder");
 
-    let flags = ["--start", "1,1,0", "--goal", "4.5,2.5,5.5,3.5", "--out", out_s];
+    let flags = ["--start", "1,1,0", "--goal", "4.5,2.5,5.5,3.5", "--goal", "2,2,0.5", "--out", out_s];
     soda()
         .args(base)
         .args(flags)
         .assert()
         .success()
-        .stdout(predicate::str::contains(format!("--map {map} --start 1,1,0 --goal 4.5,2.5,5.5,3.5")));
+        .stdout(predicate::str::contains(format!("--map {map} --start 1,1,0 --goal 4.5,2.5,5.5,3.5 --goal 2,2,0.5")));
     let manifest: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("manifest.json")).unwrap()).unwrap();
     let c = &manifest["config"];
     assert_eq!(c["map"], serde_json::json!(map));
     assert_eq!(c["start"], serde_json::json!({ "x": 1.0, "y": 1.0, "theta_deg": 0.0 }));
-    assert_eq!(c["goals"], serde_json::json!([{ "min_x": 4.5, "min_y": 2.5, "max_x": 5.5, "max_y": 3.5 }]));
+    let rect = serde_json::json!({ "rect": { "min_x": 4.5, "min_y": 2.5, "max_x": 5.5, "max_y": 3.5 } });
+    assert_eq!(c["goals"], serde_json::json!([rect, { "circle": { "x": 2.0, "y": 2.0, "r": 0.5 } }]));
     let m = soda_sim::Map::open(out.join("map.toml").to_str().unwrap()).unwrap();
-    assert!(m.has_start() && m.in_goal(5.0, 3.0) && m.name == "room", "the map the run's processes opened");
+    assert!(m.has_start() && m.in_goal(5.0, 3.0) && m.in_goal(2.2, 2.2), "the map the run's processes opened");
+    assert_eq!(m.name, "room");
     // Resuming needs the same flags.
     soda().args(base).args(flags).arg("--resume").assert().success();
     soda()
         .args(base)
-        .args(["--start", "1.5,1,0", "--goal", "4.5,2.5,5.5,3.5", "--out", out_s, "--resume"])
+        .args(["--start", "1.5,1,0", "--goal", "4.5,2.5,5.5,3.5", "--goal", "2,2,0.5", "--out", out_s, "--resume"])
         .assert()
         .code(1)
         .stderr(predicate::str::contains("`start` differs"));

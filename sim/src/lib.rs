@@ -20,5 +20,5 @@ pub mod world;
 
 pub use error::{At, MapError, SimError};
 pub use geom::Pose2;
-pub use map::{Map, Region, parse_goal, parse_pose};
+pub use map::{Map, Placement, Region};
 pub use world::World;

@@ -1,7 +1,7 @@
 //! `soda experiment tf|hc|tmaze|aces`: one of the paper's experiments, its figures and summary.
 
 use crate::cmd::args::{DEFAULT_SEED, at_least_one, default_pipelines};
-use crate::experiment::{self, Backend, Kind, MapOverrides, RunConfig, Scale, Settings};
+use crate::experiment::{self, Backend, Kind, RunConfig, Scale, Settings};
 use anyhow::Result;
 use std::path::PathBuf;
 
@@ -33,11 +33,11 @@ pub struct Args {
     pub quiet: bool,
     /// The map: a built-in name (tmaze, aces, aces3) or a map file (native .toml, or a map_server
     /// .yaml, which needs --start and, for navigation, --goal) [default: the experiment's own:
-    /// aces for aces, else tmaze]. Recorded in manifest.json as `config.map`.
+    /// aces3 for aces, else tmaze]. Recorded in manifest.json as `config.map`.
     #[arg(long, value_name = "MAP")]
     pub map: Option<String>,
     #[command(flatten)]
-    pub site: MapOverrides,
+    pub place: soda_sim::Placement,
     /// Change one config field before the run: a dotted path as manifest.json shows it under
     /// `config`, and a TOML value (e.g. `--set agent.hc.max_steps=100 --set protocol.episodes=500`;
     /// `none` clears an optional field). Repeatable; recorded in the manifest.
@@ -50,7 +50,7 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> Result<()> {
-    let config = RunConfig::resolve(args.which, args.scale, args.seed, args.map.as_deref(), &args.site, &args.set)?;
+    let config = RunConfig::resolve(args.which, args.scale, args.seed, args.map.as_deref(), &args.place, &args.set)?;
     if args.print_config {
         print!("{}", print_config(&config, &args.set)?);
         return Ok(());

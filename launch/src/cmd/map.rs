@@ -2,11 +2,10 @@
 
 use super::args::positive_f64;
 use super::output::{one_line, picture_format, write_whole};
-use super::place::Place;
 use crate::draw::{draw_map, picture_size};
 use anyhow::{Result, bail};
 use plotters::prelude::*;
-use soda_sim::{Map, Pose2, Region};
+use soda_sim::{Map, Placement, Pose2, Region};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -29,7 +28,7 @@ pub enum What {
         #[arg(long, default_value_t = 0.2, value_parser = positive_f64, allow_negative_numbers = true)]
         radius: f64,
         #[command(flatten)]
-        place: Place,
+        place: Placement,
     },
     /// Draw a map to an .svg or .png picture: walls, start (arrow), goals, named places.
     Render {
@@ -42,7 +41,7 @@ pub enum What {
         #[arg(long, default_value_t = 1000, value_parser = clap::value_parser!(u32).range(100..=8000), allow_negative_numbers = true)]
         width: u32,
         #[command(flatten)]
-        place: Place,
+        place: Placement,
     },
     /// Make a map_server grid (YAML + PGM) from a laser log with corrected poses.
     Import(crate::cmd::map_import::ImportArgs),
@@ -226,9 +225,9 @@ mod tests {
 
     #[test]
     fn overrides_apply_and_render_writes_both_formats() {
-        let o = Place {
-            start: Some(super::super::place::Start { x: 5.0, y: 2.0, theta_deg: 0.0 }),
-            goal: vec![Region::Circle { x: 9.0, y: 5.0, r: 0.5 }],
+        let o = Placement {
+            start: Some(soda_sim::map::StartPose { x: 5.0, y: 2.0, theta_deg: 0.0 }),
+            goals: vec![Region::Circle { x: 9.0, y: 5.0, r: 0.5 }],
         };
         let m = o.open("tmaze").unwrap();
         assert_eq!(m.start.x, 5.0);

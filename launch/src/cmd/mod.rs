@@ -12,7 +12,6 @@ pub mod map_import;
 pub mod observe;
 pub mod output;
 pub mod pipeline;
-pub mod place;
 pub mod results;
 pub mod trace_report;
 pub mod workers;

@@ -3,12 +3,12 @@
 use super::args::{DEFAULT_SEED, at_least_one, at_least_one_u64, default_pipelines, positive_f64};
 use super::gng::{GNG_PRESETS, gng_params};
 use super::output::one_line;
-use super::place::{Place, Placed};
 use crate::run::{RunOutcome, run_pipeline};
 use crate::spec::{AgentSpec, ClockStart, PerceptionSpec, RunSpec, SlotSpec};
 use anyhow::{Context, Result, bail};
 use soda_shared::NavAgent;
 use soda_shared::config::{AgentConfig, GngParams, SimConfig};
+use soda_sim::Placement;
 use std::path::{Path, PathBuf};
 
 /// Options every run command shares.
@@ -18,7 +18,7 @@ pub struct Common {
     #[arg(long, default_value = "tmaze")]
     pub map: String,
     #[command(flatten)]
-    pub place: Place,
+    pub place: Placement,
     /// The run seed: with the trial ids it fixes every random number of the run.
     #[arg(long, default_value_t = DEFAULT_SEED, allow_negative_numbers = true)]
     pub seed: u64,
@@ -166,11 +166,11 @@ pub fn gng_path(out: &Path, k: usize, g: usize) -> PathBuf {
 }
 
 /// A run ready to start: its spec, and the map changed by `--start`/`--goal` that goes into its
-/// run folder first ([`Placed::write`]).
+/// run folder first ([`Placement::write`]).
 #[derive(Debug)]
 pub struct Prepared {
     pub spec: RunSpec,
-    pub placed: Placed,
+    pub place: Placement,
 }
 
 impl Prepared {
@@ -178,7 +178,7 @@ impl Prepared {
     /// the spec: nothing is written for a run that cannot start.
     pub fn finish(mut self) -> Result<RunSpec> {
         self.spec.validate()?;
-        self.spec.map = self.placed.write(&self.spec.map, &self.spec.out)?;
+        self.spec.map = self.place.write(&self.spec.map, &self.spec.out)?;
         Ok(self.spec)
     }
 }
@@ -198,11 +198,11 @@ pub fn babble_spec(a: &BabbleArgs) -> Result<Prepared> {
             bail!("--out {}: {} is a folder; fix: name the network file to write", a.out.display(), p.display());
         }
     }
-    let placed = a.common.place.resolve(&a.common.map)?;
-    if !placed.map.has_start() {
+    let placed = a.common.place.open(&a.common.map)?;
+    if !placed.has_start() {
         eprintln!(
             "note: map {} has no start pose; the robots start at ({:.2}, {:.2}); pass --start X,Y,THETA_DEG to choose",
-            a.common.map, placed.map.start.x, placed.map.start.y
+            a.common.map, placed.start.x, placed.start.y
         );
     }
     let walk = match a.walk {
@@ -232,7 +232,7 @@ pub fn babble_spec(a: &BabbleArgs) -> Result<Prepared> {
         trace: a.common.trace.clone(),
         clock: clock_start(&a.common),
     };
-    Ok(Prepared { spec, placed })
+    Ok(Prepared { spec, place: a.common.place.clone() })
 }
 
 /// The spec of `soda train`.
@@ -252,14 +252,14 @@ pub fn train_spec(a: &TrainArgs) -> Result<Prepared> {
             .with_context(|| format!("--gng {}", g.display()))?;
         models.push(std::path::absolute(g).with_context(|| format!("--gng {}", g.display()))?);
     }
-    let placed = a.common.place.resolve(&a.common.map)?;
-    if !placed.map.has_start() {
+    let placed = a.common.place.open(&a.common.map)?;
+    if !placed.has_start() {
         bail!(
             "map {} has no start pose; fix: pass --start X,Y,THETA_DEG (metres, metres, degrees from east)",
             a.common.map
         );
     }
-    if placed.map.goals.is_empty() {
+    if placed.goals.is_empty() {
         bail!(
             "map {} has no goal region, and navigation runs to a goal; fix: pass --goal X0,Y0,X1,Y1 (a rectangle) or --goal X,Y,R (a disc)",
             a.common.map
@@ -286,7 +286,7 @@ pub fn train_spec(a: &TrainArgs) -> Result<Prepared> {
         trace: a.common.trace.clone(),
         clock: clock_start(&a.common),
     };
-    Ok(Prepared { spec, placed })
+    Ok(Prepared { spec, place: a.common.place.clone() })
 }
 
 /// Runs a spec with a progress bar of episodes on stderr.

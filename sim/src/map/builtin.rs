@@ -96,12 +96,20 @@ impl Map {
     }
 }
 
-/// The native TOML text of a built-in map that is walls alone (`tmaze`, `aces`); `None` for
-/// other names and for `aces3`, whose grid image lives only inside the binary.
-pub fn builtin_text(name: &str) -> Option<&'static str> {
+/// A file of a built-in map: its name in `maps/` and its bytes.
+pub type File = (&'static str, &'static [u8]);
+
+/// The files of built-in map `name` as they are in the repository's `maps/`, its native TOML
+/// first, then (for a grid map) the grid's YAML and image; `None` for other names.
+pub fn builtin_files(name: &str) -> Option<&'static [File]> {
+    const TMAZE: &[File] = &[("tmaze.toml", TMAZE_TOML.as_bytes())];
+    const ACES: &[File] = &[("aces.toml", ACES_TOML.as_bytes())];
+    const ACES3: &[File] =
+        &[("aces3.toml", ACES3_TOML.as_bytes()), ("aces3.yaml", ACES3_YAML.as_bytes()), ("aces3.pgm", ACES3_PGM)];
     match name {
-        "tmaze" => Some(TMAZE_TOML),
-        "aces" => Some(ACES_TOML),
+        "tmaze" => Some(TMAZE),
+        "aces" => Some(ACES),
+        "aces3" => Some(ACES3),
         _ => None,
     }
 }

@@ -15,8 +15,10 @@
 mod builtin;
 pub mod grid;
 pub mod native;
+mod place;
 
-pub use builtin::{BUILTIN_NAMES, builtin_text};
+pub use builtin::{BUILTIN_NAMES, builtin_files};
+pub use place::{GoalFlag, MAP_FILE, PlaceError, Placement, StartPose, parse_goal, parse_start};
 
 use crate::error::{At, MapError};
 use crate::geom::{P2, Pose2, point_segment_dist_sq, segment_segment_dist_sq, segments_intersect};
@@ -35,12 +37,29 @@ const NATIVE_RASTER: f64 = 0.1;
 const INDEX_CELL: f64 = 2.0;
 
 /// A goal region.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize, schemars::JsonSchema)]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
 pub enum Region {
     /// The closed rectangle `[min_x, max_x] × [min_y, max_y]`.
-    Rect { min_x: f64, min_y: f64, max_x: f64, max_y: f64 },
+    Rect {
+        /// West edge, m.
+        min_x: f64,
+        /// South edge, m.
+        min_y: f64,
+        /// East edge, m.
+        max_x: f64,
+        /// North edge, m.
+        max_y: f64,
+    },
     /// The closed disc of radius `r` about `(x, y)`.
-    Circle { x: f64, y: f64, r: f64 },
+    Circle {
+        /// Centre, east, m.
+        x: f64,
+        /// Centre, north, m.
+        y: f64,
+        /// Radius, m.
+        r: f64,
+    },
 }
 
 impl Region {
@@ -64,35 +83,6 @@ impl Region {
             Region::Circle { r, .. } => PI * r * r,
         }
     }
-}
-
-/// Parses a `--start` override, `x,y,theta_deg` (metres, metres, degrees).
-pub fn parse_pose(s: &str) -> Result<Pose2, String> {
-    let v = parse_numbers(s, 3).map_err(|e| format!("`{s}`: {e}; expected x,y,theta_deg, e.g. 1.0,5.0,0"))?;
-    Ok(Pose2::from_degrees(v[0], v[1], v[2]))
-}
-
-/// Parses a `--goal` override, `x,y,r`: a disc of radius `r` metres.
-pub fn parse_goal(s: &str) -> Result<Region, String> {
-    let v = parse_numbers(s, 3).map_err(|e| format!("`{s}`: {e}; expected x,y,r, e.g. 5.0,0.5,0.5"))?;
-    if v[2] <= 0.0 {
-        return Err(format!("`{s}`: the radius must be greater than 0"));
-    }
-    Ok(Region::Circle { x: v[0], y: v[1], r: v[2] })
-}
-
-fn parse_numbers(s: &str, n: usize) -> Result<Vec<f64>, String> {
-    let v: Vec<f64> = s
-        .split(',')
-        .map(|p| p.trim().parse::<f64>().map_err(|_| format!("`{}` is not a number", p.trim())))
-        .collect::<Result<_, _>>()?;
-    if v.len() != n {
-        return Err(format!("{} numbers instead of {n}", v.len()));
-    }
-    if v.iter().any(|x| !x.is_finite()) {
-        return Err("numbers must be finite".into());
-    }
-    Ok(v)
 }
 
 /// The cells of free space (see the module doc).

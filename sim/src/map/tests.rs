@@ -146,12 +146,7 @@ fn random_free_poses_are_free_and_uniform() {
 }
 
 #[test]
-fn overrides_parse_and_apply() {
-    assert_eq!(parse_pose("1, 2, 90").unwrap(), Pose2::from_degrees(1.0, 2.0, 90.0));
-    assert!(parse_pose("1,2").unwrap_err().contains("x,y,theta_deg"));
-    assert!(parse_pose("1,b,3").unwrap_err().contains("`b`"));
-    assert_eq!(parse_goal("5,0.5,0.5").unwrap(), Region::Circle { x: 5.0, y: 0.5, r: 0.5 });
-    assert!(parse_goal("5,0.5,0").is_err());
+fn a_start_and_a_goal_apply_or_are_refused() {
     let mut m = Map::builtin("tmaze").unwrap();
     let e = m.set_start(Pose2::new(2.0, 2.0, 0.0)).unwrap_err().to_string();
     assert!(e.contains("--start") && e.contains("inside the walls"), "beside the stem is outside the T: {e}");

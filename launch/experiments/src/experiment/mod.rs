@@ -12,8 +12,8 @@
 //!
 //! Trial ids: babbling network `g` is trial `g`; unit `k` of the plan is trial `G + k`.
 //!
-//! The map is the experiment's own or `--map`; `--start` and `--goal` ([`map_overrides`]) give
-//! a bare occupancy grid its start and goals. The manifest records all three under `config`;
+//! The map is the experiment's own or `--map`; `--start` and `--goal` ([`soda_sim::Placement`])
+//! give a bare occupancy grid its start and goals. The manifest records all three under `config`;
 //! the stages open `map.toml`, written into the folder with the overrides applied.
 //!
 //! `episodes.csv` gets one row per finished episode, flushed as it arrives. On `--resume` the
@@ -24,7 +24,6 @@
 
 mod hc;
 mod manifest;
-pub mod map_overrides;
 mod nav;
 pub mod overrides;
 pub mod protocol;
@@ -36,13 +35,13 @@ mod tf;
 pub mod trace;
 
 use crate::plot::{PlotError, Written};
-pub use map_overrides::{GoalRect, MapFileError, MapOverrides, StartPose};
 pub use protocol::{Protocol, Scale};
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 use soda_runner::results::ResultsError;
 use soda_runner::spec::{AgentSpec, SpecError};
 use soda_shared::config::{AgentConfig, GngParams, SimConfig};
+use soda_sim::map::{PlaceError, Placement, Region, StartPose};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -99,7 +98,7 @@ pub enum ExperimentError {
     #[error(transparent)]
     Map(#[from] soda_sim::MapError),
     #[error(transparent)]
-    MapFile(#[from] MapFileError),
+    Place(#[from] PlaceError),
     #[error("{out} already holds results of an experiment: pass --resume to continue them, or choose another --out")]
     Exists { out: PathBuf },
     #[error(
@@ -172,9 +171,10 @@ pub struct RunConfig {
     /// counter-clockwise from east). A bare occupancy grid has none.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub start: Option<StartPose>,
-    /// `--goal`: goal rectangles added to the map's (edges in m). Navigation needs a goal.
+    /// `--goal`: goal regions added to the map's (a rectangle's edges or a disc, m). Navigation
+    /// needs a goal.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
-    pub goals: Vec<GoalRect>,
+    pub goals: Vec<Region>,
     /// The robot and its world (§4.1).
     pub sim: SimConfig,
     /// The learners: navigation, TF and HC options, babbling (§4.2–4.4).
@@ -237,7 +237,7 @@ impl RunConfig {
         scale: Scale,
         seed: u64,
         map: Option<&str>,
-        site: &MapOverrides,
+        site: &Placement,
         sets: &[String],
     ) -> Result<Self, ExperimentError> {
         let mut c = Self::new(kind, scale, seed);
@@ -249,9 +249,9 @@ impl RunConfig {
         overrides::apply(c, sets)
     }
 
-    /// `--start` and `--goal` as [`MapOverrides`].
-    pub fn map_overrides(&self) -> MapOverrides {
-        MapOverrides { start: self.start, goals: self.goals.clone() }
+    /// `--start` and `--goal` as a [`Placement`].
+    pub fn placement(&self) -> Placement {
+        Placement { start: self.start, goals: self.goals.clone() }
     }
 
     /// The flags after `soda experiment KIND` that give this config again (with `sets`, the
@@ -261,12 +261,7 @@ impl RunConfig {
         if self.map != Self::new(self.experiment, self.scale, self.seed).map {
             f.push_str(&format!(" --map {}", self.map));
         }
-        if let Some(s) = self.start {
-            f.push_str(&format!(" --start {s}"));
-        }
-        for g in &self.goals {
-            f.push_str(&format!(" --goal {g}"));
-        }
+        f.push_str(&self.placement().flags());
         for s in sets {
             f.push_str(&format!(" --set {s}"));
         }
@@ -274,17 +269,11 @@ impl RunConfig {
     }
 }
 
-/// The map file a run on `config` writes beside its results when `--start` or `--goal` is given.
-pub const MAP_FILE: &str = "map.toml";
-
 /// Checks the map of `config` (with its `--start` and `--goal`) for this experiment: a start
 /// that fits the robot, and for navigation a goal. Returns the map the stages open: the
 /// config's own, or `out/map.toml` written with the overrides (when `write` is set).
 fn check_map(config: &RunConfig, out: &Path, write: bool) -> Result<String, ExperimentError> {
-    let site = config.map_overrides();
-    if !site.is_empty() && soda_sim::Map::builtin(&config.map).is_some() {
-        return Err(MapFileError::Builtin { map: config.map.clone() }.into());
-    }
+    let site = config.placement();
     let map = site.open(&config.map)?;
     let bad = |problem: String, fix: String| ExperimentError::Invalid { experiment: config.experiment, problem, fix };
     let src = map.source.display();
@@ -308,13 +297,13 @@ fn check_map(config: &RunConfig, out: &Path, write: bool) -> Result<String, Expe
     if matches!(config.experiment, Kind::Tmaze | Kind::Aces) && map.goals.is_empty() {
         return Err(bad(
             format!("map {src} has no goal region, so no navigation episode could reach one"),
-            "pass --goal X0,Y0,X1,Y1 (two opposite corners, m), or add a [[goals]] table to the map".into(),
+            "pass --goal X0,Y0,X1,Y1 (two opposite corners, m) or --goal X,Y,R (a disc), or add a [[goals]] table to the map".into(),
         ));
     }
     if !write {
         return Ok(config.map.clone());
     }
-    Ok(site.write_map(&config.map, &out.join(MAP_FILE))?)
+    Ok(site.write(&config.map, out)?)
 }
 
 /// One trial of one agent in one condition: one pipeline slot.
