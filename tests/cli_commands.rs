@@ -1,141 +1,13 @@
 //! The `soda` binary run as a user would, with wrong inputs: every number is checked at the edge
 //! with a message naming the flag and its range, no command panics, and a refused command leaves
-//! no file behind. Also: `--start`/`--goal` on a bare occupancy grid, the GNG flag names, the help
-//! texts, and the action names of `soda observe`.
+//! no file behind. Also: the GNG flag names, the help texts, the action names of `soda observe`.
+//! Map commands and `--start`/`--goal` are in `cli_maps.rs`.
 
 mod common;
 
-use assert_cmd::Command;
+use common::cli::*;
 use predicates::prelude::*;
 use predicates::str::contains;
-use std::path::{Path, PathBuf};
-
-fn soda(dir: &Path) -> Command {
-    let mut c = Command::cargo_bin("soda").unwrap();
-    c.current_dir(dir);
-    c
-}
-
-/// The names in `dir`, sorted (hidden temporary files included).
-fn files(dir: &Path) -> Vec<String> {
-    let mut v: Vec<String> =
-        std::fs::read_dir(dir).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
-    v.sort();
-    v
-}
-
-/// `a` then `b`.
-fn with<'a>(a: &[&'a str], b: &[&'a str]) -> Vec<&'a str> {
-    [a, b].concat()
-}
-
-/// The help paragraph of `flag`: from it to the next flag.
-fn flag_help<'h>(help: &'h str, flag: &str) -> &'h str {
-    let start = help.find(&format!("  {flag} ")).unwrap_or_else(|| panic!("{flag} not in:\n{help}"));
-    let rest = &help[start + 2..];
-    let end = rest.find("\n  -").map_or(rest.len(), |e| e + 1);
-    &rest[..end]
-}
-
-fn stderr_of(a: &assert_cmd::assert::Assert) -> String {
-    String::from_utf8_lossy(&a.get_output().stderr).into_owned()
-}
-
-fn stdout_of(a: &assert_cmd::assert::Assert) -> String {
-    String::from_utf8_lossy(&a.get_output().stdout).into_owned()
-}
-
-/// A binary PGM of `w × h` pixels.
-fn write_pgm(path: &Path, w: usize, h: usize, px: impl Fn(usize, usize) -> u8) {
-    let mut bytes = format!("P5\n{w} {h}\n255\n").into_bytes();
-    for r in 0..h {
-        for c in 0..w {
-            bytes.push(px(c, r));
-        }
-    }
-    std::fs::write(path, bytes).unwrap();
-}
-
-/// A bare map_server grid: a 4 m × 3 m room (0.1 m cells, a black border), no start, no goal.
-fn bare_grid(dir: &Path) -> PathBuf {
-    write_pgm(&dir.join("room.pgm"), 40, 30, |c, r| if c == 0 || r == 0 || c == 39 || r == 29 { 0 } else { 255 });
-    let p = dir.join("room.yaml");
-    std::fs::write(
-        &p,
-        "image: room.pgm\nresolution: 0.1\norigin: [0.0, 0.0, 0.0]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n",
-    )
-    .unwrap();
-    p
-}
-
-/// A CSV of `n` points of the unit square, with a header.
-fn square_csv(dir: &Path, n: usize) -> PathBuf {
-    let mut text = String::from("x,y\n");
-    for i in 0..n {
-        text += &format!("{},{}\n", (i * 7 % 13) as f32 / 13.0, (i * 5 % 11) as f32 / 11.0);
-    }
-    let p = dir.join("sq.csv");
-    std::fs::write(&p, text).unwrap();
-    p
-}
-
-/// Fits a small 2-D model in `dir` as `name` with `extra` flags; returns its bytes.
-fn fit(dir: &Path, name: &str, extra: &[&str]) -> Vec<u8> {
-    square_csv(dir, 60);
-    soda(dir)
-        .args(["gng", "fit", "--input", "sq.csv", "--header", "--out", name, "--epochs", "3"])
-        .args(extra)
-        .assert()
-        .success();
-    std::fs::read(dir.join(name)).unwrap()
-}
-
-// --- 1. soda map render: --width, the picture's format, never a partial file ---
-
-#[test]
-fn map_render_refuses_a_width_out_of_range_and_writes_nothing() {
-    let d = tempfile::tempdir().unwrap();
-    for w in ["100000", "0", "99", "8001", "-5"] {
-        let a = soda(d.path()).args(["map", "render", "tmaze", "--out", "w.png", "--width", w]).assert().code(2);
-        let e = stderr_of(&a);
-        assert!(e.contains("'--width <WIDTH>'") && e.contains("100..=8000"), "--width {w}: {e}");
-        assert!(files(d.path()).is_empty(), "--width {w} left {:?}", files(d.path()));
-    }
-    soda(d.path()).args(["map", "render", "tmaze", "--out", "w.png", "--width", "100"]).assert().success();
-    assert!(std::fs::read(d.path().join("w.png")).unwrap().starts_with(b"\x89PNG\r\n\x1a\n"));
-    assert_eq!(files(d.path()), ["w.png"], "no temporary file beside the picture");
-}
-
-#[test]
-fn map_render_refuses_other_formats_folders_and_pictures_too_tall() {
-    let d = tempfile::tempdir().unwrap();
-    soda(d.path())
-        .args(["map", "render", "tmaze", "--out", "w.gif"])
-        .assert()
-        .code(1)
-        .stderr("error: --out w.gif: cannot write .gif pictures; fix: end the file name in .svg or .png\n");
-    soda(d.path()).args(["map", "render", "tmaze", "--out", "w"]).assert().code(1).stderr(contains("no extension"));
-    assert!(files(d.path()).is_empty());
-    std::fs::create_dir(d.path().join("pic.svg")).unwrap();
-    soda(d.path())
-        .args(["map", "render", "tmaze", "--out", "pic.svg"])
-        .assert()
-        .code(1)
-        .stderr(contains("is a folder"));
-    // A corridor 1 m wide and 60 m long: 8000 px wide would make it 475,000 px tall.
-    let tall = "start = { x = 0.5, y = 1, theta_deg = 90 }\n[[walls]]\nrect = [[0, 0], [1, 60]]\n";
-    std::fs::write(d.path().join("tall.toml"), tall).unwrap();
-    let a = soda(d.path()).args(["map", "render", "tall.toml", "--out", "t.png", "--width", "8000"]).assert().code(1);
-    let e = stderr_of(&a);
-    assert!(e.contains("px tall") && e.contains("--width"), "{e}");
-    assert_eq!(files(d.path()), ["pic.svg", "tall.toml"]);
-    // An unwritable folder: named, and nothing is left.
-    soda(d.path())
-        .args(["map", "render", "tmaze", "--out", "/proc/soda-no-such/t.svg"])
-        .assert()
-        .code(1)
-        .stderr(contains("cannot create folder /proc/soda-no-such"));
-}
 
 // --- 2. counts of zero ---
 
@@ -158,13 +30,44 @@ fn run_counts_of_zero_are_refused_with_the_flag_named() {
     for (args, flag) in cases {
         let a = soda(d.path()).args(&args).assert().code(2);
         let e = stderr_of(&a);
-        assert!(e.contains(&format!("'{flag} <")) && e.contains("use 1 or more"), "{args:?}: {e}");
+        assert!(e.contains(&format!("'{flag} <")) && e.contains("use 1 "), "{args:?}: {e}");
+        assert!(files(d.path()).is_empty(), "{args:?} left {:?}", files(d.path()));
+    }
+    // Counts too large to allocate are refused before anything starts, naming the range.
+    let cases: Vec<(Vec<&str>, &str)> = vec![
+        (with(&babble, &["--pipelines", "257"]), "use 1 to 256"),
+        (with(&babble, &["--gngs", "100001"]), "use 1 to 100000"),
+        (with(&train, &["--trials", "4000000000"]), "use 1 to 100000"),
+        (with(&train, &["--slots", "100001"]), "use 1 to 100000"),
+        (vec!["experiment", "hc", "--pipelines", "1000", "--out", "run"], "use 1 to 256"),
+    ];
+    for (args, range) in cases {
+        let e = stderr_of(&soda(d.path()).args(&args).assert().code(2));
+        assert!(e.contains(range) && e.contains("more than this command takes"), "{args:?}: {e}");
         assert!(files(d.path()).is_empty(), "{args:?} left {:?}", files(d.path()));
     }
     // The default stays one pipeline per core.
     let cores = std::thread::available_parallelism().map_or(1, usize::from);
     let a = soda(d.path()).args(["babble", "--help"]).assert().success();
     assert!(stdout_of(&a).contains(&format!("[default: {cores}]")), "{}", stdout_of(&a));
+}
+
+#[test]
+fn a_run_folder_that_holds_a_run_is_refused_and_left_as_it_was() {
+    let d = tempfile::tempdir().unwrap();
+    let model = common::small_gng(d.path(), 1500);
+    let model = model.to_str().unwrap();
+    let train = ["train", "--agent", "primitive", "--episodes", "1", "--max-ticks", "50", "--quiet", "--gng", model];
+    soda(d.path()).args(train).args(["--out", "run"]).assert().success();
+    let rows = std::fs::read(d.path().join("run/episodes.csv")).unwrap();
+    let e = stderr_of(&soda(d.path()).args(train).args(["--out", "run"]).assert().code(1));
+    assert!(e.contains("already holds a run") && e.contains("fix: pass another --out"), "{e}");
+    assert_eq!(std::fs::read(d.path().join("run/episodes.csv")).unwrap(), rows, "no row appended");
+    // babble's run folder is OUT.run.
+    let babble = ["babble", "--steps", "20", "--quiet", "--out", "g.gng"];
+    soda(d.path()).args(babble).assert().success();
+    let e = stderr_of(&soda(d.path()).args(babble).assert().code(1));
+    assert!(e.contains("g.gng.run") && e.contains("already holds a run"), "{e}");
 }
 
 // --- 3. soda gng fit|eval|show ---
@@ -254,33 +157,6 @@ fn gng_fit_takes_the_babble_flag_names_and_keeps_the_old_ones() {
     }
 }
 
-// --- 4. unknown map names ---
-
-#[test]
-fn an_unknown_map_name_lists_the_builtins_in_every_command() {
-    let d = tempfile::tempdir().unwrap();
-    let model = common::small_gng(d.path(), 300);
-    let model = model.to_str().unwrap();
-    let runs: [&[&str]; 4] = [
-        &["map", "check", "tmaz"],
-        &["map", "render", "tmaz", "--out", "t.svg"],
-        &["babble", "--map", "tmaz", "--steps", "5", "--out", "g.gng"],
-        &["train", "--map", "tmaz", "--agent", "options", "--gng", model, "--episodes", "1", "--out", "run"],
-    ];
-    for args in runs {
-        soda(d.path()).args(args).assert().code(1).stderr(
-            "error: map tmaz: neither a built-in map nor a file; did you mean `tmaze`? fix: use a built-in map (tmaze, aces, aces3) or the path of a map file (*.toml, or a map_server *.yaml or *.yml)\n",
-        );
-        assert_eq!(files(d.path()), ["small.gng"], "{args:?}");
-    }
-    soda(d.path())
-        .args(["map", "check", "office"])
-        .assert()
-        .code(1)
-        .stderr(contains("neither a built-in map nor a file; fix: use a built-in map (tmaze, aces, aces3)"))
-        .stderr(contains("did you mean").not());
-}
-
 // --- 5. float flags ---
 
 #[test]
@@ -327,94 +203,6 @@ fn negative_and_non_finite_numbers_reach_the_validator() {
     assert!(files(d.path()).is_empty());
 }
 
-// --- 6. --start and --goal ---
-
-#[test]
-fn map_check_tells_a_bare_grid_which_flags_and_commands_to_use() {
-    let d = tempfile::tempdir().unwrap();
-    bare_grid(d.path());
-    let a = soda(d.path()).args(["map", "check", "room.yaml"]).assert().success();
-    let e = stderr_of(&a);
-    assert!(e.contains("pass --start X,Y,THETA_DEG to `soda babble`, `soda train` or `soda experiment`"), "{e}");
-    assert!(e.contains("pass --goal X0,Y0,X1,Y1 (a rectangle) or --goal X,Y,R (a disc) to `soda train`"), "{e}");
-    for cmd in ["babble", "train"] {
-        let help = stdout_of(&soda(d.path()).args([cmd, "--help"]).assert().success());
-        assert!(
-            help.contains("--start <X,Y,THETA_DEG>") && help.contains("--goal <X0,Y0,X1,Y1|X,Y,R>"),
-            "{cmd}: {help}"
-        );
-    }
-    let a = soda(d.path()).args(["map", "check", "room.yaml", "--start", "2,1.5,0", "--goal", "3,1,3.5,2"]).assert();
-    let out = stdout_of(&a.success());
-    assert!(
-        out.contains("start (2.00, 1.50) facing 0°") && out.contains("1 goal: rectangle [3, 3.5] × [1, 2]"),
-        "{out}"
-    );
-}
-
-#[test]
-fn babble_and_train_run_on_a_bare_grid_given_a_start_and_a_goal() {
-    let d = tempfile::tempdir().unwrap();
-    bare_grid(d.path());
-    let at = ["--map", "room.yaml", "--start", "2,1.5,0", "--pipelines", "1", "--quiet"];
-    soda(d.path()).args(["babble", "--steps", "300", "--out", "g.gng"]).args(at).assert().success();
-    let g = soda_perception::load_model(&d.path().join("g.gng")).unwrap();
-    assert!(g.dim() == 180 && g.signals() >= 300, "{} {}", g.dim(), g.signals());
-    let spec = soda_launch::spec::RunSpec::load(&d.path().join("g.gng.run/spec.json")).unwrap();
-    let written = d.path().join("g.gng.run").join("map.toml");
-    assert_eq!(PathBuf::from(&spec.map).canonicalize().unwrap(), written.canonicalize().unwrap());
-    let m = soda_sim::Map::open(&spec.map).unwrap();
-    assert!(m.has_start() && m.start.x == 2.0 && m.start.y == 1.5 && m.goals.is_empty());
-
-    // Train needs both a start and a goal; refused before anything is written.
-    let train = ["train", "--map", "room.yaml", "--agent", "options", "--gng", "g.gng", "--out", "run", "--quiet"];
-    soda(d.path())
-        .args(train)
-        .args(["--episodes", "2"])
-        .assert()
-        .code(1)
-        .stderr(contains("has no start pose; fix: pass --start X,Y,THETA_DEG"));
-    soda(d.path())
-        .args(train)
-        .args(["--episodes", "2", "--start", "2,1.5,0"])
-        .assert()
-        .code(1)
-        .stderr(contains("has no goal region").and(contains("--goal X0,Y0,X1,Y1")));
-    soda(d.path())
-        .args(train)
-        .args(["--episodes", "2", "--start", "0.05,1.5,0", "--goal", "3,1,3.5,2"])
-        .assert()
-        .code(1)
-        .stderr(contains("--start"));
-    assert!(!d.path().join("run").exists(), "a refused run leaves no folder");
-    soda(d.path())
-        .args(train)
-        .args(["--episodes", "2", "--trials", "2", "--pipelines", "1", "--start", "2,1.5,0", "--goal", "3,1,3.5,2"])
-        .assert()
-        .success();
-    let rows = std::fs::read_to_string(d.path().join("run/episodes.csv")).unwrap();
-    assert_eq!(rows.lines().count(), 1 + 2 * 2, "{rows}");
-    assert!(d.path().join("run/map.toml").is_file());
-}
-
-#[test]
-fn a_start_equal_to_the_maps_own_gives_the_same_network() {
-    // The map written into the run folder is the same map: the run is the same, bit for bit.
-    let d = tempfile::tempdir().unwrap();
-    let run = ["babble", "--steps", "400", "--pipelines", "1", "--quiet", "--gng-preset", "fritzke"];
-    soda(d.path()).args(run).args(["--out", "plain.gng"]).assert().success();
-    soda(d.path()).args(run).args(["--out", "moved.gng", "--start", "1,5,0"]).assert().success();
-    assert!(!d.path().join("plain.gng.run/map.toml").exists(), "no flag, no map file");
-    assert!(d.path().join("moved.gng.run/map.toml").is_file());
-    assert_eq!(std::fs::read(d.path().join("plain.gng")).unwrap(), std::fs::read(d.path().join("moved.gng")).unwrap());
-    // The built-in grid map too: its embedded grid files go into the run folder beside the copy.
-    let on_aces3 = [&run[..], &["--map", "aces3"]].concat();
-    soda(d.path()).args(&on_aces3).args(["--out", "a.gng"]).assert().success();
-    soda(d.path()).args(&on_aces3).args(["--out", "b.gng", "--start", "23.5,-18.6,180"]).assert().success();
-    assert!(d.path().join("b.gng.run/aces3.pgm").is_file() && d.path().join("b.gng.run/map.toml").is_file());
-    assert_eq!(std::fs::read(d.path().join("a.gng")).unwrap(), std::fs::read(d.path().join("b.gng")).unwrap());
-}
-
 // --- 8. help texts ---
 
 #[test]
@@ -448,13 +236,17 @@ fn observe_names_actions_and_keeps_the_numbers_in_json_lines() {
         .unwrap();
     let mut launcher = common::Launcher(launcher);
     let run = common::wait_run_id(&d.path().join("run"));
-    let a = soda(d.path())
+    // Watched from another folder than the relative `--out run` was given in: the run's spec is
+    // still found, so the actions are named.
+    let other = d.path().join("elsewhere");
+    std::fs::create_dir(&other).unwrap();
+    let a = soda(&other)
         .args(["observe", &run.to_string(), "--ticks", "30", "--every-ms", "5", "--print", "--jsonl", "o.jsonl"])
         .timeout(std::time::Duration::from_secs(60))
         .assert()
         .success();
     let printed: Vec<String> = stdout_of(&a).lines().map(str::to_owned).collect();
-    let lines: Vec<serde_json::Value> = std::fs::read_to_string(d.path().join("o.jsonl"))
+    let lines: Vec<serde_json::Value> = std::fs::read_to_string(other.join("o.jsonl"))
         .unwrap()
         .lines()
         .map(|l| serde_json::from_str(l).unwrap())
@@ -533,6 +325,9 @@ fn wrong_inputs_get_one_clear_line_each() {
             "--trace afile: a file, not a folder",
         ),
         (vec!["observe", ""], 2, "`` is not a run id"),
+        (vec!["ctl", "", "pause"], 2, "`` is not a run id: give 1 to 16 hex digits"),
+        (vec!["ctl", "zz", "stop"], 2, "`zz` is not a run id"),
+        (vec!["runs", ""], 2, "`` is not a run id"),
         (vec!["observe", "0000000000000000", "--jsonl", "adir"], 1, "--jsonl adir: a folder"),
         (vec!["observe", "0000000000000000"], 1, "no live run `0000000000000000`"),
         (vec!["observe", "0000000000000000", "--svg", "route.png"], 1, "--svg route.png: cannot write .png pictures"),
@@ -549,71 +344,6 @@ fn wrong_inputs_get_one_clear_line_each() {
         assert_eq!(files(p), before, "{args:?} left a file");
     }
     assert_eq!(std::fs::read(p.join("sq.csv")).unwrap(), sq, "the input is untouched");
-}
-
-/// The excerpt of the real ACES log the repository ships (`tests/data/`).
-fn aces_excerpt() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../tests/data/aces3-excerpt.log")
-}
-
-#[test]
-fn map_import_makes_a_grid_that_loads_and_repeats_byte_for_byte() {
-    let dir = tempfile::tempdir().unwrap();
-    let log = aces_excerpt();
-    for out in ["a", "b"] {
-        soda(dir.path())
-            .args(["map", "import", log.to_str().unwrap(), "--out", out, "--name", "floor"])
-            .assert()
-            .success()
-            .stdout(contains("40 scans").and(contains("wall segments")));
-    }
-    for f in ["floor.pgm", "floor.yaml"] {
-        let a = std::fs::read(dir.path().join("a").join(f)).unwrap();
-        assert_eq!(a, std::fs::read(dir.path().join("b").join(f)).unwrap(), "{f} repeats");
-    }
-    assert_eq!(files(&dir.path().join("a")), ["floor.pgm", "floor.yaml"], "no temporary file is left");
-    // The grid is a map once it has a start: the first scan's pose (x, y, θ in degrees).
-    let first = std::fs::read_to_string(&log).unwrap();
-    let f: Vec<f64> = first
-        .lines()
-        .find(|l| l.starts_with("FLASER"))
-        .unwrap()
-        .split_whitespace()
-        .skip(182)
-        .take(3)
-        .map(|t| t.parse().unwrap())
-        .collect();
-    let start = format!("{},{},{}", f[0], f[1], f[2].to_degrees());
-    soda(dir.path())
-        .args(["map", "check", "a/floor.yaml", "--start", &start])
-        .assert()
-        .success()
-        .stdout(contains("wall segments").and(contains("free space")));
-}
-
-#[test]
-fn map_import_names_the_bad_line_and_refuses_bad_thresholds() {
-    let dir = tempfile::tempdir().unwrap();
-    let text = std::fs::read_to_string(aces_excerpt()).unwrap();
-    let mut lines: Vec<&str> = text.lines().collect();
-    let broken = lines[5].replacen(" 0.", " x.", 1);
-    lines[5] = &broken;
-    std::fs::write(dir.path().join("bad.log"), lines.join("\n")).unwrap();
-    let a = soda(dir.path()).args(["map", "import", "bad.log", "--out", "m"]).assert().code(1);
-    let err = stderr_of(&a);
-    assert!(err.contains("bad.log:6") && err.contains("`x."), "{err}");
-    assert!(!dir.path().join("m").exists(), "nothing is written for a bad log");
-    std::fs::write(dir.path().join("odom.log"), "ODOM 0 0 0 0 0 0 1 host 1\n").unwrap();
-    let a = soda(dir.path()).args(["map", "import", "odom.log", "--out", "m"]).assert().code(1);
-    assert!(stderr_of(&a).contains("no FLASER lines"));
-    let log = aces_excerpt();
-    let a = soda(dir.path())
-        .args(["map", "import", log.to_str().unwrap(), "--out", "m", "--min-hit-ratio", "2"])
-        .assert()
-        .code(2);
-    assert!(stderr_of(&a).contains("at most 1"), "{}", stderr_of(&a));
-    let a = soda(dir.path()).args(["map", "import", "missing.log", "--out", "m"]).assert().code(1);
-    assert!(stderr_of(&a).contains("cannot read log missing.log"));
 }
 
 #[test]

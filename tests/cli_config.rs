@@ -154,7 +154,7 @@ fn pipelines_seed_and_out_have_the_shared_defaults_and_say_them() {
         .args(["experiment", "tmaze", "--pipelines", "0"])
         .assert()
         .code(2)
-        .stderr(predicate::str::contains("--pipelines").and(predicate::str::contains("use 1 or more")));
+        .stderr(predicate::str::contains("--pipelines").and(predicate::str::contains("use 1 to 256")));
     let help = stdout_of(&["experiment", "--help"]);
     let flat = help.split_whitespace().collect::<Vec<_>>().join(" ");
     for want in [

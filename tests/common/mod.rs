@@ -3,6 +3,8 @@
 
 #![allow(dead_code)]
 
+pub mod cli;
+
 use soda_launch::spec::{AgentSpec, ClockStart, PerceptionSpec, RunSpec, SlotSpec};
 use soda_shared::config::{AgentConfig, GngParams, SimConfig};
 use soda_shared::names::RunId;

@@ -88,6 +88,11 @@ pub fn alive() -> Vec<RunEntry> {
 
 /// Finds a live run by its id (or a unique prefix of it).
 pub fn find(run: &str) -> Result<RunEntry, String> {
+    if run.trim().is_empty() {
+        return Err(
+            "an empty run id would match any run; give 1 to 16 hex digits of one, as `soda runs` lists them".into()
+        );
+    }
     let all = alive();
     let hits: Vec<_> = all.iter().filter(|e| e.run_id.starts_with(run.trim())).collect();
     match hits.as_slice() {

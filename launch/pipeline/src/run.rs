@@ -229,8 +229,13 @@ pub fn run_pipeline_labelled(
         pid: std::process::id(),
         pipelines: spec.pipelines.len() as u32,
         slots: spec.pipelines.iter().map(|p| p.len() as u32).collect(),
-        out: spec.out.clone(),
-        map: spec.map.clone(),
+        // Absolute, so that `soda observe` and `soda runs` started from another folder find them.
+        out: std::path::absolute(&spec.out).unwrap_or_else(|_| spec.out.clone()),
+        map: if soda_sim::map::BUILTIN_NAMES.contains(&spec.map.as_str()) {
+            spec.map.clone()
+        } else {
+            std::path::absolute(&spec.map).map_or_else(|_| spec.map.clone(), |p| p.to_string_lossy().into_owned())
+        },
         started: std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).unwrap_or_default().as_secs(),
         label: label.to_owned(),
     };

@@ -36,9 +36,37 @@ pub fn at_least_one(s: &str) -> Result<usize, String> {
     Ok(v)
 }
 
+/// Most pipelines side by side (`--pipelines`): each is three processes and a shared-memory
+/// domain, and more pipelines than cores only take turns.
+pub const MAX_PIPELINES: usize = 256;
+
+/// Most robots in one run (`--trials`, `--gngs`, `--slots`): each holds its network, its
+/// learner's tables and its frame buffers, tens of kilobytes to megabytes, allocated at start.
+pub const MAX_ROBOTS: usize = 100_000;
+
+/// A whole number from 1 to `MAX` (clap value parser): `--pipelines 2`, `--trials 30`.
+pub fn one_to<const MAX: usize>(s: &str) -> Result<usize, String> {
+    let v: usize = s.trim().parse().map_err(|_| format!("`{s}` is not a whole number from 1 to {MAX}"))?;
+    match v {
+        0 => Err(format!("0 is not allowed: use 1 to {MAX}")),
+        v if v > MAX => Err(format!("{v} is more than this command takes: use 1 to {MAX}")),
+        v => Ok(v),
+    }
+}
+
 /// A whole number ≥ 1 (clap value parser), as `u64`: `--steps 30000`.
 pub fn at_least_one_u64(s: &str) -> Result<u64, String> {
     at_least_one(s).map(|v| v as u64)
+}
+
+/// A run id or a prefix of one (clap value parser): 1 to 16 hex digits, lower case as `soda runs`
+/// prints them. An empty prefix would match whichever single run is alive.
+pub fn run_id_prefix(s: &str) -> Result<String, String> {
+    let t = s.trim().to_ascii_lowercase();
+    if t.is_empty() || t.len() > 16 || !t.bytes().all(|b| b.is_ascii_hexdigit()) {
+        return Err(format!("`{s}` is not a run id: give 1 to 16 hex digits of one, as `soda runs` lists them"));
+    }
+    Ok(t)
 }
 
 #[cfg(test)]
@@ -58,5 +86,17 @@ mod tests {
         assert!(at_least_one("0").unwrap_err().contains("1 or more"));
         assert!(at_least_one("-2").is_err());
         assert!(default_pipelines() >= 1);
+        assert_eq!(one_to::<256>("256"), Ok(256));
+        assert!(one_to::<256>("257").unwrap_err().contains("use 1 to 256"));
+        assert!(one_to::<256>("0").unwrap_err().contains("use 1 to 256"));
+        assert!(one_to::<256>("4e9").unwrap_err().contains("not a whole number"));
+    }
+
+    #[test]
+    fn run_ids_are_hex_prefixes() {
+        assert_eq!(run_id_prefix("D565").unwrap(), "d565");
+        for bad in ["", " ", "xyz", "0123456789abcdef0"] {
+            assert!(run_id_prefix(bad).unwrap_err().contains("1 to 16 hex digits"), "{bad:?}");
+        }
     }
 }

@@ -11,7 +11,8 @@ use std::time::Duration;
 
 #[derive(Debug, clap::Args)]
 pub struct CtlArgs {
-    /// The run id (or a unique prefix), as `soda runs` lists it.
+    /// The run id (or a unique prefix of it, 1 to 16 hex digits), as `soda runs` lists it.
+    #[arg(value_parser = super::args::run_id_prefix)]
     pub run: String,
     /// pause, resume, step N, rtf X (0: headless), stop.
     #[arg(num_args = 1..=2, required = true)]
@@ -20,7 +21,8 @@ pub struct CtlArgs {
 
 #[derive(Debug, clap::Args)]
 pub struct RunsArgs {
-    /// Only the runs whose id starts with this (the others are not looked at).
+    /// Only the runs whose id starts with this, 1 to 16 hex digits (the others are not looked at).
+    #[arg(value_parser = super::args::run_id_prefix)]
     pub run: Option<String>,
     /// One JSON object per run (one array), for scripts.
     #[arg(long)]

@@ -1,6 +1,6 @@
 //! `soda experiment tf|hc|tmaze|aces`: one of the paper's experiments, its figures and summary.
 
-use crate::cmd::args::{DEFAULT_SEED, at_least_one, default_pipelines};
+use crate::cmd::args::{DEFAULT_SEED, MAX_PIPELINES, default_pipelines, one_to};
 use crate::experiment::{self, Backend, Kind, RunConfig, Scale, Settings};
 use anyhow::Result;
 use std::path::PathBuf;
@@ -23,7 +23,7 @@ pub struct Args {
     pub resume: bool,
     /// Pipelines side by side, at least 1 (speed only: results do not depend on it)
     /// [default: one per core].
-    #[arg(long, value_parser = at_least_one, default_value_t = default_pipelines(), hide_default_value = true)]
+    #[arg(long, value_parser = one_to::<MAX_PIPELINES>, default_value_t = default_pipelines(), hide_default_value = true)]
     pub pipelines: usize,
     /// pipeline (the multi-process pipeline) or in-process (the reference runner: same numbers).
     #[arg(long, value_enum, default_value = "pipeline")]

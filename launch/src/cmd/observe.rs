@@ -1,7 +1,7 @@
 //! `soda observe RUN`: attach to a live run ([`soda_pipeline::observer`]), watch one robot,
 //! detach at any time.
 
-use super::args::{at_least_one_u64, positive_f64};
+use super::args::{at_least_one_u64, positive_f64, run_id_prefix};
 use super::output::{one_line, picture_format, write_whole};
 use crate::registry;
 use crate::spec::{AgentSpec, RunSpec, SPEC_FILE};
@@ -48,16 +48,6 @@ pub struct Args {
     /// How often to look, milliseconds (1 to 60000).
     #[arg(long, default_value_t = 10, value_parser = clap::value_parser!(u64).range(1..=60_000), allow_negative_numbers = true)]
     pub every_ms: u64,
-}
-
-/// A run id or a prefix of one (clap value parser): 1 to 16 hex digits, lower case as `soda runs`
-/// prints them. An empty prefix would match whichever single run is alive.
-fn run_id_prefix(s: &str) -> Result<String, String> {
-    let t = s.trim().to_ascii_lowercase();
-    if t.is_empty() || t.len() > 16 || !t.bytes().all(|b| b.is_ascii_hexdigit()) {
-        return Err(format!("`{s}` is not a run id: give 1 to 16 hex digits of one, as `soda runs` lists them"));
-    }
-    Ok(t)
 }
 
 /// What a slot's action labels (`MotorCommand::action`) mean: it depends on its agent.
@@ -253,14 +243,6 @@ mod tests {
         assert_eq!(action_name(u16::MAX, Labels::Tf), "65535 (not a label of this agent)");
         assert_eq!(Labels::of(&AgentSpec::Nav(NavAgent::Options)), Labels::Tf);
         assert_eq!(Labels::of(&AgentSpec::BabblePrimitive), Labels::Primitive);
-    }
-
-    #[test]
-    fn run_ids_are_hex_prefixes() {
-        assert_eq!(run_id_prefix("D565").unwrap(), "d565");
-        for bad in ["", " ", "xyz", "0123456789abcdef0"] {
-            assert!(run_id_prefix(bad).unwrap_err().contains("1 to 16 hex digits"), "{bad:?}");
-        }
     }
 
     #[test]

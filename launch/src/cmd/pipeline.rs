@@ -1,6 +1,8 @@
 //! `soda babble` and `soda train`: one command starts a whole run through the pipeline.
 
-use super::args::{DEFAULT_SEED, at_least_one, at_least_one_u64, default_pipelines, positive_f64};
+use super::args::{
+    DEFAULT_SEED, MAX_PIPELINES, MAX_ROBOTS, at_least_one, at_least_one_u64, default_pipelines, one_to, positive_f64,
+};
 use super::gng::{GNG_PRESETS, gng_params};
 use super::output::one_line;
 use crate::run::{RunOutcome, run_pipeline};
@@ -22,13 +24,13 @@ pub struct Common {
     /// The run seed: with the trial ids it fixes every random number of the run.
     #[arg(long, default_value_t = DEFAULT_SEED, allow_negative_numbers = true)]
     pub seed: u64,
-    /// Pipelines side by side, 1 or more (default: one per core). A speed knob only: the results
+    /// Pipelines side by side, 1 to 256 (default: one per core). A speed knob only: the results
     /// do not depend on it.
-    #[arg(long, default_value_t = default_pipelines(), value_parser = at_least_one, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = default_pipelines(), value_parser = one_to::<MAX_PIPELINES>, allow_negative_numbers = true)]
     pub pipelines: usize,
-    /// Most slots (robots) per pipeline, 1 or more (default: as many as it takes for every trial
-    /// to fit in --pipelines).
-    #[arg(long, value_parser = at_least_one, allow_negative_numbers = true)]
+    /// Most slots (robots) per pipeline, 1 to 100000 (default: as many as it takes for every
+    /// trial to fit in --pipelines).
+    #[arg(long, value_parser = one_to::<MAX_ROBOTS>, allow_negative_numbers = true)]
     pub slots: Option<usize>,
     /// Simulator config (TOML; `soda config defaults sim`).
     #[arg(long)]
@@ -80,8 +82,8 @@ pub struct BabbleArgs {
     /// The run folder (spec.json, episodes.csv, logs/) is OUT.run.
     #[arg(long)]
     pub out: PathBuf,
-    /// How many networks to babble (1 or more), one robot (trial) each, on its own random streams.
-    #[arg(long, default_value_t = 1, value_parser = at_least_one, allow_negative_numbers = true)]
+    /// How many networks to babble (1 to 100000), one robot (trial) each, on its own random streams.
+    #[arg(long, default_value_t = 1, value_parser = one_to::<MAX_ROBOTS>, allow_negative_numbers = true)]
     pub gngs: usize,
     /// The walk.
     #[arg(long, value_enum, default_value_t = Walk::Primitive)]
@@ -117,8 +119,8 @@ pub struct TrainArgs {
     /// trial t serves network t mod n, n the number of networks given.
     #[arg(long, value_delimiter = ',', required = true, value_name = "GNG[,GNG...]")]
     pub gng: Vec<PathBuf>,
-    /// Trials (robots), 1 or more, each with its own random streams.
-    #[arg(long, default_value_t = 1, value_parser = at_least_one_u64, allow_negative_numbers = true)]
+    /// Trials (robots), 1 to 100000, each with its own random streams.
+    #[arg(long, default_value_t = 1, value_parser = |s: &str| one_to::<MAX_ROBOTS>(s).map(|v| v as u64), allow_negative_numbers = true)]
     pub trials: u64,
     /// Episodes per trial, 1 or more.
     #[arg(long, value_parser = at_least_one_u32, allow_negative_numbers = true)]
@@ -175,9 +177,18 @@ pub struct Prepared {
 
 impl Prepared {
     /// Checks the spec, then writes the changed map (if any) into the run folder and names it in
-    /// the spec: nothing is written for a run that cannot start.
+    /// the spec: nothing is written for a run that cannot start. A folder that already holds a
+    /// run's rows is refused: the new rows would be appended to the old.
     pub fn finish(mut self) -> Result<RunSpec> {
         self.spec.validate()?;
+        let rows = self.spec.out.join(crate::spec::EPISODES_FILE);
+        if rows.exists() {
+            bail!(
+                "the run folder {} already holds a run ({}); fix: pass another --out, or delete that folder first",
+                self.spec.out.display(),
+                rows.display()
+            );
+        }
         self.spec.map = self.place.write(&self.spec.map, &self.spec.out)?;
         Ok(self.spec)
     }
