@@ -323,8 +323,9 @@ fn results_lists_a_finished_experiment_with_rows_wall_time_and_the_command_to_re
         .assert()
         .success();
     let rows = std::fs::read_to_string(exp.join(EPISODES_FILE)).unwrap().lines().count() - 1;
-    let summary = std::fs::read_to_string(exp.join("summary.md")).unwrap();
-    let took = summary.split("this invocation took ").nth(1).unwrap().split(' ').next().unwrap();
+    let inv: Value = serde_json::from_str(&std::fs::read_to_string(exp.join("invocation.json")).unwrap()).unwrap();
+    let wall = inv["invocations"][0]["wall_seconds"].as_f64().unwrap();
+    let took = format!("{wall:.0}");
     // A second one, copied and cut short: no summary, half its rows.
     let part = root.join("older").join("tf-part");
     std::fs::create_dir_all(&part).unwrap();
@@ -352,12 +353,12 @@ fn results_lists_a_finished_experiment_with_rows_wall_time_and_the_command_to_re
     let done = all.iter().find(|l| l["folder"] == exp.to_str().unwrap()).unwrap();
     assert_eq!((&done["experiment"], &done["scale"], &done["seed"]), (&"tf".into(), &"test".into(), &3.into()));
     assert_eq!((&done["rows"], &done["planned_rows"], &done["finished"]), (&rows.into(), &rows.into(), &true.into()));
-    assert_eq!(done["wall_seconds"].as_f64().unwrap(), took.parse::<f64>().unwrap());
+    assert_eq!(done["wall_seconds"].as_f64().unwrap(), wall);
     assert_eq!(done["command"], "soda experiment tf --scale test --seed 3");
     assert_eq!(all.len(), 2);
 
-    // The command repeats it: the same rows and summary, byte for byte (bar the wall time);
-    // the progress the launcher reports along the way changes nothing.
+    // The command repeats it: the same rows, manifest and summary, byte for byte (the wall time
+    // is in invocation.json); the progress the launcher reports along the way changes nothing.
     let again = dir.path().join("again");
     soda_cli()
         .args(["experiment", "tf", "--scale", "test", "--quiet", "--pipelines", "2", "--seed", "3", "--out"])
@@ -365,11 +366,9 @@ fn results_lists_a_finished_experiment_with_rows_wall_time_and_the_command_to_re
         .assert()
         .success();
     assert_eq!(std::fs::read(again.join(EPISODES_FILE)).unwrap(), std::fs::read(exp.join(EPISODES_FILE)).unwrap());
-    let body = |p: &Path| {
-        let s = std::fs::read_to_string(p.join("summary.md")).unwrap();
-        s[..s.find("this invocation took").unwrap()].to_owned()
-    };
-    assert_eq!(body(&again), body(&exp));
+    for f in ["summary.md", "manifest.json"] {
+        assert_eq!(std::fs::read(again.join(f)).unwrap(), std::fs::read(exp.join(f)).unwrap(), "{f}");
+    }
     let listed = |p: &Path| {
         let o = soda_cli().args(["results", "--json"]).arg(p).output().unwrap();
         let mut v: Vec<Value> = serde_json::from_slice(&o.stdout).unwrap();

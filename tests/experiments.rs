@@ -31,6 +31,7 @@ fn settings(kind: Kind, out: &Path, pipelines: usize, resume: bool) -> Settings 
         resume,
         pipelines,
         command_line: vec!["test".into()],
+        shard: None,
         progress: false,
         backend: Backend::Pipeline,
         sets: vec![],
@@ -551,7 +552,7 @@ fn check_hc(run: &Run) {
 
     // Fig. 2: each chosen feature's prototype from the network, beam k at its angle.
     let c = &run.manifest.config;
-    let gng = soda_perception::load_model(&run.manifest.networks[0]).unwrap();
+    let gng = soda_perception::load_model(&run.out.join(&run.manifest.networks[0])).unwrap();
     let svg = run.figure("fig2_prototypes", (420 * features.len() as u32, 330));
     svg.all().assert_text(
         "The three prototypes (cf. Fig. 2): robot at the origin facing up, 8 m range",

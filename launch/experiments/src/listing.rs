@@ -45,7 +45,7 @@ pub struct Listed {
     pub planned_rows: Option<u64>,
     /// `episodes.csv` and `summary.md` are both there.
     pub finished: bool,
-    /// The wall time of the invocation that finished it, from the summary's last lines.
+    /// The wall time of the invocation that finished it (`invocation.json`).
     pub wall_seconds: Option<f64>,
     /// The finishing invocation resumed an earlier one (its wall time is its own only).
     pub resumed: bool,
@@ -110,7 +110,8 @@ pub fn read_folder(dir: &Path) -> Listed {
         problem: None,
     };
     let mut problems = Vec::new();
-    let mut command_line: Vec<String> = Vec::new();
+    let mut sets: Vec<String> = Vec::new();
+    let mut shard: Option<(u64, u64)> = None;
     match read_json(&dir.join(MANIFEST)) {
         Ok(m) => {
             let config = &m["config"];
@@ -121,10 +122,14 @@ pub fn read_folder(dir: &Path) -> Listed {
                 .as_array()
                 .filter(|u| !u.is_empty())
                 .map(|u| u.iter().filter_map(|u| u["episodes"].as_u64()).sum());
-            command_line = m["command_line"]
-                .as_array()
-                .map(|a| a.iter().filter_map(|v| v.as_str().map(str::to_owned)).collect())
-                .unwrap_or_default();
+            let strings = |v: &Value| -> Vec<String> {
+                v.as_array()
+                    .map(|a| a.iter().filter_map(|v| v.as_str().map(str::to_owned)).collect())
+                    .unwrap_or_default()
+            };
+            // `sets` since invocations moved to invocation.json; earlier, the command line.
+            sets = if m["sets"].is_array() { strings(&m["sets"]) } else { set_flags(&strings(&m["command_line"])) };
+            shard = m["shard"]["index"].as_u64().zip(m["shard"]["count"].as_u64());
         }
         Err(e) => problems.push(e),
     }
@@ -149,9 +154,19 @@ pub fn read_folder(dir: &Path) -> Listed {
             Err(e) => problems.push(format!("cannot read {}: {e}", summary.display())),
         }
     } else if let (Some(exp), Some(scale), Some(seed)) = (&l.experiment, &l.scale, l.seed) {
-        let sets: String = set_flags(&command_line).iter().map(|s| format!(" --set {s}")).collect();
-        l.command =
-            Some(format!("soda experiment {exp} --scale {scale} --seed {seed}{sets} --out {} --resume", dir.display()));
+        let sets: String = sets.iter().map(|s| format!(" --set {s}")).collect();
+        let shard = shard.map_or(String::new(), |(k, n)| format!(" --shard {k}/{n}"));
+        l.command = Some(format!(
+            "soda experiment {exp} --scale {scale} --seed {seed}{sets}{shard} --out {} --resume",
+            dir.display()
+        ));
+    }
+    // The last invocation's wall time (folders before invocation.json: the summary's footer).
+    if let Ok(inv) = read_json(&dir.join(crate::experiment::invocation::INVOCATION))
+        && let Some(last) = inv["invocations"].as_array().and_then(|a| a.last())
+    {
+        l.wall_seconds = if l.finished { last["wall_seconds"].as_f64() } else { None };
+        l.resumed = last["resumed"].as_bool().unwrap_or(false);
     }
     if !problems.is_empty() {
         l.problem = Some(problems.join("; "));
@@ -298,6 +313,28 @@ mod tests {
         let b = &all[2];
         assert!(b.problem.as_deref().unwrap().contains("is not a manifest"), "{b:?}");
         assert_eq!((b.experiment.as_ref(), b.command.as_ref(), b.finished), (None, None, false));
+
+        // Since invocation.json: the wall time is read there, the --set flags from the manifest.
+        let shard = root.path().join("d");
+        std::fs::create_dir_all(&shard).unwrap();
+        let m = "{\"config\": {\"experiment\": \"hc\", \"scale\": \"paper\", \"seed\": 2}, \"sets\": [\"protocol.episodes=5\"], \
+                 \"shard\": {\"index\": 2, \"count\": 3}, \"units\": []}";
+        std::fs::write(shard.join(MANIFEST), m).unwrap();
+        std::fs::write(shard.join(EPISODES), "h\n").unwrap();
+        let inv = "{\"invocations\": [{\"wall_seconds\": 9.0, \"resumed\": false}, {\"wall_seconds\": null, \"resumed\": true}]}";
+        std::fs::write(shard.join("invocation.json"), inv).unwrap();
+        let s = &list(&shard).unwrap()[0];
+        assert_eq!((s.finished, s.wall_seconds, s.resumed), (false, None, true));
+        let want = format!(
+            "soda experiment hc --scale paper --seed 2 --set protocol.episodes=5 --shard 2/3 --out {} --resume",
+            shard.display()
+        );
+        assert_eq!(s.command.as_deref(), Some(want.as_str()));
+        std::fs::write(shard.join(SUMMARY), "# Shard\n").unwrap();
+        let inv = "{\"invocations\": [{\"wall_seconds\": 9.0, \"resumed\": false}, {\"wall_seconds\": 4.5, \"resumed\": true}]}";
+        std::fs::write(shard.join("invocation.json"), inv).unwrap();
+        let s = &list(&shard).unwrap()[0];
+        assert_eq!((s.finished, s.wall_seconds, s.resumed), (true, Some(4.5), true));
 
         // The experiment folder itself lists as itself.
         assert_eq!(list(&done).unwrap(), vec![d.clone()]);

@@ -219,7 +219,6 @@ pub fn run_pipeline_labelled(
     std::fs::create_dir_all(spec.out.join("logs"))
         .with_context(|| format!("cannot create run folder {}", spec.out.display()))?;
     let spec_path = spec.out.join(SPEC_FILE);
-    spec.save(&spec_path)?;
     let quit = signals::install();
     let bins = bin_dir()?;
 
@@ -239,8 +238,13 @@ pub fn run_pipeline_labelled(
         started: std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).unwrap_or_default().as_secs(),
         label: label.to_owned(),
     };
+    // Registered before the spec with its run id is written: whoever sees the spec (a test, a
+    // script) finds the run in `soda runs`.
     registry::register(&entry).context("cannot register the run (see `soda runs`)")?;
-    let result = launch_and_supervise(&spec, &spec_path, &bins, quit, &mut on_record);
+    let result = spec
+        .save(&spec_path)
+        .map_err(anyhow::Error::from)
+        .and_then(|()| launch_and_supervise(&spec, &spec_path, &bins, quit, &mut on_record));
     registry::remove(&entry.run_id);
     let (episodes, running) = result?;
     Ok(RunOutcome { run_id, out: spec.out.clone(), episodes, wall: started.elapsed(), running })

@@ -1,14 +1,18 @@
 //! `soda experiment tf|hc|tmaze|aces`: one of the paper's experiments, its figures and summary.
 
 use crate::cmd::args::{DEFAULT_SEED, MAX_PIPELINES, default_pipelines, one_to};
-use crate::experiment::{self, Backend, Kind, RunConfig, Scale, Settings};
+use crate::experiment::{self, Backend, Kind, RunConfig, Scale, Settings, Shard, shard};
 use anyhow::Result;
 use std::path::PathBuf;
 
 #[derive(Debug, clap::Args)]
+#[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
 pub struct Args {
+    #[command(subcommand)]
+    pub merge: Option<Merge>,
     /// tf (§4.2, Figs. 3–4), hc (§4.3, Figs. 2, 5), tmaze (§4.4, Figs. 6–7) or aces (§4.4, Fig. 9).
-    pub which: Kind,
+    #[arg(required = true)]
+    pub which: Option<Kind>,
     /// quick (minutes on 2 cores) or paper (the paper's protocol: 10 networks × 5 trials, …).
     #[arg(long, value_enum, default_value = "quick")]
     pub scale: Scale,
@@ -47,25 +51,53 @@ pub struct Args {
     /// commented TOML, every field with its meaning and unit, and exit without running.
     #[arg(long)]
     pub print_config: bool,
+    /// Run only share K of N of the units (1 ≤ K ≤ N), into --out, for `soda experiment merge`:
+    /// the shards of one command, merged, give the files one whole run gives, byte for byte.
+    #[arg(long, value_name = "K/N", value_parser = shard::parse_shard, conflicts_with = "slurm")]
+    pub shard: Option<Shard>,
+    #[command(flatten)]
+    pub slurm: super::slurm::SlurmArgs,
+}
+
+#[derive(Debug, clap::Subcommand)]
+pub enum Merge {
+    /// Merge the shard folders of one experiment (`--shard K/N` runs) into OUT: episodes.csv,
+    /// manifest.json, the figures and summary.md as one whole run writes them. Refuses shards of
+    /// different experiments, a shard missing or given twice, and unfinished shards.
+    Merge {
+        /// The merged experiment folder (must not hold results).
+        out: PathBuf,
+        /// Every shard's folder, each once, in any order.
+        #[arg(required = true, num_args = 1..)]
+        shards: Vec<PathBuf>,
+    },
 }
 
 pub fn run(args: Args) -> Result<()> {
-    let config = RunConfig::resolve(args.which, args.scale, args.seed, args.map.as_deref(), &args.place, &args.set)?;
+    if let Some(Merge::Merge { out, shards }) = &args.merge {
+        let outcome = experiment::shard::merge(out, shards, &std::env::args().collect::<Vec<_>>())?;
+        return report(&outcome);
+    }
+    let which = args.which.expect("clap requires KIND without a subcommand");
+    let config = RunConfig::resolve(which, args.scale, args.seed, args.map.as_deref(), &args.place, &args.set)?;
     if args.print_config {
         print!("{}", print_config(&config, &args.set)?);
         return Ok(());
     }
-    let out = args
-        .out
-        .unwrap_or_else(|| PathBuf::from(format!("results/{}-{}-seed{}", args.which, args.scale.name(), args.seed)));
+    let out =
+        args.out.unwrap_or_else(|| PathBuf::from(format!("results/{which}-{}-seed{}", args.scale.name(), args.seed)));
+    if let Some(dir) = &args.slurm.slurm {
+        return super::slurm::write(&args.slurm, dir, &config, &args.set, &out);
+    }
     let settings = Settings {
-        kind: args.which,
+        kind: which,
         scale: args.scale,
         out,
         seed: args.seed,
         resume: args.resume,
         pipelines: args.pipelines,
         command_line: std::env::args().collect(),
+        shard: args.shard,
         progress: !args.quiet,
         backend: args.backend,
         sets: args.set,
@@ -81,12 +113,18 @@ pub fn run(args: Args) -> Result<()> {
         ),
         e => e.into(),
     })?;
+    report(&outcome)
+}
+
+/// Prints what a run or a merge wrote.
+fn report(outcome: &experiment::Outcome) -> Result<()> {
     println!("{}", outcome.summary);
     println!(
-        "Wrote {} rows, {} figures and summary.md to {}",
+        "Wrote {} rows, {} figures and summary.md to {} in {:.0} s",
         outcome.rows,
         outcome.figures.len(),
-        outcome.out.display()
+        outcome.out.display(),
+        outcome.wall_seconds
     );
     for w in &outcome.figures {
         println!("  {}  {}", w.svg.display(), w.png.display());

@@ -13,5 +13,6 @@ pub mod observe;
 pub mod output;
 pub mod pipeline;
 pub mod results;
+pub mod slurm;
 pub mod trace_report;
 pub mod workers;

@@ -27,12 +27,7 @@ pub(super) fn check_same_config(path: &Path, old: &RunConfig, new: &RunConfig) -
     if a == b {
         return Ok(());
     }
-    let what = match (&a, &b) {
-        (serde_json::Value::Object(x), serde_json::Value::Object(y)) => {
-            x.keys().find(|k| x.get(*k) != y.get(*k)).cloned().unwrap_or_else(|| "config".into())
-        }
-        _ => "config".into(),
-    };
+    let what = first_difference(old, new);
     Err(ExperimentError::Mismatch {
         path: path.to_owned(),
         problem: format!(
@@ -41,6 +36,18 @@ pub(super) fn check_same_config(path: &Path, old: &RunConfig, new: &RunConfig) -
             short(b.get(&what))
         ),
     })
+}
+
+/// The first top-level field of the config in which `a` and `b` differ (`config` if none).
+pub(super) fn first_difference(a: &RunConfig, b: &RunConfig) -> String {
+    let a = serde_json::to_value(a).unwrap_or_default();
+    let b = serde_json::to_value(b).unwrap_or_default();
+    match (&a, &b) {
+        (serde_json::Value::Object(x), serde_json::Value::Object(y)) => {
+            x.keys().find(|k| x.get(*k) != y.get(*k)).cloned().unwrap_or_else(|| "config".into())
+        }
+        _ => "config".into(),
+    }
 }
 
 fn short(v: Option<&serde_json::Value>) -> String {

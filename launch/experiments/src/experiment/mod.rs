@@ -23,11 +23,13 @@
 //! so two runs with the same seed give byte-identical files however they were interrupted.
 
 mod hc;
+pub mod invocation;
 mod manifest;
 mod nav;
 pub mod overrides;
 pub mod protocol;
 pub mod rows;
+pub mod shard;
 mod stages;
 #[cfg(test)]
 mod tests;
@@ -38,6 +40,7 @@ use crate::plot::{PlotError, Written};
 pub use protocol::{Protocol, Scale};
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
+pub use shard::Shard;
 use soda_runner::results::ResultsError;
 use soda_runner::spec::{AgentSpec, SpecError};
 use soda_shared::config::{AgentConfig, GngParams, SimConfig};
@@ -112,6 +115,8 @@ pub enum ExperimentError {
     Pipeline { stage: String, folder: PathBuf, message: String },
     #[error("{experiment}: {problem}; fix: {fix}")]
     Invalid { experiment: Kind, problem: String, fix: String },
+    #[error("merge: shard {shard}: {problem}")]
+    Merge { shard: PathBuf, problem: String },
 }
 
 fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> ExperimentError + '_ {
@@ -129,8 +134,10 @@ pub struct Settings {
     pub resume: bool,
     /// Pipelines side by side (a speed knob only: results do not depend on it).
     pub pipelines: usize,
-    /// The command line, recorded in the manifest.
+    /// The command line, recorded in `invocation.json`.
     pub command_line: Vec<String>,
+    /// Run only this share of the units (`--shard K/N`), for a later merge.
+    pub shard: Option<Shard>,
     /// Show a progress bar.
     pub progress: bool,
     pub backend: Backend,
@@ -318,15 +325,22 @@ pub struct Unit {
     pub spec: AgentSpec,
 }
 
-/// The manifest: the config, the plan, and how to repeat the run.
+/// The manifest: the config, the plan, and how to repeat the run. It holds nothing of an
+/// invocation (command line, host, wall time: `invocation.json`), so one command, run whole or
+/// in shards and merged, gives it byte for byte.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Manifest {
     pub config: RunConfig,
-    pub command_line: Vec<String>,
+    /// The `--set` flags the config came from, in order (for the summary's repeat line).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub sets: Vec<String>,
+    /// The share of the units this folder holds (`--shard K/N`); absent for a whole run.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub shard: Option<Shard>,
     pub version: String,
     /// The commit the binary was built from, when the build could ask git.
     pub git_commit: Option<String>,
-    /// The babbled networks, by index.
+    /// The babbled networks, by index, relative to the experiment folder.
     pub networks: Vec<PathBuf>,
     /// Choices made from the networks (the HC experiment's features), as text.
     pub choices: BTreeMap<String, String>,
@@ -387,6 +401,13 @@ pub fn run_config(settings: &Settings, config: RunConfig) -> Result<Outcome, Exp
         if manifest_path.exists() {
             let old = read_manifest(&manifest_path)?;
             check_same_config(&manifest_path, &old.config, &config)?;
+            if old.shard != settings.shard {
+                let name = |s: Option<Shard>| s.map_or("the whole run".to_owned(), |s| format!("shard {s}"));
+                return Err(ExperimentError::Mismatch {
+                    path: manifest_path,
+                    problem: format!("it holds {}, this command asks for {}", name(old.shard), name(settings.shard)),
+                });
+            }
         } else if !csv.exists() {
             let why = if out.is_dir() {
                 format!("holds neither {MANIFEST} nor {EPISODES}")
@@ -400,54 +421,95 @@ pub fn run_config(settings: &Settings, config: RunConfig) -> Result<Outcome, Exp
     }
     check_map(&config, out, false)?;
     std::fs::create_dir_all(out).map_err(io_err(out))?;
+    invocation::append(out, invocation::Invocation::now(&settings.command_line, settings.resume), false)?;
     // The stages open the map with --start and --goal applied; the manifest keeps the config.
     let staged = RunConfig { map: check_map(&config, out, true)?, ..config.clone() };
+    let g_count = config.protocol.networks;
     let mut manifest = Manifest {
         config: config.clone(),
-        command_line: settings.command_line.clone(),
+        sets: settings.sets.clone(),
+        shard: settings.shard,
         version: env!("CARGO_PKG_VERSION").into(),
         git_commit: crate::GIT_COMMIT.map(str::to_owned),
-        networks: Vec::new(),
+        networks: (0..g_count).map(|g| network_path(Path::new(""), g)).collect(),
         choices: BTreeMap::new(),
         units: Vec::new(),
     };
     write_manifest(&manifest_path, &manifest)?;
 
-    let networks = babble(&staged, settings)?;
-    manifest.networks = networks.clone();
+    // A whole run babbles every network; a shard those its units use (and the HC plan reads).
+    let networks: Vec<PathBuf> = (0..g_count).map(|g| network_path(out, g)).collect();
+    let plan_needs: Vec<u32> = if config.experiment == Kind::Hc { vec![0] } else { Vec::new() };
+    babble(&staged, settings, &if settings.shard.is_some() { plan_needs } else { (0..g_count).collect() })?;
     let (units, choices) = match config.experiment {
         Kind::Tf => (tf::plan(&staged, &networks)?, BTreeMap::new()),
         Kind::Hc => hc::plan(&staged, &networks)?,
         Kind::Tmaze | Kind::Aces => (nav::plan(&staged, &networks), BTreeMap::new()),
     };
     manifest.units = units.clone();
-    manifest.choices = choices.clone();
+    manifest.choices = choices;
     write_manifest(&manifest_path, &manifest)?;
 
-    run_units(&staged, settings, &units, &csv)?;
-    let rows = canonicalise(&csv, &units)?;
+    let Some(shard) = settings.shard else {
+        run_units(&staged, settings, &units, &csv)?;
+        let mut outcome = finish(&config, out, &manifest)?;
+        outcome.wall_seconds = started.elapsed().as_secs_f64();
+        invocation::finish(out, outcome.wall_seconds)?;
+        return Ok(outcome);
+    };
+    let held = shard.units(&units);
+    let mut used: Vec<u32> = held.iter().map(|u| u.gng).collect();
+    used.sort_unstable();
+    used.dedup();
+    babble(&staged, settings, &used)?;
+    run_units(&staged, settings, &held, &csv)?;
+    let rows = canonicalise(&csv, &held)?;
+    let summary = format!(
+        "# Shard {shard} of `soda experiment {} {}`\n\nThis folder holds {} of the plan's {} units ({} rows in \
+         `{EPISODES}`); the figures and the summary come from the merge of all {} shards:\n\
+         `soda experiment merge OUT SHARD-1 … SHARD-{}`.\n",
+        config.experiment,
+        config.repeat_flags(&manifest.sets),
+        held.len(),
+        units.len(),
+        rows.len(),
+        shard.count,
+        shard.count,
+    );
+    let path = out.join(SUMMARY);
+    std::fs::write(&path, &summary).map_err(io_err(&path))?;
+    let wall_seconds = started.elapsed().as_secs_f64();
+    invocation::finish(out, wall_seconds)?;
+    Ok(Outcome { out: out.to_owned(), rows: rows.len(), figures: Vec::new(), summary, wall_seconds })
+}
 
-    let ctx = Context { config: &staged, out, units: &units, networks: &networks, choices: &choices };
+/// The report of a folder whose units are all done: the rows in plan order, the figures and
+/// `summary.md`. Depends only on the folder's rows and `manifest` (never on how or in how many
+/// invocations or shards they were made), so a merge writes what a whole run writes.
+fn finish(config: &RunConfig, out: &Path, manifest: &Manifest) -> Result<Outcome, ExperimentError> {
+    let staged = RunConfig { map: check_map(config, out, true)?, ..config.clone() };
+    let csv = out.join(EPISODES);
+    let units = &manifest.units;
+    let rows = canonicalise(&csv, units)?;
+    let networks: Vec<PathBuf> = (0..config.protocol.networks).map(|g| network_path(out, g)).collect();
+    let ctx = Context { config: &staged, out, units, networks: &networks, choices: &manifest.choices };
     let (figures, body) = match config.experiment {
         Kind::Tf => tf::report(&ctx, &rows)?,
         Kind::Hc => hc::report(&ctx, &rows)?,
         Kind::Tmaze | Kind::Aces => nav::report(&ctx, &rows)?,
     };
-    let wall_seconds = started.elapsed().as_secs_f64();
     let summary = format!(
-        "{body}\n---\nSeed {}, scale `{}`, {} rows in `{EPISODES}`; this invocation took {:.0} s of wall time{}.\n\
+        "{body}\n---\nSeed {}, scale `{}`, {} rows in `{EPISODES}`; how and when they were made: `invocation.json`.\n\
          Repeat with: `soda experiment {} {}`.\n",
         config.seed,
         config.scale.name(),
         rows.len(),
-        wall_seconds,
-        if settings.resume { " (resumed)" } else { "" },
         config.experiment,
-        config.repeat_flags(&settings.sets)
+        config.repeat_flags(&manifest.sets)
     );
     let path = out.join(SUMMARY);
     std::fs::write(&path, &summary).map_err(io_err(&path))?;
-    Ok(Outcome { out: out.to_owned(), rows: rows.len(), figures, summary, wall_seconds })
+    Ok(Outcome { out: out.to_owned(), rows: rows.len(), figures, summary, wall_seconds: 0.0 })
 }
 
 use manifest::{check_same_config, read_manifest, write_manifest};

@@ -15,37 +15,38 @@ pub fn network_path(out: &Path, g: u32) -> PathBuf {
     out.join("gng").join(format!("gng-{g}.gng"))
 }
 
-/// Stage 1: babbles every network not yet saved; returns the paths of all.
-pub(super) fn babble(config: &RunConfig, settings: &Settings) -> Result<Vec<PathBuf>, ExperimentError> {
+/// Stage 1: babbles the networks `which` that are not yet saved.
+pub(super) fn babble(config: &RunConfig, settings: &Settings, which: &[u32]) -> Result<(), ExperimentError> {
     let p = &config.protocol;
     let dir = settings.out.join("gng");
     std::fs::create_dir_all(&dir).map_err(io_err(&dir))?;
-    let paths: Vec<PathBuf> = (0..p.networks).map(|g| network_path(&settings.out, g)).collect();
+    let missing: Vec<u32> = which.iter().copied().filter(|&g| !network_path(&settings.out, g).exists()).collect();
+    if missing.is_empty() {
+        return Ok(());
+    }
     let agent = if p.babble_options { AgentSpec::BabbleOptions } else { AgentSpec::BabblePrimitive };
-    let slots: Vec<SlotSpec> = (0..p.networks)
-        .filter(|&g| !paths[g as usize].exists())
-        .map(|g| SlotSpec {
+    let slots: Vec<SlotSpec> = missing
+        .iter()
+        .map(|&g| SlotSpec {
             trial: u64::from(g),
             agent: agent.clone(),
-            perception: PerceptionSpec::Train { save_to: paths[g as usize].clone() },
+            perception: PerceptionSpec::Train { save_to: network_path(&settings.out, g) },
         })
         .collect();
-    if !slots.is_empty() {
-        let bar = spinner(settings, format!("babbling {} network(s) for {} steps", slots.len(), p.babble_steps));
-        // A babbling walk is one episode of `nav.timeout` steps.
-        let mut agent = config.agent.clone();
-        agent.nav.timeout = p.babble_steps;
-        run_stage(config, &agent, settings, "babble", slots, 1, |_| {})?;
-        bar.finish_and_clear();
-        if let Some(missing) = paths.iter().find(|p| !p.exists()) {
-            return Err(ExperimentError::Pipeline {
-                stage: "babble".into(),
-                folder: settings.out.join("runs").join("babble"),
-                message: format!("the run ended without saving {}", missing.display()),
-            });
-        }
+    let bar = spinner(settings, format!("babbling {} network(s) for {} steps", slots.len(), p.babble_steps));
+    // A babbling walk is one episode of `nav.timeout` steps.
+    let mut agent = config.agent.clone();
+    agent.nav.timeout = p.babble_steps;
+    run_stage(config, &agent, settings, "babble", slots, 1, |_| {})?;
+    bar.finish_and_clear();
+    if let Some(g) = missing.iter().find(|&&g| !network_path(&settings.out, g).exists()) {
+        return Err(ExperimentError::Pipeline {
+            stage: "babble".into(),
+            folder: settings.out.join("runs").join("babble"),
+            message: format!("the run ended without saving {}", network_path(&settings.out, *g).display()),
+        });
     }
-    Ok(paths)
+    Ok(())
 }
 
 /// Runs one stage's slots. The one place that knows how a stage is executed.

@@ -87,6 +87,7 @@ fn settings(kind: Kind, out: &Path) -> Settings {
         resume: false,
         pipelines: 2,
         command_line: vec![],
+        shard: None,
         progress: false,
         backend: Backend::InProcess,
         sets: vec![],
