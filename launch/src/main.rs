@@ -26,6 +26,8 @@ enum Command {
     Config(cmd::config::Args),
     /// The paper's experiments (tf, hc, tmaze, aces): episodes.csv, figures, summary.md.
     Experiment(cmd::experiment::Args),
+    /// One experiment over a grid of config variants × seeds: sweep.csv, a figure, sweep.md.
+    Sweep(cmd::sweep::Args),
     /// Growing Neural Gas on any CSV of vectors: fit, eval, show.
     Gng(cmd::gng::Args),
     /// Maps: check a map file and summarise it, render it to SVG/PNG, or import one from a laser log.
@@ -70,6 +72,7 @@ fn dispatch(command: Command) -> Result<()> {
     match command {
         Command::Config(a) => cmd::config::run(a),
         Command::Experiment(a) => cmd::experiment::run(a),
+        Command::Sweep(a) => cmd::sweep::run(a),
         Command::Gng(a) => cmd::gng::run(a),
         Command::Babble(a) => cmd::pipeline::babble(a),
         Command::Train(a) => cmd::pipeline::train(a),

@@ -14,5 +14,6 @@ pub mod output;
 pub mod pipeline;
 pub mod results;
 pub mod slurm;
+pub mod sweep;
 pub mod trace_report;
 pub mod workers;

@@ -119,7 +119,7 @@ pub enum ExperimentError {
     Merge { shard: PathBuf, problem: String },
 }
 
-fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> ExperimentError + '_ {
+pub(crate) fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> ExperimentError + '_ {
     move |source| ExperimentError::Io { path: path.to_owned(), source }
 }
 
