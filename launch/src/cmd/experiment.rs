@@ -25,16 +25,8 @@ pub struct Args {
     /// Continue an interrupted run in --out: complete trials are kept, partial ones rerun.
     #[arg(long)]
     pub resume: bool,
-    /// Pipelines side by side, at least 1 (speed only: results do not depend on it)
-    /// [default: one per core].
-    #[arg(long, value_parser = one_to::<MAX_PIPELINES>, default_value_t = default_pipelines(), hide_default_value = true)]
-    pub pipelines: usize,
-    /// pipeline (the multi-process pipeline) or in-process (the reference runner: same numbers).
-    #[arg(long, value_enum, default_value = "pipeline")]
-    pub backend: Backend,
-    /// No progress bar.
-    #[arg(long)]
-    pub quiet: bool,
+    #[command(flatten)]
+    pub how: How,
     /// The map: a built-in name (tmaze, aces, aces3) or a map file (native .toml, or a map_server
     /// .yaml, which needs --start and, for navigation, --goal) [default: the experiment's own:
     /// aces3 for aces, else tmaze]. Recorded in manifest.json as `config.map`.
@@ -57,6 +49,22 @@ pub struct Args {
     pub shard: Option<Shard>,
     #[command(flatten)]
     pub slurm: super::slurm::SlurmArgs,
+}
+
+/// How experiments run, for `soda experiment` and `soda sweep`: speed and display only, never
+/// the results.
+#[derive(Debug, clap::Args)]
+pub struct How {
+    /// Pipelines side by side, 1 to 256 (speed only: results do not depend on it)
+    /// [default: one per core].
+    #[arg(long, value_parser = one_to::<MAX_PIPELINES>, default_value_t = default_pipelines(), hide_default_value = true)]
+    pub pipelines: usize,
+    /// pipeline (the multi-process pipeline) or in-process (the reference runner: same numbers).
+    #[arg(long, value_enum, default_value = "pipeline")]
+    pub backend: Backend,
+    /// No progress bar.
+    #[arg(long)]
+    pub quiet: bool,
 }
 
 #[derive(Debug, clap::Subcommand)]
@@ -95,11 +103,11 @@ pub fn run(args: Args) -> Result<()> {
         out,
         seed: args.seed,
         resume: args.resume,
-        pipelines: args.pipelines,
+        pipelines: args.how.pipelines,
         command_line: std::env::args().collect(),
         shard: args.shard,
-        progress: !args.quiet,
-        backend: args.backend,
+        progress: !args.how.quiet,
+        backend: args.how.backend,
         sets: args.set,
     };
     let repeat = config.repeat_flags(&settings.sets);

@@ -1,8 +1,7 @@
 //! `soda sweep EXPERIMENT --vary PATH=V1|V2|… --seeds N`: one experiment over a grid of config
 //! variants × seeds ([`soda_experiments::sweep`]).
 
-use crate::cmd::args::{MAX_PIPELINES, default_pipelines, one_to};
-use crate::experiment::{Backend, Kind, Scale, Shard, shard};
+use crate::experiment::{Kind, Scale, Shard, shard};
 use anyhow::Result;
 use soda_experiments::sweep::{self, Sweep, SweepSettings, Vary};
 use std::path::PathBuf;
@@ -36,15 +35,8 @@ pub struct Args {
     /// --out; the run without --shard that finds every cell finished writes the tables.
     #[arg(long, value_name = "K/N", value_parser = shard::parse_shard)]
     pub shard: Option<Shard>,
-    /// Pipelines side by side for each cell, 1 to 256 [default: one per core].
-    #[arg(long, value_parser = one_to::<MAX_PIPELINES>, default_value_t = default_pipelines(), hide_default_value = true)]
-    pub pipelines: usize,
-    /// pipeline or in-process, as `soda experiment` takes it.
-    #[arg(long, value_enum, default_value = "pipeline")]
-    pub backend: Backend,
-    /// No progress bar.
-    #[arg(long)]
-    pub quiet: bool,
+    #[command(flatten)]
+    pub how: super::experiment::How,
 }
 
 pub fn run(a: Args) -> Result<()> {
@@ -53,9 +45,9 @@ pub fn run(a: Args) -> Result<()> {
         out: a.out,
         resume: a.resume,
         shard: a.shard,
-        pipelines: a.pipelines,
-        backend: a.backend,
-        progress: !a.quiet,
+        pipelines: a.how.pipelines,
+        backend: a.how.backend,
+        progress: !a.how.quiet,
         command_line: std::env::args().collect(),
     };
     let o = sweep::run(&settings)?;
