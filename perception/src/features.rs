@@ -9,14 +9,18 @@
 //! exponential is [`exp_neg`](crate::kernel::exp_neg): portable bits, vectorised.
 
 use crate::gng::Gng;
-use crate::kernel::{exp_neg, sq_dist};
+use crate::kernel::{exp_neg, sq_dists};
 use soda_shared::msg::{FeatureFrame, MAX_TOP_N, MAX_UNITS, NO_UNIT};
+use std::sync::Arc;
 
 /// A frozen network: contiguous prototypes and the kernel width σ.
+///
+/// Clones share the prototypes: the slots serving one network read one copy, which stays in
+/// cache across them instead of one copy per slot.
 #[derive(Debug, Clone, PartialEq)]
 pub struct FeatureMap {
     /// Row-major `units × dim`.
-    prototypes: Vec<f32>,
+    prototypes: Arc<[f32]>,
     dim: usize,
     sigma: f32,
 }
@@ -37,7 +41,7 @@ pub enum FeatureMapError {
 impl FeatureMap {
     /// Freezes `g`: its prototypes and σ = its mean edge length.
     pub fn from_gng(g: &Gng) -> FeatureMap {
-        FeatureMap { prototypes: g.prototypes().to_vec(), dim: g.dim(), sigma: g.mean_edge_length() as f32 }
+        FeatureMap { prototypes: g.prototypes().into(), dim: g.dim(), sigma: g.mean_edge_length() as f32 }
     }
 
     /// A map from row-major prototypes and a σ of your choosing.
@@ -54,7 +58,7 @@ impl FeatureMap {
         if !(sigma.is_finite() && sigma >= 0.0) {
             return Err(FeatureMapError::BadSigma { sigma });
         }
-        Ok(FeatureMap { prototypes, dim, sigma })
+        Ok(FeatureMap { prototypes: prototypes.into(), dim, sigma })
     }
 
     pub fn units(&self) -> usize {
@@ -98,9 +102,8 @@ pub(crate) fn compute_features(prototypes: &[f32], dim: usize, sigma: f32, y: &[
     let mut best_d = [f32::INFINITY; MAX_TOP_N];
     let mut best_i = [NO_UNIT; MAX_TOP_N];
     let d2 = &mut out.activations[..units];
-    for (i, w) in prototypes.chunks_exact(dim).enumerate() {
-        let d = sq_dist(y, w);
-        d2[i] = d;
+    sq_dists(prototypes, dim, y, d2);
+    for (i, &d) in d2.iter().enumerate() {
         if d < best_d[n - 1] || best_i[n - 1] == NO_UNIT {
             // Strict `<` against kept entries: an equal distance ranks after the lower index.
             let mut k = n - 1;
