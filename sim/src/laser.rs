@@ -19,6 +19,7 @@
 //! `max_range`, as Stage's does, and draws no noise.
 
 use crate::geom::{P2, Pose2, RayWall, V2, fast_atan2, point_segment_dist_sq};
+use crate::index::Extent;
 use crate::map::Map;
 use rand::Rng;
 use rand_distr::{Distribution, StandardNormal};
@@ -41,16 +42,39 @@ pub struct Laser {
     noise: Vec<(f64, f64, f64)>,
 }
 
-/// Per-world scratch for the sweep: which walls this scan has already swept.
+/// Maps with fewer walls are swept whole: culling would cost more than it saves.
+const CULL_MIN_WALLS: usize = 256;
+/// Radius of the first pass of a culled cast, m.
+const NEAR: f64 = 2.0;
+/// Slack on every "this cannot be nearer" test, m: far above the rounding of any range.
+const MARGIN: f64 = 1e-6;
+/// Beams per block of the first pass's bounds.
+const BLOCK_BEAMS: usize = 15;
+const BLOCKS: usize = BEAMS.div_ceil(BLOCK_BEAMS);
+
+/// Per-world scratch for the sweep: which walls this scan has already swept, and the first
+/// pass's ranges.
 #[derive(Debug, Clone)]
 pub struct LaserScratch {
     stamp: Vec<u32>,
     generation: u32,
+    near: [f64; BEAMS],
 }
 
 impl LaserScratch {
     pub fn new(map: &Map) -> Self {
-        Self { stamp: vec![0; map.walls().len()], generation: 0 }
+        Self { stamp: vec![0; map.walls().len()], generation: 0, near: [0.0; BEAMS] }
+    }
+
+    /// A fresh stamp: no wall carries it yet.
+    fn next_generation(&mut self) -> u32 {
+        self.generation = self.generation.wrapping_add(1);
+        if self.generation == 0 {
+            // After 2³² passes the stamps wrap: clear them so no wall looks already swept.
+            self.stamp.fill(0);
+            self.generation = 1;
+        }
+        self.generation
     }
 }
 
@@ -82,20 +106,72 @@ impl Laser {
     }
 
     /// The exact ranges from `pose` (no noise), by the segment sweep.
+    ///
+    /// On maps of many walls (grids from SLAM) most walls within range are hidden behind
+    /// nearer ones. A first pass sweeps the walls within [`NEAR`] into bounds on the ranges;
+    /// the second sweeps every wall in range in the usual order but skips each cell whose
+    /// walls' extent, and each wall, is farther than the bound of every beam that can reach
+    /// it. Such a wall is farther than the nearest wall of each of its beams (by [`MARGIN`],
+    /// far above rounding), so it never gives a beam its range: whether a beam meets it or
+    /// not, the ranges are those of the full sweep, bit for bit (`Laser::cast_full` is the
+    /// reference the tests hold it to).
     pub fn cast(&self, map: &Map, pose: Pose2, scratch: &mut LaserScratch, out: &mut [f64; BEAMS]) {
-        out.fill(self.max_range);
-        scratch.generation = scratch.generation.wrapping_add(1);
-        if scratch.generation == 0 {
-            // After 2³² scans the stamps wrap: clear them so no wall looks already swept.
-            scratch.stamp.fill(0);
-            scratch.generation = 1;
+        if map.walls().len() < CULL_MIN_WALLS {
+            return self.cast_full(map, pose, scratch, out);
         }
-        let generation = scratch.generation;
+        out.fill(self.max_range);
         let p = pose.position();
-        let (s, c) = pose.theta.sin_cos();
+        let sc = pose.theta.sin_cos();
         let walls = map.walls();
         let max_sq = self.max_range * self.max_range;
-        let last = BEAMS as i64 - 1;
+        let g1 = scratch.next_generation();
+        let LaserScratch { stamp, near, .. } = &mut *scratch;
+        near.fill(self.max_range);
+        map.wall_grid().for_each_near(p, NEAR.min(self.max_range), |w| {
+            let w = w as usize;
+            if stamp[w] != g1 {
+                stamp[w] = g1;
+                let (a, b) = walls[w];
+                if point_segment_dist_sq(p, a, b) < max_sq {
+                    self.sweep_wall(p, sc, a, b, near);
+                }
+            }
+        });
+        let mut bound = [0.0f64; BLOCKS];
+        for (b, ranges) in bound.iter_mut().zip(near.chunks(BLOCK_BEAMS)) {
+            *b = ranges.iter().fold(0.0f64, |m, &r| m.max(r)) + MARGIN;
+        }
+        let any = bound.iter().fold(0.0f64, |m, &b| m.max(b));
+        let any_sq = any * any;
+        let g2 = scratch.next_generation();
+        let stamp = &mut scratch.stamp;
+        map.wall_grid().for_each_cell_near(p, self.max_range, |extent, cell| {
+            if self.out_of_reach(extent, p, sc, &bound, any) {
+                return;
+            }
+            for &w in cell {
+                let w = w as usize;
+                if stamp[w] == g2 {
+                    continue;
+                }
+                stamp[w] = g2;
+                let (a, b) = walls[w];
+                let d2 = point_segment_dist_sq(p, a, b);
+                if d2 < max_sq && d2 < any_sq {
+                    self.sweep_wall(p, sc, a, b, out);
+                }
+            }
+        });
+    }
+
+    /// The exact ranges from `pose` by sweeping every wall within range (no culling).
+    pub fn cast_full(&self, map: &Map, pose: Pose2, scratch: &mut LaserScratch, out: &mut [f64; BEAMS]) {
+        out.fill(self.max_range);
+        let generation = scratch.next_generation();
+        let p = pose.position();
+        let sc = pose.theta.sin_cos();
+        let walls = map.walls();
+        let max_sq = self.max_range * self.max_range;
         map.wall_grid().for_each_near(p, self.max_range, |w| {
             let w = w as usize;
             if scratch.stamp[w] == generation {
@@ -106,39 +182,91 @@ impl Laser {
             if point_segment_dist_sq(p, a, b) >= max_sq {
                 return;
             }
-            // Into the robot's frame: rotate by −θ.
-            let to_local = |q: P2| {
-                let d = q - p;
-                V2::new(c * d.x + s * d.y, -s * d.x + c * d.y)
-            };
-            let (la, lb) = (to_local(a), to_local(b));
-            let wall = RayWall::new(la, lb - la);
-            let aa = fast_atan2(la.y, la.x);
-            let ab = fast_atan2(lb.y, lb.x);
-            let (lo, hi) = if aa <= ab { (aa, ab) } else { (ab, aa) };
-            let mut sweep = |from: f64, to: f64| {
-                // Widen by the bound on fast_atan2's error so no beam the wall meets is skipped.
-                let (from, to) = (from - ATAN_ERR - self.first, to + ATAN_ERR - self.first);
-                if to < 0.0 || from > last as f64 * self.step {
-                    return;
-                }
-                let k0 = ((from / self.step).floor() as i64).clamp(0, last);
-                let k1 = ((to / self.step).ceil() as i64).clamp(0, last);
-                let (k0, k1) = (k0 as usize, k1 as usize);
+            self.sweep_wall(p, sc, a, b, out);
+        });
+    }
+
+    /// The beams from `from` to `to` (radians from the heading, `from ≤ to`), widened by the
+    /// bound on [`fast_atan2`]'s error so no beam a wall there meets is left out.
+    #[inline(always)]
+    fn beams(&self, from: f64, to: f64) -> Option<(usize, usize)> {
+        let last = BEAMS as i64 - 1;
+        let (from, to) = (from - ATAN_ERR - self.first, to + ATAN_ERR - self.first);
+        if to < 0.0 || from > last as f64 * self.step {
+            return None;
+        }
+        let k0 = ((from / self.step).floor() as i64).clamp(0, last);
+        let k1 = ((to / self.step).ceil() as i64).clamp(0, last);
+        Some((k0 as usize, k1 as usize))
+    }
+
+    /// Lowers `out`'s ranges where the wall `a b` is nearer (`sc` = sin, cos of the heading).
+    #[inline(always)]
+    fn sweep_wall(&self, p: P2, (s, c): (f64, f64), a: P2, b: P2, out: &mut [f64; BEAMS]) {
+        // Into the robot's frame: rotate by −θ.
+        let to_local = |q: P2| {
+            let d = q - p;
+            V2::new(c * d.x + s * d.y, -s * d.x + c * d.y)
+        };
+        let (la, lb) = (to_local(a), to_local(b));
+        let wall = RayWall::new(la, lb - la);
+        let aa = fast_atan2(la.y, la.x);
+        let ab = fast_atan2(lb.y, lb.x);
+        let (lo, hi) = if aa <= ab { (aa, ab) } else { (ab, aa) };
+        let mut sweep = |from: f64, to: f64| {
+            if let Some((k0, k1)) = self.beams(from, to) {
                 for (d, o) in self.dirs[k0..=k1].iter().zip(&mut out[k0..=k1]) {
                     if let Some(t) = wall.nearer(*d, *o) {
                         *o = t;
                     }
                 }
-            };
-            if hi - lo <= PI {
-                sweep(lo, hi);
-            } else {
-                // The shorter arc runs through the robot's back (±π).
-                sweep(hi, PI);
-                sweep(-PI, lo);
             }
-        });
+        };
+        if hi - lo <= PI {
+            sweep(lo, hi);
+        } else {
+            // The shorter arc runs through the robot's back (±π).
+            sweep(hi, PI);
+            sweep(-PI, lo);
+        }
+    }
+
+    /// Whether everything in `e` is farther than the bound of every beam that can reach it
+    /// (`bound` per block of beams, `any` their largest).
+    #[inline]
+    fn out_of_reach(&self, e: &Extent, p: P2, (s, c): (f64, f64), bound: &[f64; BLOCKS], any: f64) -> bool {
+        let d2 = e.dist_sq(p);
+        if d2 == 0.0 {
+            return false;
+        }
+        if d2 >= any * any {
+            return true;
+        }
+        let angle = |x: f64, y: f64| {
+            let (dx, dy) = (x - p.x, y - p.y);
+            fast_atan2(-s * dx + c * dy, c * dx + s * dy)
+        };
+        // A box without `p` spans less than π around the direction of its centre: the corners'
+        // angles from that direction bound the arc (near π the arc is in doubt: keep the box).
+        let mid = angle((e.x0 + e.x1) / 2.0, (e.y0 + e.y1) / 2.0);
+        let (mut lo, mut hi) = (0.0f64, 0.0f64);
+        for (x, y) in [(e.x0, e.y0), (e.x1, e.y0), (e.x0, e.y1), (e.x1, e.y1)] {
+            let rel = crate::geom::wrap_angle(angle(x, y) - mid);
+            lo = lo.min(rel);
+            hi = hi.max(rel);
+        }
+        if hi - lo >= PI - 4.0 * ATAN_ERR {
+            return false;
+        }
+        let reach = |from: f64, to: f64| {
+            self.beams(from, to).map_or(0.0, |(k0, k1)| {
+                bound[k0 / BLOCK_BEAMS..=k1 / BLOCK_BEAMS].iter().fold(0.0f64, |m, &b| m.max(b))
+            })
+        };
+        // The arc `mid + [lo, hi]` may run past ±π: the beams there are a turn away.
+        let (lo, hi) = (mid + lo, mid + hi);
+        let r = reach(lo, hi).max(reach(lo + 2.0 * PI, hi + 2.0 * PI)).max(reach(lo - 2.0 * PI, hi - 2.0 * PI));
+        d2 >= r * r
     }
 
     /// Applies the noise stages to the hits of `ranges` and writes them as `f32`.

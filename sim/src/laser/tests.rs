@@ -1,5 +1,6 @@
 use super::*;
 use crate::map::Map;
+use rand::RngExt;
 use soda_shared::seed::{Purpose, stream};
 use std::path::Path;
 
@@ -188,3 +189,42 @@ fn rounding_is_to_nearest_with_ties_to_even() {
         assert_eq!(round_half_even(x).fract(), 0.0);
     }
 }
+
+/// The culled cast gives the full sweep's ranges bit for bit: on the real building's grid
+/// (thousands of short walls, where it culls) from many free poses, and on a maze of random
+/// crossing walls (corners, grazing beams, walls behind the robot).
+#[test]
+fn culled_cast_matches_the_full_sweep_bit_for_bit() {
+    let laser = Laser::new(&LaserConfig::default());
+    let mut rng = stream(7, 0, Purpose::Experiment);
+    let mut text = String::from("start = { x = 10, y = 10 }\n[[walls]]\nrect = [[0, 0], [20, 20]]\n");
+    for _ in 0..400 {
+        let v: [f64; 4] = std::array::from_fn(|_| (rng.random::<f64>() * 20.0 * 8.0).round() / 8.0);
+        if point_segment_dist_sq(P2::new(10.0, 10.0), P2::new(v[0], v[1]), P2::new(v[2], v[3])) > 0.5 {
+            text.push_str(&format!("[[walls]]\npolyline = [[{}, {}], [{}, {}]]\n", v[0], v[1], v[2], v[3]));
+        }
+    }
+    let random = Map::from_toml_str(&text, Path::new("random.toml"), None).unwrap();
+    for map in [Map::open("aces3").unwrap(), random] {
+        assert!(map.walls().len() >= CULL_MIN_WALLS, "{}: the culled path is taken", map.name);
+        let mut scratch = LaserScratch::new(&map);
+        let (mut culled, mut full) = ([0.0; BEAMS], [0.0; BEAMS]);
+        let (x0, y0, x1, y1) = map.bounds();
+        let mut hits = 0usize;
+        for i in 0..3000 {
+            let pose = if i % 2 == 0 {
+                map.random_free_pose(&mut rng, 0.2)
+            } else {
+                // Anywhere, walls or not (also on a wall's line, at a corner's grid point).
+                let q = |lo: f64, hi: f64, r: f64| lo + ((r * (hi - lo) * 8.0).round() / 8.0);
+                Pose2::new(q(x0, x1, rng.random()), q(y0, y1, rng.random()), (rng.random::<f64>() - 0.5) * 7.0)
+            };
+            laser.cast(&map, pose, &mut scratch, &mut culled);
+            laser.cast_full(&map, pose, &mut scratch, &mut full);
+            assert_eq!(culled.map(f64::to_bits), full.map(f64::to_bits), "{} at {pose:?}", map.name);
+            hits += full.iter().filter(|&&r| r < laser.max_range()).count();
+        }
+        assert!(hits > 100_000, "{}: only {hits} hits", map.name);
+    }
+}
+
