@@ -37,68 +37,126 @@ const BLOCK: usize = 4;
 
 /// `out[i] = sq_dist(y, w_i)` for every row `w_i` of the row-major `prototypes`, bit for bit:
 /// each row keeps its own eight lane sums over the same chunks in the same order, and the
-/// same final sum. Rows go [`BLOCK`] at a time so each chunk of `y` is loaded once for them.
-/// On x86-64 CPUs with AVX the same code runs on 8-wide registers (chosen at run time; the
-/// lanes and their order are the same, so are the bits).
+/// same final sum. On x86-64, rows go [`BLOCK`] at a time so each chunk of `y` is loaded once
+/// for them, in SSE2 (two 4-wide registers a row) or, on CPUs with AVX (chosen at run time),
+/// one 8-wide register a row: the same lanes, the same order, so the same bits.
 ///
 /// # Panics
-/// If `y.len() != dim` or `out` is shorter than the number of rows.
+/// If `y.len() != dim`, `dim == 0` or `out` is shorter than the number of rows.
 pub fn sq_dists(prototypes: &[f32], dim: usize, y: &[f32], out: &mut [f32]) {
     #[cfg(target_arch = "x86_64")]
     if std::arch::is_x86_feature_detected!("avx") {
         // SAFETY: the CPU has AVX, checked just above.
-        return unsafe { sq_dists_avx(prototypes, dim, y, out) };
+        return unsafe { x86::sq_dists_avx(prototypes, dim, y, out) };
     }
     sq_dists_portable(prototypes, dim, y, out)
 }
 
-/// [`sq_dists`] on the baseline instruction set (SSE2 on x86-64).
+/// [`sq_dists`] on the baseline instruction set (SSE2 on x86-64; elsewhere row by row).
 pub fn sq_dists_portable(prototypes: &[f32], dim: usize, y: &[f32], out: &mut [f32]) {
-    sq_dists_body(prototypes, dim, y, out)
+    #[cfg(target_arch = "x86_64")]
+    x86::sq_dists_sse2(prototypes, dim, y, out);
+    #[cfg(not(target_arch = "x86_64"))]
+    sq_dists_rows(prototypes, dim, y, out, 0);
+}
+
+/// Rows `from..` one at a time by [`sq_dist`]; checks the arguments.
+fn sq_dists_rows(prototypes: &[f32], dim: usize, y: &[f32], out: &mut [f32], from: usize) {
+    let units = check(prototypes, dim, y, out);
+    for i in from..units {
+        out[i] = sq_dist(y, &prototypes[i * dim..(i + 1) * dim]);
+    }
+}
+
+/// The number of rows, after checking what the kernels' raw reads rely on.
+fn check(prototypes: &[f32], dim: usize, y: &[f32], out: &[f32]) -> usize {
+    assert!(dim > 0, "sq_dists: rows of dimension 0");
+    assert_eq!(y.len(), dim, "sq_dists: input of {} numbers, rows of {dim}", y.len());
+    let units = prototypes.len() / dim;
+    assert!(out.len() >= units, "sq_dists: {} outputs for {units} rows", out.len());
+    units
 }
 
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx")]
-unsafe fn sq_dists_avx(prototypes: &[f32], dim: usize, y: &[f32], out: &mut [f32]) {
-    sq_dists_body(prototypes, dim, y, out)
-}
+mod x86 {
+    use super::{BLOCK, LANES, check, sq_dists_rows};
+    use std::arch::x86_64::*;
 
-#[inline(always)]
-fn sq_dists_body(prototypes: &[f32], dim: usize, y: &[f32], out: &mut [f32]) {
-    assert_eq!(y.len(), dim, "sq_dists: input of {} numbers, rows of {dim}", y.len());
-    if dim == 0 {
-        return;
+    /// The last lane sums and the tail of row `w` (from `chunks · 8`), as [`super::sq_dist`] ends.
+    #[inline(always)]
+    fn finish(acc: [f32; LANES], y: &[f32], w: &[f32], chunks: usize) -> f32 {
+        let mut tail = 0.0f32;
+        for (x, v) in y[chunks * LANES..].iter().zip(&w[chunks * LANES..]) {
+            let e = x - v;
+            tail += e * e;
+        }
+        acc.iter().sum::<f32>() + tail
     }
-    let units = prototypes.len() / dim;
-    let out = &mut out[..units];
-    let (cy, ry) = y.as_chunks::<LANES>();
-    let mut blocks = prototypes.chunks_exact(BLOCK * dim);
-    let mut o = out.chunks_exact_mut(BLOCK);
-    for (rows, d) in (&mut blocks).zip(&mut o) {
-        let mut acc = [[0.0f32; LANES]; BLOCK];
-        let split: [(&[[f32; LANES]], &[f32]); BLOCK] =
-            std::array::from_fn(|u| rows[u * dim..(u + 1) * dim].as_chunks::<LANES>());
-        let chunks: [&[[f32; LANES]]; BLOCK] = std::array::from_fn(|u| &split[u].0[..cy.len()]);
-        for (c, x) in cy.iter().enumerate() {
-            for u in 0..BLOCK {
-                let w = &chunks[u][c];
-                for k in 0..LANES {
-                    let e = x[k] - w[k];
-                    acc[u][k] += e * e;
+
+    pub(super) fn sq_dists_sse2(prototypes: &[f32], dim: usize, y: &[f32], out: &mut [f32]) {
+        let units = check(prototypes, dim, y, out);
+        let chunks = dim / LANES;
+        let blocks = units / BLOCK;
+        for b in 0..blocks {
+            let rows = &prototypes[b * BLOCK * dim..(b + 1) * BLOCK * dim];
+            // SAFETY: SSE2 is part of x86-64.
+            let zero = unsafe { _mm_setzero_ps() };
+            let (mut lo, mut hi) = ([zero; BLOCK], [zero; BLOCK]);
+            for c in 0..chunks {
+                // SAFETY: `c·8 + 8 ≤ dim` = `y.len()`, and row `u` of `rows` holds `dim` numbers.
+                unsafe {
+                    let yp = y.as_ptr().add(c * LANES);
+                    let (y0, y1) = (_mm_loadu_ps(yp), _mm_loadu_ps(yp.add(4)));
+                    for u in 0..BLOCK {
+                        let wp = rows.as_ptr().add(u * dim + c * LANES);
+                        let e0 = _mm_sub_ps(y0, _mm_loadu_ps(wp));
+                        let e1 = _mm_sub_ps(y1, _mm_loadu_ps(wp.add(4)));
+                        lo[u] = _mm_add_ps(lo[u], _mm_mul_ps(e0, e0));
+                        hi[u] = _mm_add_ps(hi[u], _mm_mul_ps(e1, e1));
+                    }
                 }
             }
-        }
-        for u in 0..BLOCK {
-            let mut tail = 0.0f32;
-            for (x, w) in ry.iter().zip(split[u].1) {
-                let e = x - w;
-                tail += e * e;
+            for u in 0..BLOCK {
+                let mut acc = [0.0f32; LANES];
+                // SAFETY: `acc` holds 8 numbers.
+                unsafe {
+                    _mm_storeu_ps(acc.as_mut_ptr(), lo[u]);
+                    _mm_storeu_ps(acc.as_mut_ptr().add(4), hi[u]);
+                }
+                out[b * BLOCK + u] = finish(acc, y, &rows[u * dim..(u + 1) * dim], chunks);
             }
-            d[u] = acc[u].iter().sum::<f32>() + tail;
         }
+        sq_dists_rows(prototypes, dim, y, out, blocks * BLOCK);
     }
-    for (w, d) in blocks.remainder().chunks_exact(dim).zip(o.into_remainder()) {
-        *d = sq_dist(y, w);
+
+    /// # Safety
+    /// The CPU must have AVX.
+    #[target_feature(enable = "avx")]
+    pub(super) unsafe fn sq_dists_avx(prototypes: &[f32], dim: usize, y: &[f32], out: &mut [f32]) {
+        let units = check(prototypes, dim, y, out);
+        let chunks = dim / LANES;
+        let blocks = units / BLOCK;
+        for b in 0..blocks {
+            let rows = &prototypes[b * BLOCK * dim..(b + 1) * BLOCK * dim];
+            let mut acc8 = [_mm256_setzero_ps(); BLOCK];
+            for c in 0..chunks {
+                // SAFETY: `c·8 + 8 ≤ dim` = `y.len()`, and row `u` of `rows` holds `dim` numbers.
+                unsafe {
+                    let yv = _mm256_loadu_ps(y.as_ptr().add(c * LANES));
+                    for (u, a) in acc8.iter_mut().enumerate() {
+                        let e = _mm256_sub_ps(yv, _mm256_loadu_ps(rows.as_ptr().add(u * dim + c * LANES)));
+                        *a = _mm256_add_ps(*a, _mm256_mul_ps(e, e));
+                    }
+                }
+            }
+            for (u, a) in acc8.iter().enumerate() {
+                let mut acc = [0.0f32; LANES];
+                // SAFETY: `acc` holds 8 numbers.
+                unsafe { _mm256_storeu_ps(acc.as_mut_ptr(), *a) };
+                out[b * BLOCK + u] = finish(acc, y, &rows[u * dim..(u + 1) * dim], chunks);
+            }
+        }
+        sq_dists_rows(prototypes, dim, y, out, blocks * BLOCK);
     }
 }
 
@@ -201,7 +259,7 @@ mod tests {
                 if std::arch::is_x86_feature_detected!("avx") {
                     let mut avx = vec![f32::NAN; units];
                     // SAFETY: AVX checked just above.
-                    unsafe { sq_dists_avx(&protos, dim, &y, &mut avx) };
+                    unsafe { x86::sq_dists_avx(&protos, dim, &y, &mut avx) };
                     assert_eq!(bits(&avx), want, "AVX path, {units} × {dim}");
                 }
             }
