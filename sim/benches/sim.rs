@@ -1,4 +1,5 @@
-//! Laser scans and world steps. `cargo bench -p soda-sim`.
+//! Laser scans (on the T-maze, the hand-drawn ACES floor and the real building's grid `aces3`)
+//! and world steps. `cargo bench -p soda-sim`.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use soda_shared::config::SimConfig;
@@ -18,7 +19,9 @@ fn poses(map: &Map) -> Vec<Pose2> {
 fn scans(c: &mut Criterion) {
     let cfg = SimConfig::default();
     let laser = Laser::new(&cfg.laser);
-    for name in ["tmaze", "aces"] {
+    // The T-maze and the hand-drawn floor (tens of walls), the real building's SLAM grid
+    // (thousands of short walls, where `cast` culls hidden walls; `scan_full` sweeps them all).
+    for name in ["tmaze", "aces", "aces3"] {
         let map = Map::builtin(name).unwrap();
         let ps = poses(&map);
         let mut scratch = LaserScratch::new(&map);
@@ -31,6 +34,15 @@ fn scans(c: &mut Criterion) {
                 black_box(&out);
             })
         });
+        if name == "aces3" {
+            c.bench_function(&format!("scan_full/{name}"), |b| {
+                b.iter(|| {
+                    i = (i + 1) % ps.len();
+                    laser.cast_full(&map, black_box(ps[i]), &mut scratch, &mut out);
+                    black_box(&out);
+                })
+            });
+        }
         let mut rng = stream(1, 0, Purpose::Laser);
         let mut noisy = [0.0f32; BEAMS];
         c.bench_function(&format!("scan_noisy/{name}"), |b| {

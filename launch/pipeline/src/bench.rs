@@ -1,19 +1,21 @@
 //! Throughput of the pipeline, measured in one run (`soda bench`):
 //!
-//! 1. single-slot lockstep ticks/s through the three worker processes;
-//! 2. trial-steps/s with S slots × P pipelines;
-//! 3. the in-process runner's trial-steps/s on the same trials (P threads, S slots each);
+//! 1. single-slot lockstep ticks/s through the three worker processes (a primitive agent);
+//! 2. trial-steps/s with S slots × P pipelines of a mix of agent kinds (primitive, macros and
+//!    options in turn over the trials);
+//! 3. the in-process runner's trial-steps/s on the same trials (P threads, S slots each), and
+//!    the microseconds per trial-step of each of its stages (summed over its threads);
 //! 4. the floor: round trips/s of a bare three-process ring over the same transport.
 //!
-//! Every agent is the primitive navigation agent serving one network babbled in-process
-//! first; trial-steps are counted from the episode records (`steps`), time from the clocks'
-//! start to the last worker's exit.
+//! Every agent serves one network babbled in-process first; trial-steps are counted from the
+//! episode records (`steps`), time from the clocks' start to the last worker's exit.
 
 use crate::ipc::{self, Received, Receiver, Sender};
 use crate::run::run_pipeline;
 use anyhow::{Context, Result, anyhow};
 use iceoryx2::service::port_factory::PortFactory as _;
 use soda_runner::spec::{AgentSpec, ClockStart, PerceptionSpec, RunSpec, SlotSpec};
+use soda_shared::NavAgent;
 use soda_shared::config::{AgentConfig, GngParams, SimConfig};
 use soda_shared::msg::{BatchHeader, MotorCommand};
 use soda_shared::names::{PipelineNames, RunId};
@@ -26,22 +28,48 @@ use std::time::{Duration, Instant};
 #[derive(Debug, serde::Serialize)]
 pub struct Figures {
     pub single_slot_ticks_per_s: f64,
+    /// The agent kinds of the batched runs, in turn over the trials.
+    pub batched_agents: Vec<&'static str>,
     pub batched_trial_steps_per_s: f64,
     pub batched_slots: usize,
     pub batched_pipelines: usize,
+    /// Wall microseconds per trial-step through the pipeline (all pipelines together).
+    pub batched_us_per_trial_step: f64,
     pub in_process_trial_steps_per_s: f64,
+    /// Wall microseconds per trial-step of the in-process runner (all threads together).
+    pub in_process_us_per_trial_step: f64,
+    /// Microseconds of one thread per trial-step in each in-process stage.
+    pub in_process_stage_us: StageUs,
     pub batched_over_in_process: f64,
     pub ring_round_trips_per_s: f64,
     pub ring_us_per_round: f64,
 }
 
-pub fn spec(dir: &Path, model: &Path, trials: u64, pipelines: usize, ticks: u64) -> Result<RunSpec> {
+/// Microseconds per trial-step of each stage.
+#[derive(Debug, Clone, Copy, serde::Serialize)]
+pub struct StageUs {
+    pub sim: f64,
+    pub perception: f64,
+    pub agent: f64,
+}
+
+/// A run of `trials` trials of `ticks` steps each (one episode) on the T-maze, the agents'
+/// kinds taken in turn from `agents`, laid out over `pipelines`.
+pub fn spec(
+    dir: &Path,
+    model: &Path,
+    trials: u64,
+    pipelines: usize,
+    ticks: u64,
+    agents: &[NavAgent],
+) -> Result<RunSpec> {
+    anyhow::ensure!(!agents.is_empty(), "bench: no agent kinds");
     let mut agent = AgentConfig::default();
     agent.nav.timeout = ticks;
     let slots = (0..trials)
         .map(|t| SlotSpec {
             trial: t,
-            agent: AgentSpec::Nav(soda_shared::NavAgent::Primitive),
+            agent: AgentSpec::Nav(agents[t as usize % agents.len()]),
             perception: PerceptionSpec::Serve { model: model.to_owned() },
         })
         .collect();
@@ -68,12 +96,13 @@ pub fn through_pipeline(spec: &RunSpec) -> Result<(u64, Duration)> {
     Ok((steps, o.running))
 }
 
-/// Trial-steps per second of the in-process runner: one thread per pipeline of the spec.
-pub fn in_process(spec: &RunSpec) -> Result<(u64, Duration)> {
+/// Trial-steps of the in-process runner (one thread per pipeline of the spec), its wall
+/// time and the time of each stage summed over its threads.
+pub fn in_process(spec: &RunSpec) -> Result<(u64, Duration, soda_runner::StageTimes)> {
     let t0 = Instant::now();
     let mut steps = 0u64;
-    soda_runner::run_spec(spec, |r| steps += r.steps)?;
-    Ok((steps, t0.elapsed()))
+    let times = soda_runner::run_spec_timed(spec, |r| steps += r.steps)?;
+    Ok((steps, t0.elapsed(), times))
 }
 
 fn ring_names(run: RunId) -> PipelineNames {
@@ -167,6 +196,9 @@ pub fn bare_ring(exe: &Path, rounds: u64) -> Result<f64> {
     Ok(rounds as f64 / secs)
 }
 
+/// The agent kinds of the batched runs, in turn over the trials.
+pub const MIX: [NavAgent; 3] = NavAgent::ALL;
+
 /// The sizes of the bench's runs.
 #[derive(Debug, Clone, Copy)]
 pub struct Plan {
@@ -202,28 +234,41 @@ pub fn measure(plan: &Plan, dir: &Path, exe: &Path) -> Result<Figures> {
     eprintln!("network: {} units", g.units());
 
     eprintln!("single slot, {} ticks ...", plan.ticks);
-    let (steps, t) = through_pipeline(&spec(&dir.join("single"), &model, 1, 1, plan.ticks)?)?;
+    let single_spec = spec(&dir.join("single"), &model, 1, 1, plan.ticks, &[NavAgent::Primitive])?;
+    let (steps, t) = through_pipeline(&single_spec)?;
     let single = steps as f64 / t.as_secs_f64();
 
     let trials = (plan.slots * plan.pipelines) as u64;
-    eprintln!("{} slots x {} pipelines, {} ticks ...", plan.slots, plan.pipelines, plan.batch_ticks);
-    let batched_spec = spec(&dir.join("batched"), &model, trials, plan.pipelines, plan.batch_ticks)?;
+    let names: Vec<&'static str> = MIX.iter().map(|k| k.name()).collect();
+    eprintln!(
+        "{} slots x {} pipelines of {}, {} ticks ...",
+        plan.slots,
+        plan.pipelines,
+        names.join(", "),
+        plan.batch_ticks
+    );
+    let batched_spec = spec(&dir.join("batched"), &model, trials, plan.pipelines, plan.batch_ticks, &MIX)?;
     let (steps, t) = through_pipeline(&batched_spec)?;
     let batched = steps as f64 / t.as_secs_f64();
 
     eprintln!("in-process runner, the same trials on {} threads ...", plan.pipelines);
-    let (steps, t) = in_process(&batched_spec)?;
-    let inproc = steps as f64 / t.as_secs_f64();
+    let (in_steps, t, times) = in_process(&batched_spec)?;
+    let inproc = in_steps as f64 / t.as_secs_f64();
+    let us = |d: Duration| d.as_secs_f64() * 1e6 / in_steps as f64;
 
     eprintln!("bare three-process ring, {} rounds ...", plan.rounds);
     let ring = bare_ring(exe, plan.rounds)?;
 
     let f = Figures {
         single_slot_ticks_per_s: single,
+        batched_agents: names,
         batched_trial_steps_per_s: batched,
         batched_slots: plan.slots,
         batched_pipelines: plan.pipelines,
+        batched_us_per_trial_step: 1e6 / batched,
         in_process_trial_steps_per_s: inproc,
+        in_process_us_per_trial_step: 1e6 / inproc,
+        in_process_stage_us: StageUs { sim: us(times.sim), perception: us(times.perception), agent: us(times.agent) },
         batched_over_in_process: batched / inproc,
         ring_round_trips_per_s: ring,
         ring_us_per_round: 1e6 / ring,

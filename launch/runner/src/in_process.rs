@@ -4,7 +4,7 @@
 //! Each pipeline of the spec is one world stepped by [`Slots::run`] in a thread of its own, as
 //! the pipeline steps it in three processes of its own; records are handed on as they come.
 
-use crate::run::{Records, RunError, SlotSpec, Slots};
+use crate::run::{Records, RunError, SlotSpec, Slots, StageTimes};
 use crate::spec::{self, PerceptionSpec, RunSpec};
 use soda_perception::{FeatureMap, PerceptionSlot};
 use soda_shared::msg::{BEAMS, EpisodeRecord};
@@ -47,9 +47,20 @@ pub fn run_slots(
     slots: &[spec::SlotSpec],
     on_record: impl FnMut(&EpisodeRecord),
 ) -> Result<u64, RunError> {
+    run_slots_timed(spec, map, slots, on_record, &mut StageTimes::default())
+}
+
+/// [`run_slots`], adding each stage's time to `times`.
+pub fn run_slots_timed(
+    spec: &RunSpec,
+    map: Arc<Map>,
+    slots: &[spec::SlotSpec],
+    on_record: impl FnMut(&EpisodeRecord),
+    times: &mut StageTimes,
+) -> Result<u64, RunError> {
     let (specs, saves) = slot_specs(spec, slots)?;
     let mut world = Slots::new(map, &spec.sim, &spec.agent, spec.run_id, spec.seed, specs, spec.episodes)?;
-    let ticks = world.run(&mut Records(on_record));
+    let ticks = world.run_timed(&mut Records(on_record), times);
     for (k, path) in saves {
         let g = world.perception()[k].gng().ok_or(RunError::Untrained { slot: k })?;
         soda_perception::save_model(&path, g)?;
@@ -59,7 +70,12 @@ pub fn run_slots(
 
 /// Runs every pipeline of `spec` in a thread of its own; `on_record` sees each finished
 /// episode as it arrives (in order within a pipeline, interleaved across pipelines).
-pub fn run_spec(spec: &RunSpec, mut on_record: impl FnMut(&EpisodeRecord)) -> Result<(), RunError> {
+pub fn run_spec(spec: &RunSpec, on_record: impl FnMut(&EpisodeRecord)) -> Result<(), RunError> {
+    run_spec_timed(spec, on_record).map(|_| ())
+}
+
+/// [`run_spec`], returning the time each stage took, summed over the pipelines' threads.
+pub fn run_spec_timed(spec: &RunSpec, mut on_record: impl FnMut(&EpisodeRecord)) -> Result<StageTimes, RunError> {
     let map = Arc::new(Map::open(&spec.map)?);
     let (tx, rx) = std::sync::mpsc::channel::<EpisodeRecord>();
     std::thread::scope(|scope| {
@@ -70,9 +86,17 @@ pub fn run_spec(spec: &RunSpec, mut on_record: impl FnMut(&EpisodeRecord)) -> Re
                 let tx = tx.clone();
                 let map = map.clone();
                 scope.spawn(move || {
-                    run_slots(spec, map, slots, |r| {
-                        let _ = tx.send(*r);
-                    })
+                    let mut times = StageTimes::default();
+                    run_slots_timed(
+                        spec,
+                        map,
+                        slots,
+                        |r| {
+                            let _ = tx.send(*r);
+                        },
+                        &mut times,
+                    )
+                    .map(|_| times)
                 })
             })
             .collect();
@@ -80,6 +104,10 @@ pub fn run_spec(spec: &RunSpec, mut on_record: impl FnMut(&EpisodeRecord)) -> Re
         for r in rx {
             on_record(&r);
         }
-        handles.into_iter().try_for_each(|h| h.join().map_err(|_| RunError::Panicked)?.map(|_| ()))
+        let mut total = StageTimes::default();
+        for h in handles {
+            total += h.join().map_err(|_| RunError::Panicked)??;
+        }
+        Ok(total)
     })
 }

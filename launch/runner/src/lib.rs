@@ -17,5 +17,5 @@ pub mod results;
 pub mod run;
 pub mod spec;
 
-pub use in_process::run_spec;
-pub use run::{Records, RunEnd, RunError, SlotSpec, Slots, TickState, Watch, babble, run};
+pub use in_process::{run_spec, run_spec_timed};
+pub use run::{Records, RunEnd, RunError, SlotSpec, Slots, StageTimes, TickState, Watch, babble, run};

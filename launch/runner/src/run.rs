@@ -6,8 +6,8 @@
 //! ```text
 //! world.observe(scans); world.write_poses(poses)                       (tick 0)
 //! loop {
-//!     for each slot k: perception[k].process(scan[k]) → feat[k];
-//!                      agent[k].act(feat[k], pose[k]) → cmd[k] (+ record)
+//!     for each slot k: perception[k].process(scan[k]) → feat[k]
+//!     for each slot k: agent[k].act(feat[k], pose[k]) → cmd[k] (+ record)
 //!     watch the tick
 //!     if every agent is done: break
 //!     world.step(cmds, scans); world.write_poses(poses)
@@ -24,6 +24,7 @@ use soda_shared::config::{AgentConfig, GngParams, SimConfig};
 use soda_shared::msg::{EpisodeRecord, FeatureFrame, MotorCommand, PoseFrame, ScanFrame};
 use soda_sim::{Map, SimError, World};
 use std::sync::Arc;
+use std::time::{Duration, Instant};
 
 /// A run that could not go on.
 #[derive(Debug, thiserror::Error)]
@@ -64,10 +65,14 @@ pub struct TickState<'a> {
 }
 
 /// What watches a run: every finished episode (in slot order within a tick), and every tick
-/// once all agents have acted.
+/// once all agents have acted; it may end the run early.
 pub trait Watch {
     fn record(&mut self, _rec: &EpisodeRecord) {}
     fn tick(&mut self, _state: &TickState<'_>) {}
+    /// Asked after each tick: `false` ends the run there, as if every agent were done.
+    fn go_on(&self) -> bool {
+        true
+    }
 }
 
 /// A closure over records as a [`Watch`] that ignores ticks.
@@ -126,22 +131,49 @@ impl Slots {
 
     /// Steps every slot until every agent is done; returns the last tick stepped.
     pub fn run(&mut self, watch: &mut impl Watch) -> u64 {
+        self.run_inner::<false>(watch, &mut StageTimes::default())
+    }
+
+    /// [`Slots::run`], adding the time each stage took to `times` (a few clock reads a tick).
+    pub fn run_timed(&mut self, watch: &mut impl Watch, times: &mut StageTimes) -> u64 {
+        self.run_inner::<true>(watch, times)
+    }
+
+    // Every slot's perception, then every slot's agent: slot k's agent reads only slot k's
+    // features, so the records are those of one pass slot by slot, in the same order.
+    fn run_inner<const TIMED: bool>(&mut self, watch: &mut impl Watch, times: &mut StageTimes) -> u64 {
         let Self { world, perception, agents, scans, features, commands, poses } = self;
+        let lap = |clock: &mut Option<Instant>, into: &mut Duration| {
+            if TIMED {
+                let now = Instant::now();
+                if let Some(t) = clock.replace(now) {
+                    *into += now - t;
+                }
+            }
+        };
+        let mut clock = None;
+        lap(&mut clock, &mut times.sim);
         world.observe(scans);
         world.write_poses(poses);
+        lap(&mut clock, &mut times.sim);
         loop {
+            for (p, (s, f)) in perception.iter_mut().zip(scans.iter().zip(features.iter_mut())) {
+                p.process(s, f);
+            }
+            lap(&mut clock, &mut times.perception);
             for k in 0..agents.len() {
-                perception[k].process(&scans[k], &mut features[k]);
                 if let Some(rec) = agents[k].act(&features[k], &poses[k], &mut commands[k]) {
                     watch.record(&rec);
                 }
             }
             watch.tick(&TickState { tick: world.tick(), scans, features, commands, poses, agents });
-            if agents.iter().all(SlotAgent::done) {
+            lap(&mut clock, &mut times.agent);
+            if !watch.go_on() || agents.iter().all(SlotAgent::done) {
                 break;
             }
             world.step(commands, scans);
             world.write_poses(poses);
+            lap(&mut clock, &mut times.sim);
         }
         world.tick()
     }
@@ -154,6 +186,26 @@ impl Slots {
     /// The agents (their learned tables, their episode counters).
     pub fn agents(&self) -> &[SlotAgent] {
         &self.agents
+    }
+}
+
+/// Wall time spent in each stage of the tick loop ([`Slots::run_timed`]); the agent's share
+/// includes the watcher's.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct StageTimes {
+    /// Moving the robots and scanning (the sim stage).
+    pub sim: Duration,
+    /// Features from the scans (the perception stage).
+    pub perception: Duration,
+    /// The agents acting on the features (the agent stage).
+    pub agent: Duration,
+}
+
+impl std::ops::AddAssign for StageTimes {
+    fn add_assign(&mut self, o: Self) {
+        self.sim += o.sim;
+        self.perception += o.perception;
+        self.agent += o.agent;
     }
 }
 

@@ -58,13 +58,19 @@ pub fn run(a: Args) -> Result<()> {
         println!("{}", serde_json::to_string_pretty(&f)?);
     } else {
         println!("single-slot lockstep through the pipeline: {:>10.0} ticks/s", f.single_slot_ticks_per_s);
+        println!("batched runs: {} slots x {} pipelines, agents {}", a.slots, a.pipelines, f.batched_agents.join(", "));
         println!(
-            "{} slots x {} pipelines:                {:>10.0} trial-steps/s",
-            a.slots, a.pipelines, f.batched_trial_steps_per_s
+            "  through the pipeline:                  {:>10.0} trial-steps/s ({:.2} µs a trial-step)",
+            f.batched_trial_steps_per_s, f.batched_us_per_trial_step
         );
         println!(
-            "in-process runner ({} threads):          {:>10.0} trial-steps/s",
-            a.pipelines, f.in_process_trial_steps_per_s
+            "  in-process runner ({} threads):         {:>10.0} trial-steps/s ({:.2} µs a trial-step)",
+            a.pipelines, f.in_process_trial_steps_per_s, f.in_process_us_per_trial_step
+        );
+        let st = f.in_process_stage_us;
+        println!(
+            "  in-process stages, µs of one thread a trial-step: sim {:.2}, perception {:.2}, agent {:.2}",
+            st.sim, st.perception, st.agent
         );
         println!("batched pipeline / in-process:           {:>10.2}", f.batched_over_in_process);
         println!(
