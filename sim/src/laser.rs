@@ -49,7 +49,7 @@ const NEAR: f64 = 2.0;
 /// Slack on every "this cannot be nearer" test, m: far above the rounding of any range.
 const MARGIN: f64 = 1e-6;
 /// Beams per block of the first pass's bounds.
-const BLOCK_BEAMS: usize = 15;
+const BLOCK_BEAMS: usize = 6;
 const BLOCKS: usize = BEAMS.div_ceil(BLOCK_BEAMS);
 
 /// Per-world scratch for the sweep: which walls this scan has already swept, and the first
@@ -133,7 +133,7 @@ impl Laser {
                 stamp[w] = g1;
                 let (a, b) = walls[w];
                 if point_segment_dist_sq(p, a, b) < max_sq {
-                    self.sweep_wall(p, sc, a, b, near);
+                    self.sweep_wall(p, sc, a, b, near, None);
                 }
             }
         });
@@ -158,7 +158,7 @@ impl Laser {
                 let (a, b) = walls[w];
                 let d2 = point_segment_dist_sq(p, a, b);
                 if d2 < max_sq && d2 < any_sq {
-                    self.sweep_wall(p, sc, a, b, out);
+                    self.sweep_wall(p, sc, a, b, out, Some((d2, &bound)));
                 }
             }
         });
@@ -182,7 +182,7 @@ impl Laser {
             if point_segment_dist_sq(p, a, b) >= max_sq {
                 return;
             }
-            self.sweep_wall(p, sc, a, b, out);
+            self.sweep_wall(p, sc, a, b, out, None);
         });
     }
 
@@ -195,14 +195,22 @@ impl Laser {
         if to < 0.0 || from > last as f64 * self.step {
             return None;
         }
-        let k0 = ((from / self.step).floor() as i64).clamp(0, last);
-        let k1 = ((to / self.step).ceil() as i64).clamp(0, last);
-        Some((k0 as usize, k1 as usize))
+        Some((floor_index(from / self.step, last), ceil_index(to / self.step, last)))
     }
 
     /// Lowers `out`'s ranges where the wall `a b` is nearer (`sc` = sin, cos of the heading).
+    /// With `cull = Some((d2, bound))` (`d2` the wall's squared distance from `p`), beams whose
+    /// block's bound the wall is not nearer than are left alone: it cannot give them a range.
     #[inline(always)]
-    fn sweep_wall(&self, p: P2, (s, c): (f64, f64), a: P2, b: P2, out: &mut [f64; BEAMS]) {
+    fn sweep_wall(
+        &self,
+        p: P2,
+        (s, c): (f64, f64),
+        a: P2,
+        b: P2,
+        out: &mut [f64; BEAMS],
+        cull: Option<(f64, &[f64; BLOCKS])>,
+    ) {
         // Into the robot's frame: rotate by −θ.
         let to_local = |q: P2| {
             let d = q - p;
@@ -215,6 +223,12 @@ impl Laser {
         let (lo, hi) = if aa <= ab { (aa, ab) } else { (ab, aa) };
         let mut sweep = |from: f64, to: f64| {
             if let Some((k0, k1)) = self.beams(from, to) {
+                if let Some((d2, bound)) = cull {
+                    let r = bound[k0 / BLOCK_BEAMS..=k1 / BLOCK_BEAMS].iter().fold(0.0f64, |m, &b| m.max(b));
+                    if d2 >= r * r {
+                        return;
+                    }
+                }
                 for (d, o) in self.dirs[k0..=k1].iter().zip(&mut out[k0..=k1]) {
                     if let Some(t) = wall.nearer(*d, *o) {
                         *o = t;
@@ -286,6 +300,24 @@ impl Laser {
             }
             *o = r.clamp(0.0, self.max_range) as f32;
         }
+    }
+}
+
+/// `⌊x⌋` clamped to `0..=last`. `f64::floor` is a libm call on baseline x86-64; for `x > 0`
+/// truncation is the floor, and every `x ≤ 0` (and NaN) clamps to 0 as the floor does.
+#[inline(always)]
+fn floor_index(x: f64, last: i64) -> usize {
+    if x > 0.0 { (x as i64).min(last) as usize } else { 0 }
+}
+
+/// `⌈x⌉` clamped to `0..=last`, as [`floor_index`] without the libm call.
+#[inline(always)]
+fn ceil_index(x: f64, last: i64) -> usize {
+    if x > 0.0 {
+        let t = x as i64;
+        (if (t as f64) < x { t.saturating_add(1) } else { t }).min(last) as usize
+    } else {
+        0
     }
 }
 
