@@ -221,27 +221,37 @@ impl Laser {
         let aa = fast_atan2(la.y, la.x);
         let ab = fast_atan2(lb.y, lb.x);
         let (lo, hi) = if aa <= ab { (aa, ab) } else { (ab, aa) };
-        let mut sweep = |from: f64, to: f64| {
-            if let Some((k0, k1)) = self.beams(from, to) {
-                if let Some((d2, bound)) = cull {
-                    let r = bound[k0 / BLOCK_BEAMS..=k1 / BLOCK_BEAMS].iter().fold(0.0f64, |m, &b| m.max(b));
-                    if d2 >= r * r {
-                        return;
-                    }
-                }
-                for (d, o) in self.dirs[k0..=k1].iter().zip(&mut out[k0..=k1]) {
-                    if let Some(t) = wall.nearer(*d, *o) {
-                        *o = t;
-                    }
-                }
-            }
-        };
         if hi - lo <= PI {
-            sweep(lo, hi);
+            self.sweep_beams(&wall, lo, hi, out, cull);
         } else {
             // The shorter arc runs through the robot's back (±π).
-            sweep(hi, PI);
-            sweep(-PI, lo);
+            self.sweep_beams(&wall, hi, PI, out, cull);
+            self.sweep_beams(&wall, -PI, lo, out, cull);
+        }
+    }
+
+    /// The beams from `from` to `to` that meet `wall` nearer than their range now (see
+    /// [`Laser::sweep_wall`] for `cull`).
+    #[inline(always)]
+    fn sweep_beams(
+        &self,
+        wall: &RayWall,
+        from: f64,
+        to: f64,
+        out: &mut [f64; BEAMS],
+        cull: Option<(f64, &[f64; BLOCKS])>,
+    ) {
+        let Some((k0, k1)) = self.beams(from, to) else { return };
+        if let Some((d2, bound)) = cull {
+            let r = bound[k0 / BLOCK_BEAMS..=k1 / BLOCK_BEAMS].iter().fold(0.0f64, |m, &b| m.max(b));
+            if d2 >= r * r {
+                return;
+            }
+        }
+        for (d, o) in self.dirs[k0..=k1].iter().zip(&mut out[k0..=k1]) {
+            if let Some(t) = wall.nearer(*d, *o) {
+                *o = t;
+            }
         }
     }
 
