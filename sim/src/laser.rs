@@ -45,7 +45,7 @@ pub struct Laser {
 /// Maps with fewer walls are swept whole: culling would cost more than it saves.
 const CULL_MIN_WALLS: usize = 256;
 /// Radius of the first pass of a culled cast, m.
-const NEAR: f64 = 2.0;
+const NEAR: f64 = 0.7;
 /// Slack on every "this cannot be nearer" test, m: far above the rounding of any range.
 const MARGIN: f64 = 1e-6;
 /// Beams per block of the first pass's bounds.
