@@ -19,8 +19,8 @@ fn poses(map: &Map) -> Vec<Pose2> {
 fn scans(c: &mut Criterion) {
     let cfg = SimConfig::default();
     let laser = Laser::new(&cfg.laser);
-    // The T-maze and the hand-drawn floor (tens of walls), the real building's SLAM grid
-    // (thousands of short walls, where `cast` culls hidden walls; `scan_full` sweeps them all).
+    // The T-maze and the hand-drawn floor (tens of walls), and the real building's SLAM grid
+    // (thousands of short walls).
     for name in ["tmaze", "aces", "aces3"] {
         let map = Map::builtin(name).unwrap();
         let ps = poses(&map);
@@ -34,15 +34,6 @@ fn scans(c: &mut Criterion) {
                 black_box(&out);
             })
         });
-        if name == "aces3" {
-            c.bench_function(&format!("scan_full/{name}"), |b| {
-                b.iter(|| {
-                    i = (i + 1) % ps.len();
-                    laser.cast_full(&map, black_box(ps[i]), &mut scratch, &mut out);
-                    black_box(&out);
-                })
-            });
-        }
         let mut rng = stream(1, 0, Purpose::Laser);
         let mut noisy = [0.0f32; BEAMS];
         c.bench_function(&format!("scan_noisy/{name}"), |b| {

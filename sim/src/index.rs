@@ -18,36 +18,6 @@ pub(crate) struct SegmentGrid {
     /// Cell `c`'s walls are `items[starts[c]..starts[c + 1]]`, `c = iy·nx + ix`.
     starts: Vec<u32>,
     items: Vec<u32>,
-    /// Cell `c`'s walls lie, whole, within the box `extents[c]` (empty cells: an empty box).
-    extents: Vec<Extent>,
-}
-
-/// An axis-aligned box `[x0, x1] × [y0, y1]` (empty when `x0 > x1`).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) struct Extent {
-    pub x0: f64,
-    pub y0: f64,
-    pub x1: f64,
-    pub y1: f64,
-}
-
-impl Extent {
-    const EMPTY: Extent = Extent { x0: f64::INFINITY, y0: f64::INFINITY, x1: f64::NEG_INFINITY, y1: f64::NEG_INFINITY };
-
-    fn add(&mut self, a: P2, b: P2) {
-        self.x0 = self.x0.min(a.x.min(b.x));
-        self.y0 = self.y0.min(a.y.min(b.y));
-        self.x1 = self.x1.max(a.x.max(b.x));
-        self.y1 = self.y1.max(a.y.max(b.y));
-    }
-
-    /// The squared distance from `p` to the box (0 inside it).
-    #[inline]
-    pub fn dist_sq(&self, p: P2) -> f64 {
-        let dx = (self.x0 - p.x).max(p.x - self.x1).max(0.0);
-        let dy = (self.y0 - p.y).max(p.y - self.y1).max(0.0);
-        dx * dx + dy * dy
-    }
 }
 
 impl SegmentGrid {
@@ -75,19 +45,12 @@ impl SegmentGrid {
         }
         let mut starts = Vec::with_capacity(nx * ny + 1);
         let mut items = Vec::new();
-        let mut extents = Vec::with_capacity(nx * ny);
         starts.push(0);
         for l in &lists {
             items.extend_from_slice(l);
             starts.push(items.len() as u32);
-            let mut e = Extent::EMPTY;
-            for &w in l {
-                let (a, b) = walls[w as usize];
-                e.add(a, b);
-            }
-            extents.push(e);
         }
-        Self { min, cell, nx, ny, starts, items, extents }
+        Self { min, cell, nx, ny, starts, items }
     }
 
     fn clamp_index(f: f64, n: usize) -> usize {
@@ -98,13 +61,6 @@ impl SegmentGrid {
     /// ones, and perhaps one wall several times).
     #[inline]
     pub fn for_each_near(&self, p: P2, r: f64, mut f: impl FnMut(u32)) {
-        self.for_each_cell_near(p, r, |_, walls| walls.iter().for_each(|&w| f(w)));
-    }
-
-    /// Calls `f` with the extent and the walls of every non-empty cell that [`Self::for_each_near`]
-    /// visits, in the same order, so the walls come in the same order as there.
-    #[inline]
-    pub fn for_each_cell_near(&self, p: P2, r: f64, mut f: impl FnMut(&Extent, &[u32])) {
         let fx0 = (p.x - r - self.min.x) / self.cell;
         let fx1 = (p.x + r - self.min.x) / self.cell;
         let fy0 = (p.y - r - self.min.y) / self.cell;
@@ -128,9 +84,8 @@ impl SegmentGrid {
                     continue;
                 }
                 let c = iy * self.nx + ix;
-                let walls = &self.items[self.starts[c] as usize..self.starts[c + 1] as usize];
-                if !walls.is_empty() {
-                    f(&self.extents[c], walls);
+                for &w in &self.items[self.starts[c] as usize..self.starts[c + 1] as usize] {
+                    f(w);
                 }
             }
         }
@@ -158,13 +113,6 @@ mod tests {
                     prop_assert!(seen[i], "wall {i} within {r} of ({px}, {py}) was missed");
                 }
             }
-            // Every cell's extent holds each of its walls whole.
-            g.for_each_cell_near(P2::new(px, py), r, |e, ws| {
-                for &w in ws {
-                    let (a, b) = walls[w as usize];
-                    assert!(e.dist_sq(a) == 0.0 && e.dist_sq(b) == 0.0, "wall {w} outside its cell's extent");
-                }
-            });
         }
     }
 }

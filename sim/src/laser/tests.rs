@@ -190,45 +190,6 @@ fn rounding_is_to_nearest_with_ties_to_even() {
     }
 }
 
-/// The culled cast gives the full sweep's ranges bit for bit: on the real building's grid
-/// (thousands of short walls, where it culls) from many free poses, and on a maze of random
-/// crossing walls (corners, grazing beams, walls behind the robot).
-#[test]
-fn culled_cast_matches_the_full_sweep_bit_for_bit() {
-    let laser = Laser::new(&LaserConfig::default());
-    let mut rng = stream(7, 0, Purpose::Experiment);
-    let mut text = String::from("start = { x = 10, y = 10 }\n[[walls]]\nrect = [[0, 0], [20, 20]]\n");
-    for _ in 0..400 {
-        let v: [f64; 4] = std::array::from_fn(|_| (rng.random::<f64>() * 20.0 * 8.0).round() / 8.0);
-        if point_segment_dist_sq(P2::new(10.0, 10.0), P2::new(v[0], v[1]), P2::new(v[2], v[3])) > 0.5 {
-            text.push_str(&format!("[[walls]]\npolyline = [[{}, {}], [{}, {}]]\n", v[0], v[1], v[2], v[3]));
-        }
-    }
-    let random = Map::from_toml_str(&text, Path::new("random.toml"), None).unwrap();
-    for map in [Map::open("aces3").unwrap(), random] {
-        assert!(map.walls().len() >= CULL_MIN_WALLS, "{}: the culled path is taken", map.name);
-        let mut scratch = LaserScratch::new(&map);
-        let (mut culled, mut full) = ([0.0; BEAMS], [0.0; BEAMS]);
-        let (x0, y0, x1, y1) = map.bounds();
-        let mut hits = 0usize;
-        for i in 0..3000 {
-            let pose = if i % 2 == 0 {
-                map.random_free_pose(&mut rng, 0.2)
-            } else {
-                // Anywhere, walls or not (also on a wall's line, at a corner's grid point).
-                let q = |lo: f64, hi: f64, r: f64| lo + ((r * (hi - lo) * 8.0).round() / 8.0);
-                Pose2::new(q(x0, x1, rng.random()), q(y0, y1, rng.random()), (rng.random::<f64>() - 0.5) * 7.0)
-            };
-            laser.cast(&map, pose, &mut scratch, &mut culled);
-            laser.cast_full(&map, pose, &mut scratch, &mut full);
-            assert_eq!(culled.map(f64::to_bits), full.map(f64::to_bits), "{} at {pose:?}", map.name);
-            hits += full.iter().filter(|&&r| r < laser.max_range()).count();
-        }
-        assert!(hits > 100_000, "{}: only {hits} hits", map.name);
-    }
-}
-
-
 #[test]
 fn floor_and_ceil_indices_are_the_clamped_floor_and_ceiling() {
     for x in [-3.5, -1.0, -0.5, -0.0, 0.0, 1e-300, 0.5, 1.0, 1.5, 2.0, 178.2, 179.0, 179.5, 1e9, f64::INFINITY, f64::NAN] {
@@ -240,5 +201,44 @@ fn floor_and_ceil_indices_are_the_clamped_floor_and_ceiling() {
         let x = (rng.random::<f64>() - 0.2) * 250.0;
         assert_eq!(floor_index(x, 179), (x.floor() as i64).clamp(0, 179) as usize, "floor {x}");
         assert_eq!(ceil_index(x, 179), (x.ceil() as i64).clamp(0, 179) as usize, "ceil {x}");
+    }
+}
+
+/// The unrolled one- and two-stage noise gives the general loop's bits and leaves the stream
+/// where the general loop leaves it.
+#[test]
+fn unrolled_noise_matches_the_general_loop() {
+    let stage = |sigma, round_to| NoiseStage { sigma, round_to };
+    for noise in [
+        vec![stage(0.02, 0.0)],
+        LaserConfig::default().noise,
+        vec![stage(0.005, 0.001), stage(0.01, 0.0), stage(0.003, 0.002)],
+    ] {
+        let laser = Laser::new(&LaserConfig { noise: noise.clone(), ..LaserConfig::default() });
+        let mut ranges = [0.0; BEAMS];
+        for (k, r) in ranges.iter_mut().enumerate() {
+            *r = if k % 7 == 0 { laser.max_range() } else { 0.01 + k as f64 * 0.0431 };
+        }
+        let (mut a, mut b) = (stream(5, 1, Purpose::Laser), stream(5, 1, Purpose::Laser));
+        let mut got = [0.0f32; BEAMS];
+        laser.add_noise(&ranges, &mut a, &mut got);
+        let mut want = [0.0f32; BEAMS];
+        for (o, &r) in want.iter_mut().zip(&ranges) {
+            if r >= laser.max_range() {
+                *o = laser.max_range() as f32;
+                continue;
+            }
+            let mut r = r;
+            for s in &noise {
+                let z: f64 = StandardNormal.sample(&mut b);
+                r += s.sigma * z;
+                if s.round_to > 0.0 {
+                    r = round_half_even(r * (1.0 / s.round_to)) * s.round_to;
+                }
+            }
+            *o = r.clamp(0.0, laser.max_range()) as f32;
+        }
+        assert_eq!(got.map(f32::to_bits), want.map(f32::to_bits), "{} stages", noise.len());
+        assert_eq!(a.random::<u64>(), b.random::<u64>(), "the streams part ({} stages)", noise.len());
     }
 }
