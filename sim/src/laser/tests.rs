@@ -192,7 +192,9 @@ fn rounding_is_to_nearest_with_ties_to_even() {
 
 #[test]
 fn floor_and_ceil_indices_are_the_clamped_floor_and_ceiling() {
-    for x in [-3.5, -1.0, -0.5, -0.0, 0.0, 1e-300, 0.5, 1.0, 1.5, 2.0, 178.2, 179.0, 179.5, 1e9, f64::INFINITY, f64::NAN] {
+    for x in
+        [-3.5, -1.0, -0.5, -0.0, 0.0, 1e-300, 0.5, 1.0, 1.5, 2.0, 178.2, 179.0, 179.5, 1e9, f64::INFINITY, f64::NAN]
+    {
         assert_eq!(floor_index(x, 179), (x.floor() as i64).clamp(0, 179) as usize, "floor {x}");
         assert_eq!(ceil_index(x, 179), (x.ceil() as i64).clamp(0, 179) as usize, "ceil {x}");
     }
