@@ -37,7 +37,7 @@ const BLOCK: usize = 4;
 
 /// `out[i] = sq_dist(y, w_i)` for every row `w_i` of the row-major `prototypes`, bit for bit:
 /// each row keeps its own eight lane sums over the same chunks in the same order, and the
-/// same final sum. On x86-64, rows go [`BLOCK`] at a time so each chunk of `y` is loaded once
+/// same final sum. On x86-64, rows go four at a time so each chunk of `y` is loaded once
 /// for them, in SSE2 (two 4-wide registers a row) or, on CPUs with AVX (chosen at run time),
 /// one 8-wide register a row: the same lanes, the same order, so the same bits.
 ///
