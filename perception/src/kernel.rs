@@ -32,6 +32,134 @@ pub fn sq_dist(a: &[f32], b: &[f32]) -> f32 {
     acc.iter().sum::<f32>() + tail
 }
 
+/// Rows of prototypes whose distances one pass computes together, sharing the loads of `y`.
+const BLOCK: usize = 4;
+
+/// `out[i] = sq_dist(y, w_i)` for every row `w_i` of the row-major `prototypes`, bit for bit:
+/// each row keeps its own eight lane sums over the same chunks in the same order, and the
+/// same final sum. On x86-64, rows go four at a time so each chunk of `y` is loaded once
+/// for them, in SSE2 (two 4-wide registers a row) or, on CPUs with AVX (chosen at run time),
+/// one 8-wide register a row: the same lanes, the same order, so the same bits.
+///
+/// # Panics
+/// If `y.len() != dim`, `dim == 0` or `out` is shorter than the number of rows.
+pub fn sq_dists(prototypes: &[f32], dim: usize, y: &[f32], out: &mut [f32]) {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx") {
+        // SAFETY: the CPU has AVX, checked just above.
+        return unsafe { x86::sq_dists_avx(prototypes, dim, y, out) };
+    }
+    sq_dists_portable(prototypes, dim, y, out)
+}
+
+/// [`sq_dists`] on the baseline instruction set (SSE2 on x86-64; elsewhere row by row).
+pub fn sq_dists_portable(prototypes: &[f32], dim: usize, y: &[f32], out: &mut [f32]) {
+    #[cfg(target_arch = "x86_64")]
+    x86::sq_dists_sse2(prototypes, dim, y, out);
+    #[cfg(not(target_arch = "x86_64"))]
+    sq_dists_rows(prototypes, dim, y, out, 0);
+}
+
+/// Rows `from..` one at a time by [`sq_dist`]; checks the arguments.
+fn sq_dists_rows(prototypes: &[f32], dim: usize, y: &[f32], out: &mut [f32], from: usize) {
+    let units = check(prototypes, dim, y, out);
+    for i in from..units {
+        out[i] = sq_dist(y, &prototypes[i * dim..(i + 1) * dim]);
+    }
+}
+
+/// The number of rows, after checking what the kernels' raw reads rely on.
+fn check(prototypes: &[f32], dim: usize, y: &[f32], out: &[f32]) -> usize {
+    assert!(dim > 0, "sq_dists: rows of dimension 0");
+    assert_eq!(y.len(), dim, "sq_dists: input of {} numbers, rows of {dim}", y.len());
+    let units = prototypes.len() / dim;
+    assert!(out.len() >= units, "sq_dists: {} outputs for {units} rows", out.len());
+    units
+}
+
+#[cfg(target_arch = "x86_64")]
+mod x86 {
+    use super::{BLOCK, LANES, check, sq_dists_rows};
+    use std::arch::x86_64::*;
+
+    /// The last lane sums and the tail of row `w` (from `chunks · 8`), as [`super::sq_dist`] ends.
+    #[inline(always)]
+    fn finish(acc: [f32; LANES], y: &[f32], w: &[f32], chunks: usize) -> f32 {
+        let mut tail = 0.0f32;
+        for (x, v) in y[chunks * LANES..].iter().zip(&w[chunks * LANES..]) {
+            let e = x - v;
+            tail += e * e;
+        }
+        acc.iter().sum::<f32>() + tail
+    }
+
+    pub(super) fn sq_dists_sse2(prototypes: &[f32], dim: usize, y: &[f32], out: &mut [f32]) {
+        let units = check(prototypes, dim, y, out);
+        let chunks = dim / LANES;
+        let blocks = units / BLOCK;
+        for b in 0..blocks {
+            let rows = &prototypes[b * BLOCK * dim..(b + 1) * BLOCK * dim];
+            // SAFETY: SSE2 is part of x86-64.
+            let zero = unsafe { _mm_setzero_ps() };
+            let (mut lo, mut hi) = ([zero; BLOCK], [zero; BLOCK]);
+            for c in 0..chunks {
+                // SAFETY: `c·8 + 8 ≤ dim` = `y.len()`, and row `u` of `rows` holds `dim` numbers.
+                unsafe {
+                    let yp = y.as_ptr().add(c * LANES);
+                    let (y0, y1) = (_mm_loadu_ps(yp), _mm_loadu_ps(yp.add(4)));
+                    for u in 0..BLOCK {
+                        let wp = rows.as_ptr().add(u * dim + c * LANES);
+                        let e0 = _mm_sub_ps(y0, _mm_loadu_ps(wp));
+                        let e1 = _mm_sub_ps(y1, _mm_loadu_ps(wp.add(4)));
+                        lo[u] = _mm_add_ps(lo[u], _mm_mul_ps(e0, e0));
+                        hi[u] = _mm_add_ps(hi[u], _mm_mul_ps(e1, e1));
+                    }
+                }
+            }
+            for u in 0..BLOCK {
+                let mut acc = [0.0f32; LANES];
+                // SAFETY: `acc` holds 8 numbers.
+                unsafe {
+                    _mm_storeu_ps(acc.as_mut_ptr(), lo[u]);
+                    _mm_storeu_ps(acc.as_mut_ptr().add(4), hi[u]);
+                }
+                out[b * BLOCK + u] = finish(acc, y, &rows[u * dim..(u + 1) * dim], chunks);
+            }
+        }
+        sq_dists_rows(prototypes, dim, y, out, blocks * BLOCK);
+    }
+
+    /// # Safety
+    /// The CPU must have AVX.
+    #[target_feature(enable = "avx")]
+    pub(super) unsafe fn sq_dists_avx(prototypes: &[f32], dim: usize, y: &[f32], out: &mut [f32]) {
+        let units = check(prototypes, dim, y, out);
+        let chunks = dim / LANES;
+        let blocks = units / BLOCK;
+        for b in 0..blocks {
+            let rows = &prototypes[b * BLOCK * dim..(b + 1) * BLOCK * dim];
+            let mut acc8 = [_mm256_setzero_ps(); BLOCK];
+            for c in 0..chunks {
+                // SAFETY: `c·8 + 8 ≤ dim` = `y.len()`, and row `u` of `rows` holds `dim` numbers.
+                unsafe {
+                    let yv = _mm256_loadu_ps(y.as_ptr().add(c * LANES));
+                    for (u, a) in acc8.iter_mut().enumerate() {
+                        let e = _mm256_sub_ps(yv, _mm256_loadu_ps(rows.as_ptr().add(u * dim + c * LANES)));
+                        *a = _mm256_add_ps(*a, _mm256_mul_ps(e, e));
+                    }
+                }
+            }
+            for (u, a) in acc8.iter().enumerate() {
+                let mut acc = [0.0f32; LANES];
+                // SAFETY: `acc` holds 8 numbers.
+                unsafe { _mm256_storeu_ps(acc.as_mut_ptr(), *a) };
+                out[b * BLOCK + u] = finish(acc, y, &rows[u * dim..(u + 1) * dim], chunks);
+            }
+        }
+        sq_dists_rows(prototypes, dim, y, out, blocks * BLOCK);
+    }
+}
+
 /// `‖a − b‖²` accumulated in f64: the reference for statistics (σ, quantization error).
 pub fn sq_dist_f64(a: &[f32], b: &[f32]) -> f64 {
     debug_assert_eq!(a.len(), b.len());
@@ -96,6 +224,46 @@ mod tests {
         assert_eq!(exp_neg(0.0), 1.0);
         assert_eq!(exp_neg(-1000.0), 0.0);
         assert_eq!(exp_neg(f32::NEG_INFINITY), 0.0);
+    }
+
+    /// Rows × dims around the block and lane widths, with awkward values (subnormals, huge,
+    /// signed zeros) mixed in: every path gives `sq_dist`'s bits.
+    #[test]
+    fn sq_dists_match_sq_dist_bit_for_bit_on_every_path() {
+        let mut s = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = move || {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            match s % 23 {
+                0 => f32::from_bits((s >> 40) as u32 & 0x007f_ffff),
+                1 => -0.0,
+                2 => 3.0e18,
+                _ => ((s >> 11) as f64 / (1u64 << 53) as f64 * 16.0 - 4.0) as f32,
+            }
+        };
+        for dim in [1, 3, 7, 8, 9, 16, 17, 180] {
+            for units in [0, 1, 3, 4, 5, 8, 11, 100] {
+                let protos: Vec<f32> = (0..units * dim).map(|_| next()).collect();
+                let y: Vec<f32> = (0..dim).map(|_| next()).collect();
+                let want: Vec<u32> = protos.chunks_exact(dim).map(|w| sq_dist(&y, w).to_bits()).collect();
+                let mut got = vec![f32::NAN; units + 2];
+                sq_dists(&protos, dim, &y, &mut got);
+                let mut portable = vec![f32::NAN; units + 2];
+                sq_dists_portable(&protos, dim, &y, &mut portable);
+                let bits = |v: &[f32]| v[..units].iter().map(|d| d.to_bits()).collect::<Vec<_>>();
+                assert_eq!(bits(&got), want, "dispatched path, {units} × {dim}");
+                assert_eq!(bits(&portable), want, "portable path, {units} × {dim}");
+                assert!(got[units..].iter().all(|d| d.is_nan()), "wrote past the rows");
+                #[cfg(target_arch = "x86_64")]
+                if std::arch::is_x86_feature_detected!("avx") {
+                    let mut avx = vec![f32::NAN; units];
+                    // SAFETY: AVX checked just above.
+                    unsafe { x86::sq_dists_avx(&protos, dim, &y, &mut avx) };
+                    assert_eq!(bits(&avx), want, "AVX path, {units} × {dim}");
+                }
+            }
+        }
     }
 
     #[test]

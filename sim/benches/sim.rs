@@ -1,4 +1,5 @@
-//! Laser scans and world steps. `cargo bench -p soda-sim`.
+//! Laser scans (on the T-maze, the hand-drawn ACES floor and the real building's grid `aces3`)
+//! and world steps. `cargo bench -p soda-sim`.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use soda_shared::config::SimConfig;
@@ -18,7 +19,9 @@ fn poses(map: &Map) -> Vec<Pose2> {
 fn scans(c: &mut Criterion) {
     let cfg = SimConfig::default();
     let laser = Laser::new(&cfg.laser);
-    for name in ["tmaze", "aces"] {
+    // The T-maze and the hand-drawn floor (tens of walls), and the real building's SLAM grid
+    // (thousands of short walls).
+    for name in ["tmaze", "aces", "aces3"] {
         let map = Map::builtin(name).unwrap();
         let ps = poses(&map);
         let mut scratch = LaserScratch::new(&map);

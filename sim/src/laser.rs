@@ -52,6 +52,17 @@ impl LaserScratch {
     pub fn new(map: &Map) -> Self {
         Self { stamp: vec![0; map.walls().len()], generation: 0 }
     }
+
+    /// A fresh stamp for a scan: no wall carries it yet.
+    fn next_generation(&mut self) -> u32 {
+        self.generation = self.generation.wrapping_add(1);
+        if self.generation == 0 {
+            // After 2³² passes the stamps wrap: clear them so no wall looks already swept.
+            self.stamp.fill(0);
+            self.generation = 1;
+        }
+        self.generation
+    }
 }
 
 impl Laser {
@@ -84,18 +95,11 @@ impl Laser {
     /// The exact ranges from `pose` (no noise), by the segment sweep.
     pub fn cast(&self, map: &Map, pose: Pose2, scratch: &mut LaserScratch, out: &mut [f64; BEAMS]) {
         out.fill(self.max_range);
-        scratch.generation = scratch.generation.wrapping_add(1);
-        if scratch.generation == 0 {
-            // After 2³² scans the stamps wrap: clear them so no wall looks already swept.
-            scratch.stamp.fill(0);
-            scratch.generation = 1;
-        }
-        let generation = scratch.generation;
+        let generation = scratch.next_generation();
         let p = pose.position();
-        let (s, c) = pose.theta.sin_cos();
+        let sc = pose.theta.sin_cos();
         let walls = map.walls();
         let max_sq = self.max_range * self.max_range;
-        let last = BEAMS as i64 - 1;
         map.wall_grid().for_each_near(p, self.max_range, |w| {
             let w = w as usize;
             if scratch.stamp[w] == generation {
@@ -106,50 +110,82 @@ impl Laser {
             if point_segment_dist_sq(p, a, b) >= max_sq {
                 return;
             }
-            // Into the robot's frame: rotate by −θ.
-            let to_local = |q: P2| {
-                let d = q - p;
-                V2::new(c * d.x + s * d.y, -s * d.x + c * d.y)
-            };
-            let (la, lb) = (to_local(a), to_local(b));
-            let wall = RayWall::new(la, lb - la);
-            let aa = fast_atan2(la.y, la.x);
-            let ab = fast_atan2(lb.y, lb.x);
-            let (lo, hi) = if aa <= ab { (aa, ab) } else { (ab, aa) };
-            let mut sweep = |from: f64, to: f64| {
-                // Widen by the bound on fast_atan2's error so no beam the wall meets is skipped.
-                let (from, to) = (from - ATAN_ERR - self.first, to + ATAN_ERR - self.first);
-                if to < 0.0 || from > last as f64 * self.step {
-                    return;
-                }
-                let k0 = ((from / self.step).floor() as i64).clamp(0, last);
-                let k1 = ((to / self.step).ceil() as i64).clamp(0, last);
-                let (k0, k1) = (k0 as usize, k1 as usize);
-                for (d, o) in self.dirs[k0..=k1].iter().zip(&mut out[k0..=k1]) {
-                    if let Some(t) = wall.nearer(*d, *o) {
-                        *o = t;
-                    }
-                }
-            };
-            if hi - lo <= PI {
-                sweep(lo, hi);
-            } else {
-                // The shorter arc runs through the robot's back (±π).
-                sweep(hi, PI);
-                sweep(-PI, lo);
-            }
+            self.sweep_wall(p, sc, a, b, out);
         });
+    }
+
+    /// The beams from `from` to `to` (radians from the heading, `from ≤ to`), widened by the
+    /// bound on [`fast_atan2`]'s error so no beam the wall meets is skipped.
+    #[inline(always)]
+    fn beams(&self, from: f64, to: f64) -> Option<(usize, usize)> {
+        let last = BEAMS as i64 - 1;
+        let (from, to) = (from - ATAN_ERR - self.first, to + ATAN_ERR - self.first);
+        if to < 0.0 || from > last as f64 * self.step {
+            return None;
+        }
+        Some((floor_index(from / self.step, last), ceil_index(to / self.step, last)))
+    }
+
+    /// Lowers `out`'s ranges where the wall `a b` is nearer (`sc` = sin, cos of the heading).
+    #[inline(always)]
+    fn sweep_wall(&self, p: P2, (s, c): (f64, f64), a: P2, b: P2, out: &mut [f64; BEAMS]) {
+        // Into the robot's frame: rotate by −θ.
+        let to_local = |q: P2| {
+            let d = q - p;
+            V2::new(c * d.x + s * d.y, -s * d.x + c * d.y)
+        };
+        let (la, lb) = (to_local(a), to_local(b));
+        let wall = RayWall::new(la, lb - la);
+        let aa = fast_atan2(la.y, la.x);
+        let ab = fast_atan2(lb.y, lb.x);
+        let (lo, hi) = if aa <= ab { (aa, ab) } else { (ab, aa) };
+        if hi - lo <= PI {
+            self.sweep_beams(&wall, lo, hi, out);
+        } else {
+            // The shorter arc runs through the robot's back (±π).
+            self.sweep_beams(&wall, hi, PI, out);
+            self.sweep_beams(&wall, -PI, lo, out);
+        }
+    }
+
+    /// The beams from `from` to `to` that meet `wall` nearer than their range now.
+    #[inline(always)]
+    fn sweep_beams(&self, wall: &RayWall, from: f64, to: f64, out: &mut [f64; BEAMS]) {
+        let Some((k0, k1)) = self.beams(from, to) else { return };
+        for (d, o) in self.dirs[k0..=k1].iter().zip(&mut out[k0..=k1]) {
+            if let Some(t) = wall.nearer(*d, *o) {
+                *o = t;
+            }
+        }
     }
 
     /// Applies the noise stages to the hits of `ranges` and writes them as `f32`.
     pub fn add_noise(&self, ranges: &[f64; BEAMS], rng: &mut impl Rng, out: &mut [f32; BEAMS]) {
+        // The usual one or two stages as fixed-size arrays, so the stage loop unrolls: the
+        // same draws and the same operations in the same order as the general loop.
+        match self.noise[..] {
+            [a] => self.noise_stages(&[a], ranges, rng, out),
+            [a, b] => self.noise_stages(&[a, b], ranges, rng, out),
+            _ => self.noise_stages(&self.noise[..], ranges, rng, out),
+        }
+    }
+
+    #[inline(always)]
+    fn noise_stages<S: AsRef<[(f64, f64, f64)]> + ?Sized>(
+        &self,
+        stages: &S,
+        ranges: &[f64; BEAMS],
+        rng: &mut impl Rng,
+        out: &mut [f32; BEAMS],
+    ) {
+        let stages = stages.as_ref();
         for (o, &r) in out.iter_mut().zip(ranges) {
             if r >= self.max_range {
                 *o = self.max_range as f32;
                 continue;
             }
             let mut r = r;
-            for &(sigma, q, inv_q) in &self.noise {
+            for &(sigma, q, inv_q) in stages {
                 let z: f64 = StandardNormal.sample(rng);
                 r += sigma * z;
                 if q > 0.0 {
@@ -158,6 +194,24 @@ impl Laser {
             }
             *o = r.clamp(0.0, self.max_range) as f32;
         }
+    }
+}
+
+/// `⌊x⌋` clamped to `0..=last`. `f64::floor` is a libm call on baseline x86-64; for `x > 0`
+/// truncation is the floor, and every `x ≤ 0` (and NaN) clamps to 0 as the floor does.
+#[inline(always)]
+fn floor_index(x: f64, last: i64) -> usize {
+    if x > 0.0 { (x as i64).min(last) as usize } else { 0 }
+}
+
+/// `⌈x⌉` clamped to `0..=last`, as [`floor_index`] without the libm call.
+#[inline(always)]
+fn ceil_index(x: f64, last: i64) -> usize {
+    if x > 0.0 {
+        let t = x as i64;
+        (if (t as f64) < x { t.saturating_add(1) } else { t }).min(last) as usize
+    } else {
+        0
     }
 }
 

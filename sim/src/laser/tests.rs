@@ -1,5 +1,6 @@
 use super::*;
 use crate::map::Map;
+use rand::RngExt;
 use soda_shared::seed::{Purpose, stream};
 use std::path::Path;
 
@@ -186,5 +187,60 @@ fn rounding_is_to_nearest_with_ties_to_even() {
         let x = i as f64 * 0.37;
         assert!((round_half_even(x) - x).abs() <= 0.5);
         assert_eq!(round_half_even(x).fract(), 0.0);
+    }
+}
+
+#[test]
+fn floor_and_ceil_indices_are_the_clamped_floor_and_ceiling() {
+    for x in
+        [-3.5, -1.0, -0.5, -0.0, 0.0, 1e-300, 0.5, 1.0, 1.5, 2.0, 178.2, 179.0, 179.5, 1e9, f64::INFINITY, f64::NAN]
+    {
+        assert_eq!(floor_index(x, 179), (x.floor() as i64).clamp(0, 179) as usize, "floor {x}");
+        assert_eq!(ceil_index(x, 179), (x.ceil() as i64).clamp(0, 179) as usize, "ceil {x}");
+    }
+    let mut rng = stream(3, 0, Purpose::Experiment);
+    for _ in 0..100_000 {
+        let x = (rng.random::<f64>() - 0.2) * 250.0;
+        assert_eq!(floor_index(x, 179), (x.floor() as i64).clamp(0, 179) as usize, "floor {x}");
+        assert_eq!(ceil_index(x, 179), (x.ceil() as i64).clamp(0, 179) as usize, "ceil {x}");
+    }
+}
+
+/// The unrolled one- and two-stage noise gives the general loop's bits and leaves the stream
+/// where the general loop leaves it.
+#[test]
+fn unrolled_noise_matches_the_general_loop() {
+    let stage = |sigma, round_to| NoiseStage { sigma, round_to };
+    for noise in [
+        vec![stage(0.02, 0.0)],
+        LaserConfig::default().noise,
+        vec![stage(0.005, 0.001), stage(0.01, 0.0), stage(0.003, 0.002)],
+    ] {
+        let laser = Laser::new(&LaserConfig { noise: noise.clone(), ..LaserConfig::default() });
+        let mut ranges = [0.0; BEAMS];
+        for (k, r) in ranges.iter_mut().enumerate() {
+            *r = if k % 7 == 0 { laser.max_range() } else { 0.01 + k as f64 * 0.0431 };
+        }
+        let (mut a, mut b) = (stream(5, 1, Purpose::Laser), stream(5, 1, Purpose::Laser));
+        let mut got = [0.0f32; BEAMS];
+        laser.add_noise(&ranges, &mut a, &mut got);
+        let mut want = [0.0f32; BEAMS];
+        for (o, &r) in want.iter_mut().zip(&ranges) {
+            if r >= laser.max_range() {
+                *o = laser.max_range() as f32;
+                continue;
+            }
+            let mut r = r;
+            for s in &noise {
+                let z: f64 = StandardNormal.sample(&mut b);
+                r += s.sigma * z;
+                if s.round_to > 0.0 {
+                    r = round_half_even(r * (1.0 / s.round_to)) * s.round_to;
+                }
+            }
+            *o = r.clamp(0.0, laser.max_range()) as f32;
+        }
+        assert_eq!(got.map(f32::to_bits), want.map(f32::to_bits), "{} stages", noise.len());
+        assert_eq!(a.random::<u64>(), b.random::<u64>(), "the streams part ({} stages)", noise.len());
     }
 }
