@@ -38,9 +38,17 @@ pub(crate) fn soda_err(e: anyhow::Error) -> PyErr {
 #[pyfunction]
 fn experiment(py: Python<'_>, args: Vec<String>) -> PyResult<()> {
     let command = cmd::experiment::Args::augment_args(clap::Command::new("soda experiment").no_binary_name(true));
-    let matches = command.try_get_matches_from(&args).map_err(|e| SodaError::new_err(e.render().to_string()))?;
-    let parsed = cmd::experiment::Args::from_arg_matches(&matches).map_err(|e| SodaError::new_err(e.to_string()))?;
+    let matches = command.try_get_matches_from(&args).map_err(clap_err)?;
+    let parsed = cmd::experiment::Args::from_arg_matches(&matches).map_err(clap_err)?;
     py.detach(|| cmd::experiment::run(parsed)).map_err(soda_err)
+}
+
+/// A flag error as clap words it, without its `error: ` and `--help` lines.
+fn clap_err(e: clap::Error) -> PyErr {
+    let text = e.render().to_string();
+    let text = text.trim_start_matches("error: ");
+    let text = text.split("\n\nFor more information").next().unwrap_or(text);
+    SodaError::new_err(text.trim_end().to_owned())
 }
 
 /// The worker binaries the pipeline starts.

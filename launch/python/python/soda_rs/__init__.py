@@ -16,9 +16,9 @@ from __future__ import annotations
 import gymnasium
 
 from . import _native
-from ._experiment import experiment, find_workers
+from ._experiment import experiment, find_workers, load_episodes
 from ._gng import PRESETS, Gng
-from ._native import BEAMS, MAX_TOP_N, SodaError, builtin_maps, load_episodes, simulate_scans
+from ._native import BEAMS, MAX_TOP_N, SodaError, builtin_maps, simulate_scans
 from .env import ACTIONS, NavEnv, NavVecEnv
 
 __version__ = _native.VERSION

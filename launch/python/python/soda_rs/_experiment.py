@@ -84,3 +84,11 @@ def experiment(
         os.environ["SODA_BIN_DIR"] = os.fspath(d)
     _native.experiment(args)
     return Path(out) if out is not None else Path(f"results/{which}-{scale}-seed{seed}")
+
+
+def load_episodes(folder: str | os.PathLike[str]) -> dict[str, Any]:
+    """An experiment folder's ``episodes.csv`` (or that file) as numpy arrays by column name:
+    ``experiment``, ``agent``, ``condition``, ``outcome`` (str); ``gng``, ``trial``, ``trial_id``,
+    ``episode``, ``steps``, ``decisions`` (int64); ``return`` (float64); ``end_x``, ``end_y``,
+    ``end_theta``, ``max_feature`` (float32)."""
+    return _native.load_episodes(os.fspath(folder))

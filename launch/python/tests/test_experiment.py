@@ -1,0 +1,58 @@
+"""soda_rs.experiment runs `soda experiment` through the pipeline; load_episodes reads its rows."""
+
+from __future__ import annotations
+
+import subprocess
+
+import numpy as np
+import pytest
+
+import soda_rs
+
+COLUMNS = ["experiment", "agent", "condition", "gng", "trial", "trial_id", "episode", "steps", "decisions",
+           "return", "outcome", "end_x", "end_y", "end_theta", "max_feature"]
+
+
+def test_experiment_through_the_pipeline_equals_the_cli_and_the_in_process_runner(soda_bin, tmp_path):
+    out = soda_rs.experiment("tmaze", scale="test", out=tmp_path / "py", quiet=True)
+    assert out == tmp_path / "py"
+    for f in ("episodes.csv", "manifest.json", "summary.md", "fig6_learning_curves.png"):
+        assert (out / f).is_file()
+    subprocess.run([str(soda_bin), "experiment", "tmaze", "--scale", "test", "--out", str(tmp_path / "cli"), "--quiet"],
+                   check=True, capture_output=True)
+    soda_rs.experiment("tmaze", scale="test", out=tmp_path / "inproc", backend="in-process", quiet=True)
+    assert (out / "episodes.csv").read_bytes() == (tmp_path / "cli" / "episodes.csv").read_bytes()
+    assert (out / "episodes.csv").read_bytes() == (tmp_path / "inproc" / "episodes.csv").read_bytes()
+
+    e = soda_rs.load_episodes(out)
+    assert list(e) == COLUMNS
+    rows = (out / "episodes.csv").read_text().splitlines()
+    assert rows[0].split(",") == COLUMNS and all(len(v) == len(rows) - 1 for v in e.values())
+    assert set(e["agent"]) == {"primitive", "macros", "options"}
+    assert e["steps"].dtype == np.int64 and e["return"].dtype == np.float64 and e["end_x"].dtype == np.float32
+    first = rows[1].split(",")
+    assert e["steps"][0] == int(first[7]) and e["return"][0] == float(first[9]) and e["outcome"][0] == first[10]
+
+
+def test_errors_cross_with_the_cli_messages(soda_bin, tmp_path):
+    with pytest.raises(soda_rs.SodaError) as e:
+        soda_rs.experiment("tmaze", scale="test", out=tmp_path / "x", sets={"protocol.bogus": 3}, quiet=True)
+    cli = subprocess.run([str(soda_bin), "experiment", "tmaze", "--scale", "test", "--out", str(tmp_path / "x"),
+                          "--set", "protocol.bogus=3"], capture_output=True, text=True)
+    assert cli.returncode == 1 and cli.stderr.strip() == f"error: {e.value}"
+    with pytest.raises(soda_rs.SodaError, match="invalid value 'maze'"):
+        soda_rs.experiment("maze")
+    with pytest.raises(soda_rs.SodaError, match="no such file"):
+        soda_rs.load_episodes(tmp_path / "nowhere")
+    # Workers that are not where they are said to be: the launcher's own message.
+    (tmp_path / "empty").mkdir()
+    with pytest.raises(soda_rs.SodaError, match="soda-sim"):
+        soda_rs.experiment("tmaze", scale="test", out=tmp_path / "y", bin_dir=tmp_path / "empty", quiet=True)
+
+
+def test_missing_workers_are_named_with_the_fix(tmp_path, monkeypatch):
+    monkeypatch.setenv("SODA_BIN_DIR", "")
+    monkeypatch.setenv("PATH", "")
+    monkeypatch.setattr(soda_rs._experiment, "find_workers", lambda: None)
+    with pytest.raises(soda_rs.SodaError, match="cannot find the worker binaries .*backend='in-process'"):
+        soda_rs.experiment("tmaze", scale="test", out=tmp_path / "y", quiet=True)
