@@ -53,7 +53,7 @@ def learn(gng_file: str, episodes: int, hold: int, seed: int, timeout=10000, alp
             ret, terminated = 0.0, False
             for _ in range(hold):
                 obs, r, terminated, truncated, _ = env.step(a)
-                ret, steps = ret + r, steps + 1
+                ret, steps = ret + float(r), steps + 1
                 if terminated or truncated:
                     break
             done = terminated or truncated

@@ -51,6 +51,16 @@ fn clap_err(e: clap::Error) -> PyErr {
     SodaError::new_err(text.trim_end().to_owned())
 }
 
+/// The Rust in-process runner on the bench's run (`soda bench`): `slots` primitive-action
+/// navigation agents over the network `model` in the T-maze, one pipeline (one thread),
+/// `ticks` steps each. Returns (trial-steps, seconds).
+#[pyfunction]
+fn bench_in_process(py: Python<'_>, slots: u64, ticks: u64, model: &str, dir: &str) -> PyResult<(u64, f64)> {
+    let spec = soda_pipeline::bench::spec(Path::new(dir), Path::new(model), slots, 1, ticks).map_err(soda_err)?;
+    let (steps, t) = py.detach(|| soda_pipeline::bench::in_process(&spec)).map_err(soda_err)?;
+    Ok((steps, t.as_secs_f64()))
+}
+
 /// The worker binaries the pipeline starts.
 #[pyfunction]
 fn worker_names() -> Vec<&'static str> {
@@ -124,6 +134,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(experiment, m)?)?;
     m.add_function(wrap_pyfunction!(load_episodes, m)?)?;
     m.add_function(wrap_pyfunction!(worker_names, m)?)?;
+    m.add_function(wrap_pyfunction!(bench_in_process, m)?)?;
     m.add_function(wrap_pyfunction!(builtin_maps, m)?)?;
     m.add_function(wrap_pyfunction!(source_dir, m)?)?;
     m.add("MAX_TOP_N", soda_shared::msg::MAX_TOP_N)?;
