@@ -63,7 +63,9 @@ impl GngCore {
 fn check_width(x: &PyReadonlyArray2<'_, f32>, dim: usize) -> PyResult<()> {
     let cols = x.as_array().ncols();
     if cols != dim {
-        return Err(err(format!("an array of {cols} columns for a network of dimension {dim}; fix: rows of {dim} numbers")));
+        return Err(err(format!(
+            "an array of {cols} columns for a network of dimension {dim}; fix: rows of {dim} numbers"
+        )));
     }
     Ok(())
 }
@@ -93,7 +95,14 @@ impl GngCore {
     /// Trains a fresh network on the rows of `x` as `soda gng fit` does: `epochs` passes, in
     /// row order, or shuffled with `seed` (stream `Gng` of trial 0).
     #[pyo3(signature = (x, epochs=1, shuffle=false, seed=1))]
-    fn fit(&mut self, py: Python<'_>, x: PyReadonlyArray2<'_, f32>, epochs: usize, shuffle: bool, seed: u64) -> PyResult<()> {
+    fn fit(
+        &mut self,
+        py: Python<'_>,
+        x: PyReadonlyArray2<'_, f32>,
+        epochs: usize,
+        shuffle: bool,
+        seed: u64,
+    ) -> PyResult<()> {
         if epochs == 0 {
             return Err(err("epochs 0: fix: 1 or more passes"));
         }
@@ -160,7 +169,12 @@ impl GngCore {
 
     /// The `n` largest features' units of every row, largest first: (rows, n), int64.
     #[pyo3(signature = (x, n=3))]
-    fn top_n<'py>(&self, py: Python<'py>, x: PyReadonlyArray2<'py, f32>, n: usize) -> PyResult<Bound<'py, PyArray2<i64>>> {
+    fn top_n<'py>(
+        &self,
+        py: Python<'py>,
+        x: PyReadonlyArray2<'py, f32>,
+        n: usize,
+    ) -> PyResult<Bound<'py, PyArray2<i64>>> {
         let units = self.net()?.units();
         if !(1..=MAX_TOP_N.min(units)).contains(&n) {
             return Err(err(format!("n {n}: fix: 1 to {} (the network's units, at most {MAX_TOP_N})", units)));

@@ -20,7 +20,12 @@ use soda_launch::cmd;
 use soda_runner::results::{Row, read_rows};
 use std::path::Path;
 
-pyo3::create_exception!(soda_rs, SodaError, pyo3::exceptions::PyException, "An error of SODA-rs, with the CLI's message.");
+pyo3::create_exception!(
+    soda_rs,
+    SodaError,
+    pyo3::exceptions::PyException,
+    "An error of SODA-rs, with the CLI's message."
+);
 
 /// The CLI's one-line form of an error (its causes after colons).
 pub(crate) fn one_line(e: anyhow::Error) -> anyhow::Error {

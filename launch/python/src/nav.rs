@@ -155,7 +155,10 @@ impl NavCore {
         let o = &self.out;
         let d = PyDict::new(py);
         let shape = |rows: usize, cols: usize| (rows, cols);
-        d.set_item("ranges", Array2::from_shape_vec(shape(n, BEAMS), o.ranges.clone()).expect("shape").into_pyarray(py))?;
+        d.set_item(
+            "ranges",
+            Array2::from_shape_vec(shape(n, BEAMS), o.ranges.clone()).expect("shape").into_pyarray(py),
+        )?;
         d.set_item("stall", o.stall.clone().into_pyarray(py))?;
         d.set_item("compass", o.compass.clone().into_pyarray(py))?;
         if self.tiles.is_some() {
