@@ -24,6 +24,14 @@ fn err(msg: impl Into<String>) -> PyErr {
     SodaError::new_err(msg.into())
 }
 
+/// The features of many rows, row-major.
+struct Frames {
+    act: Vec<f32>,
+    win: Vec<i64>,
+    top: Vec<i64>,
+    units: usize,
+}
+
 impl GngCore {
     fn net(&self) -> PyResult<&Gng> {
         self.gng.as_ref().ok_or_else(|| err("the GNG has no network yet; fix: fit or partial_fit it first"))
@@ -39,8 +47,8 @@ impl GngCore {
         Ok(FeatureMap::from_gng(g))
     }
 
-    /// Features of every row: (activations, winner, top-n), `n` of the latter per row.
-    fn frames(&self, x: &PyReadonlyArray2<'_, f32>, n: usize) -> PyResult<(Vec<f32>, Vec<i64>, Vec<i64>, usize)> {
+    /// Features of every row, `n` Top-N units per row.
+    fn frames(&self, x: &PyReadonlyArray2<'_, f32>, n: usize) -> PyResult<Frames> {
         let map = self.feature_map(x)?;
         let units = map.units();
         let x = x.as_array();
@@ -56,7 +64,7 @@ impl GngCore {
             win.push(i64::from(f.winner));
             top.extend(f.top_n[..n].iter().map(|&u| if u == NO_UNIT { -1 } else { i64::from(u) }));
         }
-        Ok((act, win, top, units))
+        Ok(Frames { act, win, top, units })
     }
 }
 
@@ -156,14 +164,14 @@ impl GngCore {
 
     /// `f_i(y)` of every row against every unit: (rows, units), float32.
     fn features<'py>(&self, py: Python<'py>, x: PyReadonlyArray2<'py, f32>) -> PyResult<Bound<'py, PyArray2<f32>>> {
-        let (act, _, _, units) = self.frames(&x, 0)?;
+        let Frames { act, units, .. } = self.frames(&x, 0)?;
         let rows = act.len() / units;
         Ok(Array2::from_shape_vec((rows, units), act).expect("shape").into_pyarray(py))
     }
 
     /// The nearest unit of every row: (rows,), int64.
     fn winner<'py>(&self, py: Python<'py>, x: PyReadonlyArray2<'py, f32>) -> PyResult<Bound<'py, PyArray1<i64>>> {
-        let (_, win, _, _) = self.frames(&x, 0)?;
+        let Frames { win, .. } = self.frames(&x, 0)?;
         Ok(win.into_pyarray(py))
     }
 
@@ -179,7 +187,7 @@ impl GngCore {
         if !(1..=MAX_TOP_N.min(units)).contains(&n) {
             return Err(err(format!("n {n}: fix: 1 to {} (the network's units, at most {MAX_TOP_N})", units)));
         }
-        let (_, _, top, _) = self.frames(&x, n)?;
+        let Frames { top, .. } = self.frames(&x, n)?;
         let rows = top.len() / n;
         Ok(Array2::from_shape_vec((rows, n), top).expect("shape").into_pyarray(py))
     }

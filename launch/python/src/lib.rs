@@ -3,8 +3,8 @@
 //! - [`nav::NavCore`]: `N` robots of the navigation task stepped in Rust with the GIL released,
 //!   numpy arrays out; the Gymnasium environments wrap it.
 //! - [`gng::GngCore`]: the Growing Neural Gas with `soda gng fit`'s parameters and model file.
-//! - [`experiment`]: `soda experiment` itself, its flags parsed by the CLI's own parser.
-//! - [`load_episodes`]: an experiment's `episodes.csv`, as numpy columns.
+//! - `experiment`: `soda experiment` itself, its flags parsed by the CLI's own parser.
+//! - `load_episodes`: an experiment's `episodes.csv`, as numpy columns.
 //!
 //! Errors become `soda_rs.SodaError` with the CLI's one-line message.
 
