@@ -81,8 +81,17 @@ def experiment(
                 "target/release or target/debug: build them with `cargo install --locked --path launch` "
                 "(or `cargo build --release -p soda-launch`), or set SODA_BIN_DIR, or pass backend='in-process'"
             )
+        before = os.environ.get("SODA_BIN_DIR")
         os.environ["SODA_BIN_DIR"] = os.fspath(d)
-    _native.experiment(args)
+        try:
+            _native.experiment(args)
+        finally:
+            if before is None:
+                del os.environ["SODA_BIN_DIR"]
+            else:
+                os.environ["SODA_BIN_DIR"] = before
+    else:
+        _native.experiment(args)
     return Path(out) if out is not None else Path(f"results/{which}-{scale}-seed{seed}")
 
 
