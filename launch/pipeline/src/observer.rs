@@ -8,7 +8,7 @@
 use crate::ipc::{self, Ipc};
 use anyhow::{Result, anyhow};
 use iceoryx2::port::subscriber::Subscriber;
-use soda_shared::msg::{BatchHeader, ClockMode, MotorCommand, PoseFrame};
+use soda_shared::msg::{BatchHeader, ClockMode, ClockState, FeatureFrame, MotorCommand, PoseFrame, ScanFrame};
 use soda_shared::names::{PipelineNames, RunId};
 
 /// One observed tick of one robot.
@@ -106,5 +106,106 @@ impl Observer {
                 new_decision: cmd.map(|c| c.new_decision != 0),
             }
         }))
+    }
+}
+
+/// The newest batch of one stream that an observer has seen, with its tick.
+#[derive(Debug, Clone, Default)]
+pub struct Latest<T> {
+    /// The tick of `records`; `None` before the first sample.
+    pub tick: Option<u64>,
+    /// One record per slot, in slot order.
+    pub records: Vec<T>,
+}
+
+impl<T: Copy + std::fmt::Debug + iceoryx2::prelude::ZeroCopySend + 'static> Latest<T> {
+    fn take_newest(&mut self, sub: &Subscriber<Ipc, [T], BatchHeader>, what: &str) -> Result<bool> {
+        let mut fresh = false;
+        while let Some(s) = sub.receive().map_err(|e| anyhow!("{what} stream: {e:?}"))? {
+            self.tick = Some(s.user_header().tick);
+            self.records.clear();
+            self.records.extend_from_slice(s.payload());
+            fresh = true;
+        }
+        Ok(fresh)
+    }
+}
+
+/// An attached observer of every slot of one pipeline, for the web page: it also reads the
+/// scans and the features, with the same buffer of one sample, safe overflow and polling as
+/// [`Observer`], so it too can never hold the chain back. Each stream keeps its own newest
+/// tick: features and commands of tick t arrive after its pose and scan. Dropping it detaches.
+pub struct PipelineObserver {
+    ports: Option<WidePorts>,
+    names: PipelineNames,
+    pub poses: Latest<PoseFrame>,
+    pub scans: Latest<ScanFrame>,
+    pub features: Latest<FeatureFrame>,
+    pub commands: Latest<MotorCommand>,
+    /// The newest clock state seen.
+    pub clock: Option<ClockState>,
+    pub stopped: bool,
+}
+
+struct WidePorts {
+    _node: iceoryx2::node::Node<Ipc>,
+    pose: Subscriber<Ipc, [PoseFrame], BatchHeader>,
+    scan: Subscriber<Ipc, [ScanFrame], BatchHeader>,
+    features: Subscriber<Ipc, [FeatureFrame], BatchHeader>,
+    command: Subscriber<Ipc, [MotorCommand], BatchHeader>,
+    clock: Subscriber<Ipc, ClockState, ()>,
+}
+
+impl Drop for PipelineObserver {
+    fn drop(&mut self) {
+        self.ports = None;
+        crate::cleanup::retire_domain(&self.names);
+    }
+}
+
+impl PipelineObserver {
+    pub fn attach(run_id: RunId, pipeline: u32) -> Result<Self> {
+        let names = PipelineNames::new(run_id, pipeline);
+        let node = ipc::node(&names, "soda-web-observer")?;
+        macro_rules! batch {
+            ($t:ty, $name:expr, $what:literal) => {
+                ipc::batch_service::<$t>(&node, &$name)?
+                    .subscriber_builder()
+                    .buffer_size(1)
+                    .create()
+                    .map_err(|e| anyhow!(concat!($what, " stream: {:?}"), e))?
+            };
+        }
+        let pose = batch!(PoseFrame, names.pose(), "pose");
+        let scan = batch!(ScanFrame, names.scan(), "scan");
+        let features = batch!(FeatureFrame, names.features(), "features");
+        let command = batch!(MotorCommand, names.command(), "command");
+        let clock = ipc::value_service::<ClockState>(&node, &names.clock(), 1)?
+            .subscriber_builder()
+            .create()
+            .map_err(|e| anyhow!("clock state: {e:?}"))?;
+        Ok(Self {
+            ports: Some(WidePorts { _node: node, pose, scan, features, command, clock }),
+            names,
+            poses: Latest::default(),
+            scans: Latest::default(),
+            features: Latest::default(),
+            commands: Latest::default(),
+            clock: None,
+            stopped: false,
+        })
+    }
+
+    /// Takes the newest sample of every stream since the last look; true if a new pose came.
+    pub fn look(&mut self) -> Result<bool> {
+        let ports = self.ports.as_ref().expect("attached until dropped");
+        while let Some(s) = ports.clock.receive().map_err(|e| anyhow!("clock state: {e:?}"))? {
+            self.stopped |= s.payload().mode == ClockMode::Stopped as u8;
+            self.clock = Some(*s.payload());
+        }
+        self.commands.take_newest(&ports.command, "command")?;
+        self.features.take_newest(&ports.features, "features")?;
+        self.scans.take_newest(&ports.scan, "scan")?;
+        self.poses.take_newest(&ports.pose, "pose")
     }
 }

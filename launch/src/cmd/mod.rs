@@ -14,4 +14,5 @@ pub mod output;
 pub mod pipeline;
 pub mod results;
 pub mod trace_report;
+pub mod web;
 pub mod workers;

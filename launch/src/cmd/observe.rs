@@ -24,9 +24,9 @@ pub struct Args {
     /// The pipeline to watch (0-based, as `soda runs` counts them).
     #[arg(long, default_value_t = 0, allow_negative_numbers = true)]
     pub pipeline: u32,
-    /// The robot (slot) of that pipeline to watch (0-based).
-    #[arg(long, default_value_t = 0, allow_negative_numbers = true)]
-    pub slot: u32,
+    /// The robot (slot) of that pipeline to watch (0-based; default 0, or with --web every slot).
+    #[arg(long, allow_negative_numbers = true)]
+    pub slot: Option<u32>,
     /// Print a line per observed tick (the default). Actions are named: a primitive action
     /// (forward, backward, left, right), TF(i=…, j=…) for the TF option on progress action i from
     /// prototype j (j=none: no unit wins), macro(i=…, j=…), HC(j=…).
@@ -45,6 +45,14 @@ pub struct Args {
     /// Detach after this many seconds (greater than 0).
     #[arg(long, value_parser = positive_f64, allow_negative_numbers = true)]
     pub seconds: Option<f64>,
+    /// Serve a live page of the pipeline at this address instead (default 127.0.0.1:8080): the map,
+    /// every robot with its laser, the scan and winning prototype, action starts, the learning
+    /// curve and clock buttons. Open it in a browser; Ctrl-C stops serving.
+    #[arg(long, num_args = 0..=1, default_missing_value = super::web::DEFAULT_ADDR, value_parser = super::web::parse_addr, value_name = "ADDR")]
+    pub web: Option<std::net::SocketAddr>,
+    /// Let --web listen on an address other than loopback (anyone who reaches it can pause the run).
+    #[arg(long, requires = "web")]
+    pub public: bool,
     /// How often to look, milliseconds (1 to 60000).
     #[arg(long, default_value_t = 10, value_parser = clap::value_parser!(u64).range(1..=60_000), allow_negative_numbers = true)]
     pub every_ms: u64,
@@ -149,12 +157,19 @@ fn observe(a: Args) -> Result<()> {
         );
     }
     let slots = entry.slots.get(a.pipeline as usize).copied().unwrap_or(0);
-    if a.slot >= slots {
-        anyhow::bail!("pipeline {} has {slots} slots; --slot {} does not exist", a.pipeline, a.slot);
+    if let Some(s) = a.slot.filter(|&s| s >= slots) {
+        anyhow::bail!("pipeline {} has {slots} slots; --slot {s} does not exist", a.pipeline);
     }
-    let labels = Labels::from_run(&entry.out, a.pipeline, a.slot);
+    if let Some(addr) = a.web {
+        if a.print || a.jsonl.is_some() || a.svg.is_some() || a.ticks.is_some() || a.seconds.is_some() {
+            anyhow::bail!("--web serves a page until Ctrl-C; fix: drop --print, --jsonl, --svg, --ticks and --seconds");
+        }
+        return super::web::serve(&entry, a.pipeline, a.slot, addr, a.public);
+    }
+    let slot = a.slot.unwrap_or(0);
+    let labels = Labels::from_run(&entry.out, a.pipeline, slot);
     let quit = ipc::signals::install();
-    let mut obs = Observer::attach(run_id, a.pipeline, a.slot)?;
+    let mut obs = Observer::attach(run_id, a.pipeline, slot)?;
     let mut jsonl = match &a.jsonl {
         Some(p) => Some(std::io::BufWriter::new(
             std::fs::File::create(p).with_context(|| format!("cannot create {}", p.display()))?,
@@ -202,7 +217,7 @@ fn observe(a: Args) -> Result<()> {
     if let Some(svg) = &a.svg {
         draw_route(&entry.map, &route, svg)?;
     }
-    eprintln!("observed {seen} ticks of pipeline {} slot {}; detached", a.pipeline, a.slot);
+    eprintln!("observed {seen} ticks of pipeline {} slot {slot}; detached", a.pipeline);
     Ok(())
 }
 

@@ -1,0 +1,243 @@
+//! The web observer (`soda observe RUN --web`): attached mid-run it changes no result, a
+//! browser that never reads does not hold it up, and headless Chromium shows the live T-maze
+//! run and drives its clock (pause, step 5).
+
+#[path = "web/cdp.rs"]
+mod cdp;
+mod common;
+
+use common::*;
+use soda_launch::run::run_pipeline;
+use soda_launch::spec::ClockStart;
+use soda_shared::names::RunId;
+use std::io::{BufRead, BufReader, Read, Write};
+use std::net::TcpStream;
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+/// A `soda observe RUN --web 127.0.0.1:0` process; SIGTERM and reaped when dropped.
+struct WebObserver {
+    child: Child,
+    addr: String,
+    // Kept open: it prints a last line when it stops.
+    _stderr: BufReader<std::process::ChildStderr>,
+}
+
+impl WebObserver {
+    fn start(run: RunId, extra: &[&str]) -> WebObserver {
+        let mut child = Command::new(soda())
+            .args(["observe", &run.to_string(), "--web", "127.0.0.1:0"])
+            .args(extra)
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        let mut line = String::new();
+        let mut stderr = BufReader::new(child.stderr.take().unwrap());
+        stderr.read_line(&mut line).unwrap();
+        let addr = line
+            .split("http://")
+            .nth(1)
+            .and_then(|s| s.split('/').next())
+            .unwrap_or_else(|| panic!("soda observe --web said: {line}"))
+            .to_owned();
+        WebObserver { child, addr, _stderr: stderr }
+    }
+
+    /// Stops it as Ctrl-C would; it must exit cleanly.
+    fn stop(mut self) {
+        // SAFETY: signalling our own child.
+        unsafe { libc::kill(self.child.id() as i32, libc::SIGTERM) };
+        let t0 = Instant::now();
+        while t0.elapsed() < Duration::from_secs(10) {
+            if let Some(s) = self.child.try_wait().unwrap() {
+                assert!(s.success(), "soda observe --web exited with {s}");
+                return;
+            }
+            std::thread::sleep(Duration::from_millis(20));
+        }
+        panic!("soda observe --web did not stop within 10 s of SIGTERM");
+    }
+}
+
+impl Drop for WebObserver {
+    fn drop(&mut self) {
+        if let Ok(None) = self.child.try_wait() {
+            let _ = self.child.kill();
+            let _ = self.child.wait();
+        }
+    }
+}
+
+/// One HTTP/1.1 request; the body of the answer (which must be 200).
+fn http(addr: &str, method: &str, path: &str, body: &str) -> String {
+    let mut s = TcpStream::connect(addr).unwrap();
+    s.set_read_timeout(Some(Duration::from_secs(20))).unwrap();
+    write!(
+        s,
+        "{method} {path} HTTP/1.1\r\nHost: {addr}\r\nConnection: close\r\nContent-Type: application/json\r\nContent-Length: {}\r\n\r\n{body}",
+        body.len()
+    )
+    .unwrap();
+    let mut out = String::new();
+    s.read_to_string(&mut out).unwrap();
+    let (head, body) = out.split_once("\r\n\r\n").unwrap();
+    assert!(head.starts_with("HTTP/1.1 200"), "{method} {path}: {head}\n{body}");
+    body.to_owned()
+}
+
+/// Opens the event stream and returns the first `n` frames it sends.
+fn frames(addr: &str, n: usize) -> Vec<serde_json::Value> {
+    let mut s = TcpStream::connect(addr).unwrap();
+    s.set_read_timeout(Some(Duration::from_secs(20))).unwrap();
+    write!(s, "GET /api/events HTTP/1.1\r\nHost: {addr}\r\n\r\n").unwrap();
+    let mut out = Vec::new();
+    for line in BufReader::new(s).lines() {
+        let line = line.unwrap();
+        if let Some(data) = line.strip_prefix("data: ") {
+            let v: serde_json::Value = serde_json::from_str(data).unwrap();
+            // Frames before the first tick seen carry only the clock.
+            if v["robots"].as_array().is_some_and(|r| !r.is_empty()) {
+                out.push(v);
+            }
+            if out.len() == n {
+                break;
+            }
+        }
+    }
+    out
+}
+
+#[test]
+fn a_web_observer_attached_midway_changes_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let model = small_gng(dir.path(), 3000);
+    let mut spec = train_spec(&dir.path().join("run"), &model, 4, 2, 2, 6, 400);
+    // Start paused, so the observer surely attaches mid-run: 60 ticks first, the rest after.
+    spec.clock = ClockStart::Paused;
+    let out = spec.out.clone();
+    let run = std::thread::spawn(move || {
+        let mut v = Vec::new();
+        let o = run_pipeline(&spec, |r| v.push(*r)).unwrap();
+        (o, v)
+    });
+    let run_id = wait_run_id(&out);
+    let t0 = Instant::now();
+    while soda_launch::control::state(run_id, 1, Duration::from_millis(100)).is_err() {
+        assert!(t0.elapsed() < Duration::from_secs(30), "the run's clock never came up");
+    }
+    let step = soda_shared::msg::ClockControl::new(run_id.0, soda_shared::msg::ClockOp::Step, 60, 0.0);
+    soda_launch::control::send(run_id, 2, step, Duration::from_secs(10)).unwrap();
+    let web = WebObserver::start(run_id, &["--pipeline", "1"]);
+    let info: serde_json::Value = serde_json::from_str(&http(&web.addr, "GET", "/api/info", "")).unwrap();
+    assert_eq!(info["robots"].as_array().unwrap().len(), 2, "{info}");
+    // A browser that asks for the stream and never reads it.
+    let mut stuck = TcpStream::connect(&web.addr).unwrap();
+    write!(stuck, "GET /api/events HTTP/1.1\r\nHost: {}\r\n\r\n", web.addr).unwrap();
+    // The page's resume button: the run goes on to its end with the observer attached.
+    assert!(http(&web.addr, "POST", "/api/ctl", r#"{"op":"resume"}"#).contains("ok"));
+    let seen = frames(&web.addr, 3);
+    assert_eq!(seen.len(), 3);
+    assert!(seen.iter().all(|f| f["robots"].as_array().is_some_and(|r| r.len() == 2)), "{:?}", seen[0]);
+    let (outcome, streamed) = run.join().unwrap();
+    web.stop();
+    drop(stuck);
+    let spec = soda_launch::spec::RunSpec::load(&outcome.out.join(soda_launch::spec::SPEC_FILE)).unwrap();
+    assert_eq!(canonical(&streamed), canonical(&in_process(&spec)));
+    assert_no_leftovers(outcome.run_id);
+}
+
+/// Waits (at most `secs`) until the page's state satisfies `ok`; returns the last state.
+fn wait_page(
+    b: &mut cdp::Browser,
+    secs: u64,
+    what: &str,
+    ok: impl Fn(&serde_json::Value) -> bool,
+) -> serde_json::Value {
+    let t0 = Instant::now();
+    loop {
+        let s = b.eval("JSON.stringify(window.soda || null)");
+        let v: serde_json::Value = serde_json::from_str(s.as_str().unwrap_or("null")).unwrap();
+        if ok(&v) {
+            return v;
+        }
+        assert!(t0.elapsed() < Duration::from_secs(secs), "the page never showed {what}: {v}");
+        std::thread::sleep(Duration::from_millis(100));
+    }
+}
+
+#[test]
+fn headless_chromium_shows_the_live_tmaze_and_its_buttons_drive_the_clock() {
+    let Some(chromium) = cdp::find() else {
+        assert!(
+            std::env::var_os("CI").is_none(),
+            "CI is set but no chromium was found: .ci/run installs Debian's `chromium`; set $CHROMIUM to another binary"
+        );
+        eprintln!("SKIPPED: no chromium on PATH (install Debian's `chromium`, or set $CHROMIUM); CI fails instead");
+        return;
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let model = small_gng(dir.path(), 3000);
+    let out = dir.path().join("run");
+    // Two option agents on the T-maze, paced at 20 × real time so every tick is seen.
+    let launcher = Launcher(
+        Command::new(soda())
+            .args(["train", "--quiet", "--agent", "options", "--trials", "2", "--pipelines", "1"])
+            .args(["--episodes", "100000", "--rtf", "20", "--gng"])
+            .arg(&model)
+            .arg("--out")
+            .arg(&out)
+            .stderr(Stdio::null())
+            .spawn()
+            .unwrap(),
+    );
+    let run = wait_run_id(&out);
+    let web = WebObserver::start(run, &[]);
+    let (w, h) = (1400, 860);
+    let mut b = cdp::Browser::start(&chromium, w, h);
+    b.open(&format!("http://{}/", web.addr), w, h);
+    // The robots move: both are drawn, with a scan and a prototype, and the tick advances.
+    let first = wait_page(&mut b, 30, "two robots with a scan", |v| {
+        v["robots"] == 2 && v["scanDrawn"] == true && v["protoDrawn"] == true && v["tick"].is_u64()
+    });
+    let moved = wait_page(&mut b, 30, "the tick advancing", |v| v["tick"].as_u64() > first["tick"].as_u64());
+    assert!(moved["frames"].as_u64().unwrap() >= 2);
+    // Let trails and action starts build up for the picture.
+    std::thread::sleep(Duration::from_secs(3));
+    let png = b.screenshot();
+    assert!(png.starts_with(b"\x89PNG"), "not a PNG");
+    let shot = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("web-tmaze.png");
+    std::fs::write(&shot, &png).unwrap();
+    eprintln!("screenshot: {}", shot.display());
+    // Pause stops the tick.
+    b.eval("document.getElementById('pause').click()");
+    let paused = wait_page(&mut b, 15, "the paused mode", |v| v["mode"] == "paused");
+    std::thread::sleep(Duration::from_millis(800));
+    let t1 = wait_page(&mut b, 5, "a tick", |v| v["tick"].is_u64())["tick"].as_u64().unwrap();
+    std::thread::sleep(Duration::from_millis(800));
+    let still = wait_page(&mut b, 5, "a tick", |v| v["tick"].is_u64());
+    assert_eq!(still["tick"].as_u64(), Some(t1), "the tick moved while paused ({paused})");
+    // Step 5 moves it by exactly 5.
+    b.eval("document.getElementById('step-n').value = '5'; document.getElementById('step').click()");
+    wait_page(&mut b, 15, "5 more ticks", |v| v["tick"].as_u64() == Some(t1 + 5));
+    std::thread::sleep(Duration::from_millis(800));
+    let after = wait_page(&mut b, 5, "a tick", |v| v["tick"].is_u64());
+    assert_eq!(after["tick"].as_u64(), Some(t1 + 5), "step 5 did not stop after 5 ticks");
+    // No error was shown on the page.
+    assert_eq!(b.eval("document.getElementById('error').textContent"), "");
+    drop(b);
+    web.stop();
+    soda_launch::control::send(
+        run,
+        1,
+        soda_shared::msg::ClockControl::new(run.0, soda_shared::msg::ClockOp::Stop, 0, 0.0),
+        Duration::from_secs(10),
+    )
+    .unwrap();
+    let mut launcher = launcher;
+    let t0 = Instant::now();
+    while launcher.0.try_wait().unwrap().is_none() {
+        assert!(t0.elapsed() < Duration::from_secs(20), "the run did not stop");
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    assert_no_leftovers(run);
+}
