@@ -108,6 +108,30 @@ fn frames(addr: &str, n: usize) -> Vec<serde_json::Value> {
 }
 
 #[test]
+fn web_flags_are_checked_before_anything_is_served() {
+    let run = |args: &[&str]| {
+        let o = Command::new(soda()).arg("observe").arg("0000000000000000").args(args).output().unwrap();
+        (o.status.code(), String::from_utf8_lossy(&o.stderr).into_owned())
+    };
+    let (code, err) = run(&["--web", "0.0.0.0:8080"]);
+    assert_eq!(code, Some(1), "{err}");
+    assert!(err.contains("0.0.0.0:8080: not a loopback address") && err.contains("--public"), "{err}");
+    let (code, err) = run(&["--web", "localhost"]);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("`localhost` is not an address; use IP:PORT"), "{err}");
+    let (code, err) = run(&["--public"]);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("--web"), "{err}");
+    let (code, err) = run(&["--web", "--print"]);
+    assert_eq!(code, Some(1), "{err}");
+    assert!(err.contains("drop --print"), "{err}");
+    // A loopback address passes the checks and then needs a live run.
+    let (code, err) = run(&["--web", "127.0.0.1:0"]);
+    assert_eq!(code, Some(1), "{err}");
+    assert!(err.contains("no live run"), "{err}");
+}
+
+#[test]
 fn a_web_observer_attached_midway_changes_nothing() {
     let dir = tempfile::tempdir().unwrap();
     let model = small_gng(dir.path(), 3000);

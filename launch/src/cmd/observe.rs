@@ -140,6 +140,12 @@ pub fn run(a: Args) -> Result<()> {
 }
 
 fn observe(a: Args) -> Result<()> {
+    if let Some(addr) = a.web {
+        soda_web::check_addr(addr, a.public)?;
+        if a.print || a.jsonl.is_some() || a.svg.is_some() || a.ticks.is_some() || a.seconds.is_some() {
+            anyhow::bail!("--web serves a page until Ctrl-C; fix: drop --print, --jsonl, --svg, --ticks and --seconds");
+        }
+    }
     if let Some(svg) = &a.svg {
         picture_format(svg, &["svg"], "--svg")?;
     }
@@ -161,10 +167,7 @@ fn observe(a: Args) -> Result<()> {
         anyhow::bail!("pipeline {} has {slots} slots; --slot {s} does not exist", a.pipeline);
     }
     if let Some(addr) = a.web {
-        if a.print || a.jsonl.is_some() || a.svg.is_some() || a.ticks.is_some() || a.seconds.is_some() {
-            anyhow::bail!("--web serves a page until Ctrl-C; fix: drop --print, --jsonl, --svg, --ticks and --seconds");
-        }
-        return super::web::serve(&entry, a.pipeline, a.slot, addr, a.public);
+        return super::web::serve(&entry, a.pipeline, a.slot, addr);
     }
     let slot = a.slot.unwrap_or(0);
     let labels = Labels::from_run(&entry.out, a.pipeline, slot);

@@ -18,9 +18,9 @@ pub fn parse_addr(s: &str) -> Result<SocketAddr, String> {
     })
 }
 
-/// Serves the page of `pipeline` (every slot, or only `slot`) until Ctrl-C.
-pub fn serve(entry: &RunEntry, pipeline: u32, slot: Option<u32>, addr: SocketAddr, public: bool) -> Result<()> {
-    soda_web::check_addr(addr, public)?;
+/// Serves the page of `pipeline` (every slot, or only `slot`) until Ctrl-C; `addr` is checked
+/// ([`soda_web::check_addr`]).
+pub fn serve(entry: &RunEntry, pipeline: u32, slot: Option<u32>, addr: SocketAddr) -> Result<()> {
     let run_id: RunId = entry.run_id.parse().map_err(|e: String| anyhow!(e))?;
     let spec = RunSpec::load(&entry.out.join(SPEC_FILE)).ok();
     let labels: Vec<Labels> = spec
