@@ -202,11 +202,11 @@ fn headless_chromium_shows_the_live_tmaze_and_its_buttons_drive_the_clock() {
     let dir = tempfile::tempdir().unwrap();
     let model = small_gng(dir.path(), 3000);
     let out = dir.path().join("run");
-    // Two option agents on the T-maze, paced at 20 × real time so every tick is seen.
+    // Two option agents on the T-maze, headless at first.
     let launcher = Launcher(
         Command::new(soda())
             .args(["train", "--quiet", "--agent", "options", "--trials", "2", "--pipelines", "1"])
-            .args(["--episodes", "100000", "--rtf", "20", "--gng"])
+            .args(["--episodes", "100000", "--gng"])
             .arg(&model)
             .arg("--out")
             .arg(&out)
@@ -225,8 +225,17 @@ fn headless_chromium_shows_the_live_tmaze_and_its_buttons_drive_the_clock() {
     });
     let moved = wait_page(&mut b, 30, "the tick advancing", |v| v["tick"].as_u64() > first["tick"].as_u64());
     assert!(moved["frames"].as_u64().unwrap() >= 2);
-    // Let trails and action starts build up for the picture.
-    std::thread::sleep(Duration::from_secs(3));
+    // Some episodes for the learning curve, then the rtf button: 20 × real time, every tick seen.
+    let csv = out.join(soda_launch::spec::EPISODES_FILE);
+    let t0 = Instant::now();
+    while soda_launch::results::read_rows::<soda_shared::msg::EpisodeRecord>(&csv).map_or(0, |r| r.len()) < 10 {
+        assert!(t0.elapsed() < Duration::from_secs(60), "fewer than 10 episodes in 60 s");
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    b.eval("document.getElementById('rtf-x').value = '20'; document.getElementById('rtf').click()");
+    wait_page(&mut b, 15, "the paced mode", |v| v["mode"] == "paced");
+    // Let the trail and its action starts build up for the picture.
+    std::thread::sleep(Duration::from_secs(4));
     let png = b.screenshot();
     assert!(png.starts_with(b"\x89PNG"), "not a PNG");
     let shot = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("web-tmaze.png");

@@ -19,7 +19,7 @@ use soda_perception::Gng;
 use soda_pipeline::control;
 use soda_pipeline::observer::PipelineObserver;
 use soda_runner::spec::{EPISODES_FILE, PerceptionSpec, RunSpec};
-use soda_shared::msg::{ClockControl, ClockOp, EpisodeRecord, PoseFrame};
+use soda_shared::msg::{ClockControl, ClockOp, EpisodeRecord};
 use soda_shared::names::RunId;
 use std::collections::BTreeMap;
 use std::net::SocketAddr;
@@ -309,8 +309,8 @@ fn watch_run(
 ) -> Result<(), WebError> {
     let mut seq = 0u64;
     let mut rate = Rate::default();
-    // The poses of the last two looks: a command of tick t meets the pose of tick t there.
-    let mut seen_poses: Vec<PoseFrame> = Vec::new();
+    // Per slot, the tick and action of the last command looked at.
+    let mut last_command: BTreeMap<u32, (u64, u16)> = BTreeMap::new();
     let wanted = |slot: u32| live.slot.is_none_or(|s| s == slot);
     let mut ended = false;
     let mut last_clock = None;
@@ -331,10 +331,6 @@ fn watch_run(
         }
         last_clock = clock.as_ref().map(|c| (c.mode, c.tick, c.rtf, c.rate));
         seq += 1;
-        if fresh {
-            seen_poses.retain(|p| obs.poses.tick.is_some_and(|t| p.tick + 1 >= t));
-            seen_poses.extend(obs.poses.records.iter().copied());
-        }
         let mut robots = Vec::new();
         {
             let mut trails = trails.lock().expect("no panics under the lock");
@@ -344,10 +340,13 @@ fn watch_run(
                 if fresh {
                     trail.push(p.episode, p.x, p.y);
                 }
-                if let (Some(t), Some(c)) = (obs.commands.tick, obs.commands.records.get(k)) {
-                    let at = seen_poses.iter().rev().find(|q| q.tick == t && q.slot == p.slot);
-                    if let Some(s) = view::start_of(c, at, |a| (live.name_action)(p.slot, a)) {
-                        trail.start(s);
+                if let Some(c) = obs.commands.records.get(k).filter(|c| c.slot == p.slot) {
+                    let before = last_command.get(&p.slot).copied();
+                    if before.is_none_or(|(t, _)| c.tick > t) {
+                        if let Some(s) = view::start_of(c, before.map(|b| b.1), p, |a| (live.name_action)(p.slot, a)) {
+                            trail.start(s);
+                        }
+                        last_command.insert(p.slot, (c.tick, c.action));
                     }
                 }
                 let scan = obs.scans.tick.zip(obs.scans.records.get(k));

@@ -158,9 +158,9 @@ pub fn robot(
         slot: pose.slot,
         tick: pose.tick,
         episode: pose.episode,
-        x: pose.x,
-        y: pose.y,
-        theta: pose.theta,
+        x: (pose.x * 1e4).round() / 1e4,
+        y: (pose.y * 1e4).round() / 1e4,
+        theta: (pose.theta * 1e4).round() / 1e4,
         stall: pose.stall != 0,
         in_goal: pose.in_goal != 0,
         ranges: scan.map(|(_, s)| s.ranges.iter().map(|&r| r3(r)).collect()).unwrap_or_default(),
@@ -183,17 +183,21 @@ pub fn robot(
     }
 }
 
-/// The action start a command of tick `t` marks, if it starts a new decision at a pose we saw.
+/// The action start that `command` marks, given the action of the command looked at before
+/// it, drawn at `pose`, the robot's newest pose. The observer samples: at rates above its looks
+/// it misses commands, so a start is also marked where it first sees a new action, as near to
+/// where it began as the newest pose is.
 pub fn start_of(
     command: &MotorCommand,
-    pose_at: Option<&PoseFrame>,
+    before: Option<u16>,
+    pose: &PoseFrame,
     name: impl FnOnce(u16) -> String,
 ) -> Option<Start> {
-    let p = pose_at.filter(|p| p.tick == command.tick && p.slot == command.slot)?;
-    (command.new_decision != 0 && command.reset == 0).then(|| Start {
+    let driving = command.reset == soda_shared::msg::ResetKind::None as u8;
+    (driving && (command.new_decision != 0 || before != Some(command.action))).then(|| Start {
         tick: command.tick,
-        x: p.x as f32,
-        y: p.y as f32,
+        x: pose.x as f32,
+        y: pose.y as f32,
         action: name(command.action),
     })
 }
@@ -268,13 +272,18 @@ mod tests {
     }
 
     #[test]
-    fn a_start_needs_a_new_decision_at_a_pose_of_the_same_tick() {
+    fn a_start_is_a_new_decision_or_a_new_action_and_never_a_reset() {
         let c = MotorCommand { tick: 4, slot: 1, new_decision: 1, action: 3, ..MotorCommand::default() };
         let name = |a: u16| format!("a{a}");
-        assert_eq!(start_of(&c, Some(&pose(4, 0)), name).map(|s| s.action), Some("a3".into()));
-        assert_eq!(start_of(&c, Some(&pose(5, 0)), name), None);
-        let c = MotorCommand { new_decision: 0, ..c };
-        assert_eq!(start_of(&c, Some(&pose(4, 0)), name), None);
+        let s = start_of(&c, Some(3), &pose(5, 0), name).unwrap();
+        assert_eq!((s.tick, s.x, s.y, s.action.as_str()), (4, 1.0, 2.0, "a3"));
+        let same = MotorCommand { new_decision: 0, ..c };
+        assert_eq!(start_of(&same, Some(3), &pose(5, 0), name), None);
+        // A decision the observer missed: the action it sees has changed.
+        assert!(start_of(&same, Some(2), &pose(5, 0), name).is_some());
+        assert!(start_of(&same, None, &pose(5, 0), name).is_some());
+        let reset = MotorCommand { reset: soda_shared::msg::ResetKind::Start as u8, ..c };
+        assert_eq!(start_of(&reset, Some(2), &pose(5, 0), name), None);
     }
 
     #[test]
