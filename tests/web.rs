@@ -196,7 +196,11 @@ fn headless_chromium_shows_the_live_tmaze_and_its_buttons_drive_the_clock() {
             std::env::var_os("CI").is_none(),
             "CI is set but no chromium was found: .ci/run installs Debian's `chromium`; set $CHROMIUM to another binary"
         );
-        eprintln!("SKIPPED: no chromium on PATH (install Debian's `chromium`, or set $CHROMIUM); CI fails instead");
+        // Straight to stderr: the test harness would swallow eprintln! of a passing test.
+        let _ = writeln!(
+            std::io::stderr(),
+            "SKIPPED headless_chromium_…: no chromium on PATH (install Debian's `chromium`, or set $CHROMIUM); under CI this fails"
+        );
         return;
     };
     let dir = tempfile::tempdir().unwrap();
