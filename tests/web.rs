@@ -278,3 +278,62 @@ fn headless_chromium_shows_the_live_tmaze_and_its_buttons_drive_the_clock() {
     }
     assert_no_leftovers(run);
 }
+
+#[test]
+fn soda_view_serves_a_finished_folder_and_nothing_else() {
+    let dir = tempfile::tempdir().unwrap();
+    let exp = dir.path().join("tmaze");
+    std::fs::create_dir_all(exp.join("gng")).unwrap();
+    let head = "experiment,agent,condition,gng,trial,trial_id,episode,steps,decisions,return,outcome,end_x,end_y,end_theta,max_feature";
+    let mut csv = format!("{head}\n");
+    for (agent, t) in [("options", 0), ("options", 1), ("primitive", 0)] {
+        for e in 0..5 {
+            csv += &format!("tmaze,{agent},-,0,{t},{t},{e},{},1,-1,timeout,1,5,0,0\n", 1000 - 100 * e);
+        }
+    }
+    std::fs::write(exp.join("episodes.csv"), csv).unwrap();
+    std::fs::write(exp.join("summary.md"), "# tmaze\n").unwrap();
+    let svg = r#"<svg xmlns="http://www.w3.org/2000/svg" width="40" height="20"><rect width="40" height="20" fill="red"/></svg>"#;
+    std::fs::write(exp.join("fig6_learning_curves.svg"), svg).unwrap();
+    std::fs::write(exp.join("gng/gng-0.gng"), "not served").unwrap();
+    let mut child = Command::new(soda())
+        .args(["view"])
+        .arg(&exp)
+        .args(["--web", "127.0.0.1:0"])
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut line = String::new();
+    let mut stderr = BufReader::new(child.stderr.take().unwrap());
+    stderr.read_line(&mut line).unwrap();
+    let addr = line.split("http://").nth(1).and_then(|s| s.split('/').next()).unwrap().to_owned();
+    let web = WebObserver { child, addr, _stderr: stderr };
+    let files: serde_json::Value = serde_json::from_str(&http(&web.addr, "GET", "/api/files", "")).unwrap();
+    assert_eq!(files["files"], serde_json::json!(["episodes.csv", "fig6_learning_curves.svg", "summary.md"]));
+    assert!(http(&web.addr, "GET", "/files/fig6_learning_curves.svg", "").contains("<svg"));
+    // Nothing outside the listing: not a subfolder's file, not a path out of the folder.
+    for path in ["/files/gng%2Fgng-0.gng", "/files/..%2F..%2Fetc%2Fpasswd", "/files/nope.svg"] {
+        let mut s = TcpStream::connect(&web.addr).unwrap();
+        write!(s, "GET {path} HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n").unwrap();
+        let mut out = String::new();
+        s.read_to_string(&mut out).unwrap();
+        assert!(out.starts_with("HTTP/1.1 404"), "{path}: {out}");
+    }
+    if let Some(chromium) = cdp::find() {
+        let mut b = cdp::Browser::start(&chromium, 1200, 800);
+        b.open(&format!("http://{}/", web.addr), 1200, 800);
+        let t0 = Instant::now();
+        let state = loop {
+            let s = b.eval("JSON.stringify(window.sodaView || null)");
+            let v: serde_json::Value = serde_json::from_str(s.as_str().unwrap_or("null")).unwrap();
+            if v["figuresLoaded"] == 1 && v["curves"] == 2 {
+                break v;
+            }
+            assert!(t0.elapsed() < Duration::from_secs(20), "the folder page never showed its figure and curves: {v}");
+            std::thread::sleep(Duration::from_millis(100));
+        };
+        assert_eq!(state["rows"], 15);
+        std::fs::write(std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("web-view.png"), b.screenshot()).unwrap();
+    }
+    web.stop();
+}

@@ -44,6 +44,8 @@ enum Command {
     Export(cmd::export::Args),
     /// Attach to a live run and watch one robot (lines, JSON lines, or its route as SVG).
     Observe(cmd::observe::Args),
+    /// Serve a finished experiment folder to a browser: its figures, learning curves and summary.
+    View(cmd::view::Args),
     /// Per process and stage: latency percentiles, waiting, share of a tick, from `--trace DIR`.
     TraceReport(cmd::trace_report::Args),
     /// Throughput: single slot, S slots x P pipelines, the in-process runner, the bare ring.
@@ -78,6 +80,7 @@ fn dispatch(command: Command) -> Result<()> {
         Command::Results(a) => cmd::results::run(a),
         Command::Export(a) => cmd::export::run(a),
         Command::Observe(a) => cmd::observe::run(a),
+        Command::View(a) => cmd::view::run(a),
         Command::TraceReport(a) => cmd::trace_report::run(a),
         Command::Bench(a) => cmd::bench::run(a),
         Command::BenchRing(a) => cmd::bench::ring(a),

@@ -14,5 +14,6 @@ pub mod output;
 pub mod pipeline;
 pub mod results;
 pub mod trace_report;
+pub mod view;
 pub mod web;
 pub mod workers;

@@ -6,6 +6,7 @@
 //! when its socket can take one, so a slow browser drops frames and never slows the observer,
 //! let alone the run. The page itself (`static/`) is plain HTML and JavaScript inside the binary.
 
+pub mod folder;
 pub mod view;
 
 use axum::extract::State;
@@ -44,6 +45,8 @@ pub enum WebError {
     Bind { addr: SocketAddr, source: std::io::Error },
     #[error("model {path}: {message}")]
     Model { path: PathBuf, message: String },
+    #[error("{dir}: cannot read the folder: {source}; fix: name an experiment folder (`soda results` lists them)")]
+    Folder { dir: PathBuf, source: std::io::Error },
     #[error("web server: {0}")]
     Io(#[from] std::io::Error),
     #[error("{0}")]
@@ -145,7 +148,7 @@ pub fn serve(
     watched
 }
 
-async fn until(quit: &'static AtomicBool) {
+pub(crate) async fn until(quit: &'static AtomicBool) {
     while !quit.load(Ordering::Relaxed) {
         tokio::time::sleep(Duration::from_millis(100)).await;
     }
