@@ -19,8 +19,22 @@ use std::time::{Duration, Instant};
 struct WebObserver {
     child: Child,
     addr: String,
-    // Kept open: it prints a last line when it stops.
-    _stderr: BufReader<std::process::ChildStderr>,
+    /// What it writes to stderr after its first line (shown if the test fails).
+    said: std::sync::Arc<std::sync::Mutex<String>>,
+}
+
+/// Keeps reading a child's stderr (so it never writes into a closed pipe) into a string.
+fn collect(mut r: BufReader<std::process::ChildStderr>) -> std::sync::Arc<std::sync::Mutex<String>> {
+    let said = std::sync::Arc::new(std::sync::Mutex::new(String::new()));
+    let into = said.clone();
+    std::thread::spawn(move || {
+        let mut line = String::new();
+        while r.read_line(&mut line).is_ok_and(|n| n > 0) {
+            into.lock().unwrap().push_str(&line);
+            line.clear();
+        }
+    });
+    said
 }
 
 impl WebObserver {
@@ -40,7 +54,7 @@ impl WebObserver {
             .and_then(|s| s.split('/').next())
             .unwrap_or_else(|| panic!("soda observe --web said: {line}"))
             .to_owned();
-        WebObserver { child, addr, _stderr: stderr }
+        WebObserver { child, addr, said: collect(stderr) }
     }
 
     /// Stops it as Ctrl-C would; it must exit cleanly.
@@ -61,6 +75,9 @@ impl WebObserver {
 
 impl Drop for WebObserver {
     fn drop(&mut self) {
+        if std::thread::panicking() {
+            eprintln!("soda observe/view --web said: {}", self.said.lock().unwrap());
+        }
         if let Ok(None) = self.child.try_wait() {
             let _ = self.child.kill();
             let _ = self.child.wait();
@@ -184,7 +201,10 @@ fn wait_page(
         if ok(&v) {
             return v;
         }
-        assert!(t0.elapsed() < Duration::from_secs(secs), "the page never showed {what}: {v}");
+        if t0.elapsed() > Duration::from_secs(secs) {
+            let shown = b.eval("document.getElementById('error').textContent");
+            panic!("the page never showed {what} within {secs} s: {v}; its error line: {shown}");
+        }
         std::thread::sleep(Duration::from_millis(100));
     }
 }
@@ -307,7 +327,7 @@ fn soda_view_serves_a_finished_folder_and_nothing_else() {
     let mut stderr = BufReader::new(child.stderr.take().unwrap());
     stderr.read_line(&mut line).unwrap();
     let addr = line.split("http://").nth(1).and_then(|s| s.split('/').next()).unwrap().to_owned();
-    let web = WebObserver { child, addr, _stderr: stderr };
+    let web = WebObserver { child, addr, said: collect(stderr) };
     let files: serde_json::Value = serde_json::from_str(&http(&web.addr, "GET", "/api/files", "")).unwrap();
     assert_eq!(files["files"], serde_json::json!(["episodes.csv", "fig6_learning_curves.svg", "summary.md"]));
     assert!(http(&web.addr, "GET", "/files/fig6_learning_curves.svg", "").contains("<svg"));

@@ -129,7 +129,12 @@ pub fn serve(
                 return Ok(());
             }
         };
-        watch_run(observer, live, prototypes, tx, trails, quit)
+        let r = watch_run(observer, live, prototypes, tx, trails, quit);
+        if r.is_err() {
+            // Stop serving a page that can no longer change, and say why.
+            quit.store(true, Ordering::Relaxed);
+        }
+        r
     });
     attached.recv().map_err(|_| WebError::Observer("the observer thread died".into()))??;
     on_listen(listener.local_addr()?);
