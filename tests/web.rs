@@ -239,6 +239,11 @@ fn headless_chromium_shows_the_live_tmaze_and_its_buttons_drive_the_clock() {
             .unwrap(),
     );
     let run = wait_run_id(&out);
+    // The spec is written before the run is registered: wait for its clock, which comes later.
+    let t0 = Instant::now();
+    while soda_launch::control::state(run, 0, Duration::from_millis(100)).is_err() {
+        assert!(t0.elapsed() < Duration::from_secs(30), "the run's clock never came up");
+    }
     let web = WebObserver::start(run, &[]);
     let (w, h) = (1400, 860);
     let mut b = cdp::Browser::start(&chromium, w, h);
