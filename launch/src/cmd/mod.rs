@@ -16,4 +16,6 @@ pub mod results;
 pub mod slurm;
 pub mod sweep;
 pub mod trace_report;
+pub mod view;
+pub mod web;
 pub mod workers;
