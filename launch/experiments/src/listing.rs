@@ -149,7 +149,10 @@ pub fn read_folder(dir: &Path) -> Listed {
             Err(e) => problems.push(format!("cannot read {}: {e}", summary.display())),
         }
     } else if let (Some(exp), Some(scale), Some(seed)) = (&l.experiment, &l.scale, l.seed) {
-        let sets: String = set_flags(&command_line).iter().map(|s| format!(" --set {s}")).collect();
+        let sets: String = ["--variant", "--set"]
+            .iter()
+            .flat_map(|flag| values_of(&command_line, flag).into_iter().map(move |v| format!(" {flag} {v}")))
+            .collect();
         l.command =
             Some(format!("soda experiment {exp} --scale {scale} --seed {seed}{sets} --out {} --resume", dir.display()));
     }
@@ -213,16 +216,17 @@ pub fn footer(summary: &str) -> Footer {
     f
 }
 
-/// The `--set` values of a command line (`--set X` or `--set=X`), in order.
-fn set_flags(args: &[String]) -> Vec<String> {
+/// The values of `flag` in a command line (`--set X` or `--set=X`), in order.
+fn values_of(args: &[String], flag: &str) -> Vec<String> {
     let mut out = Vec::new();
     let mut it = args.iter();
+    let joined = format!("{flag}=");
     while let Some(a) = it.next() {
-        if a == "--set" {
+        if a == flag {
             if let Some(v) = it.next() {
                 out.push(v.clone());
             }
-        } else if let Some(v) = a.strip_prefix("--set=") {
+        } else if let Some(v) = a.strip_prefix(&joined) {
             out.push(v.to_owned());
         }
     }

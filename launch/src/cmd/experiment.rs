@@ -1,7 +1,7 @@
 //! `soda experiment tf|hc|tmaze|aces`: one of the paper's experiments, its figures and summary.
 
 use crate::cmd::args::{DEFAULT_SEED, at_least_one, default_pipelines};
-use crate::experiment::{self, Backend, Kind, MapOverrides, RunConfig, Scale, Settings};
+use crate::experiment::{self, Backend, Kind, MapOverrides, RunConfig, Scale, Settings, Variant};
 use anyhow::Result;
 use std::path::PathBuf;
 
@@ -43,14 +43,27 @@ pub struct Args {
     /// `none` clears an optional field). Repeatable; recorded in the manifest.
     #[arg(long = "set", value_name = "PATH=VALUE")]
     pub set: Vec<String>,
-    /// Print the resolved config (the scale's, with --map, --start, --goal and every --set) as
+    /// A named departure from the paper's protocol, a documented bundle of --set changes applied
+    /// before any --set (repeatable; recorded in manifest.json as `config.variants` and named in
+    /// summary.md). `--scale paper` without a variant carries nothing the paper contradicts.
+    #[arg(long = "variant", value_enum, value_name = "NAME")]
+    pub variant: Vec<Variant>,
+    /// Print the resolved config (the scale's, with --map, --start, --goal, every --variant and --set) as
     /// commented TOML, every field with its meaning and unit, and exit without running.
     #[arg(long)]
     pub print_config: bool,
 }
 
 pub fn run(args: Args) -> Result<()> {
-    let config = RunConfig::resolve(args.which, args.scale, args.seed, args.map.as_deref(), &args.site, &args.set)?;
+    let config = RunConfig::resolve_with_variants(
+        args.which,
+        args.scale,
+        args.seed,
+        args.map.as_deref(),
+        &args.site,
+        &args.variant,
+        &args.set,
+    )?;
     if args.print_config {
         print!("{}", print_config(&config, &args.set)?);
         return Ok(());
@@ -98,7 +111,7 @@ pub fn run(args: Args) -> Result<()> {
 fn print_config(config: &RunConfig, sets: &[String]) -> Result<String> {
     Ok(format!(
         "# The resolved config of `soda experiment {} {}`:\n\
-         # the scale's, then every --set. Every field is shown, with its meaning and unit above it;\n\
+         # the scale's, then every --variant, then every --set. Every field is shown, with its meaning and unit above it;\n\
          # options that are unset are commented out. Nothing was run.\n#\n{}",
         config.experiment,
         config.repeat_flags(sets),

@@ -22,6 +22,7 @@
 //! saved are not babbled again. When all units are done the file is rewritten in plan order,
 //! so two runs with the same seed give byte-identical files however they were interrupted.
 
+pub mod deviation;
 mod hc;
 mod manifest;
 pub mod map_overrides;
@@ -34,9 +35,11 @@ mod stages;
 mod tests;
 mod tf;
 pub mod trace;
+pub mod variant;
 
 use crate::plot::{PlotError, Written};
 pub use map_overrides::{GoalRect, MapFileError, MapOverrides, StartPose};
+pub use deviation::{Deviation, Stance};
 pub use protocol::{Protocol, Scale};
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
@@ -46,6 +49,7 @@ use soda_shared::config::{AgentConfig, GngParams, SimConfig};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
+pub use variant::Variant;
 
 /// The file names of an experiment folder.
 pub const EPISODES: &str = "episodes.csv";
@@ -184,6 +188,10 @@ pub struct RunConfig {
     pub gng: GngParams,
     /// The experiment's sizes at this scale.
     pub protocol: Protocol,
+    /// `--variant`: the named departures from the paper in force, in the order applied (each
+    /// is a bundle of `--set`s, applied before the command line's own; [`variant`]).
+    #[serde(default)]
+    pub variants: Vec<Variant>,
 }
 
 impl RunConfig {
@@ -196,15 +204,11 @@ impl RunConfig {
             Kind::Aces => ("aces3", SimConfig::aces(), AgentConfig::aces()),
             _ => ("tmaze", SimConfig::default(), AgentConfig::default()),
         };
-        // Navigation: a learned HC option is cut off after 50 steps (not in the paper; see
-        // `HcConfig::max_steps`); the TF and HC experiments keep the paper's rule. Measured
-        // in-process (T-maze, 35 units, 5 networks × 3 trials × 200 episodes, the last 10 %):
-        // options 1315 steps with a limit of 50, 3162 without (5 of 15 trials still near the
-        // 10,000 timeout, each decision there often a 300–1500-step HC spinning in place); a
-        // limit of 100 left 2 of 15 trials near the timeout.
-        if nav {
-            agent.hc.max_steps = Some(50);
-        }
+        // Eq. 1 is a TF option's only termination: the stall rule (`TfConfig::stall_terminates`,
+        // on by default in the agent) is the variant `tf-stall-ends`, off at every scale here.
+        // A learned HC option ends only by Eq. 4 (`HcConfig::max_steps` is none; the cap is the
+        // variant `hc-cap-50`). Why both: `deviation` and the README's deviations table.
+        agent.tf.stall_terminates = false;
         // The test scale shortens navigation episodes to 400 steps.
         if nav && scale == Scale::Test {
             agent.nav.timeout = 400;
@@ -227,7 +231,28 @@ impl RunConfig {
             agent,
             gng,
             protocol,
+            variants: Vec::new(),
         }
+    }
+
+    /// This config with `variants` applied after its own (each variant's `--set`s, in order),
+    /// and recorded in [`RunConfig::variants`]. A variant already in force is not applied twice.
+    pub fn with_variants(mut self, variants: &[Variant]) -> Result<Self, ExperimentError> {
+        let mut new: Vec<Variant> = Vec::new();
+        for &v in variants {
+            if !self.variants.contains(&v) && !new.contains(&v) {
+                new.push(v);
+            }
+        }
+        let mut c = overrides::apply(self.clone(), &variant::sets_of(&new))?;
+        self.variants.extend(new);
+        c.variants = self.variants;
+        Ok(c)
+    }
+
+    /// The choices of ours in force for this config, each beside what the paper says.
+    pub fn deviations(&self) -> Vec<Deviation> {
+        deviation::in_force(self)
     }
 
     /// The configuration a command line asks for: the scale's ([`RunConfig::new`]) on `map`
@@ -240,13 +265,26 @@ impl RunConfig {
         site: &MapOverrides,
         sets: &[String],
     ) -> Result<Self, ExperimentError> {
+        Self::resolve_with_variants(kind, scale, seed, map, site, &[], sets)
+    }
+
+    /// [`RunConfig::resolve`] with `--variant`s: applied after the scale, before every `--set`.
+    pub fn resolve_with_variants(
+        kind: Kind,
+        scale: Scale,
+        seed: u64,
+        map: Option<&str>,
+        site: &MapOverrides,
+        variants: &[Variant],
+        sets: &[String],
+    ) -> Result<Self, ExperimentError> {
         let mut c = Self::new(kind, scale, seed);
         if let Some(m) = map {
             c.map = m.to_owned();
         }
         c.start = site.start;
         c.goals = site.goals.clone();
-        overrides::apply(c, sets)
+        overrides::apply(c.with_variants(variants)?, sets)
     }
 
     /// `--start` and `--goal` as [`MapOverrides`].
@@ -255,10 +293,12 @@ impl RunConfig {
     }
 
     /// The flags after `soda experiment KIND` that give this config again (with `sets`, the
-    /// `--set` flags it came from): `--scale S --seed N [--map M] [--start …] [--goal …] [--set …]`.
+    /// `--set` flags it came from): `--scale S --seed N [--map M] [--start …] [--goal …]
+    /// [--variant …] [--set …]`.
     pub fn repeat_flags(&self, sets: &[String]) -> String {
         let mut f = format!("--scale {} --seed {}", self.scale.name(), self.seed);
-        if self.map != Self::new(self.experiment, self.scale, self.seed).map {
+        let scale = Self::new(self.experiment, self.scale, self.seed);
+        if self.map != scale.map {
             f.push_str(&format!(" --map {}", self.map));
         }
         if let Some(s) = self.start {
@@ -266,6 +306,9 @@ impl RunConfig {
         }
         for g in &self.goals {
             f.push_str(&format!(" --goal {g}"));
+        }
+        for v in self.variants.iter().filter(|v| !scale.variants.contains(v)) {
+            f.push_str(&format!(" --variant {v}"));
         }
         for s in sets {
             f.push_str(&format!(" --set {s}"));
@@ -341,6 +384,10 @@ pub struct Manifest {
     pub networks: Vec<PathBuf>,
     /// Choices made from the networks (the HC experiment's features), as text.
     pub choices: BTreeMap<String, String>,
+    /// Every choice of ours in force for the run, beside what the paper says
+    /// ([`RunConfig::deviations`]).
+    #[serde(default)]
+    pub deviations: Vec<Deviation>,
     pub units: Vec<Unit>,
 }
 
@@ -420,6 +467,7 @@ pub fn run_config(settings: &Settings, config: RunConfig) -> Result<Outcome, Exp
         git_commit: crate::GIT_COMMIT.map(str::to_owned),
         networks: Vec::new(),
         choices: BTreeMap::new(),
+        deviations: config.deviations(),
         units: Vec::new(),
     };
     write_manifest(&manifest_path, &manifest)?;
@@ -446,8 +494,9 @@ pub fn run_config(settings: &Settings, config: RunConfig) -> Result<Outcome, Exp
     };
     let wall_seconds = started.elapsed().as_secs_f64();
     let summary = format!(
-        "{body}\n---\nSeed {}, scale `{}`, {} rows in `{EPISODES}`; this invocation took {:.0} s of wall time{}.\n\
+        "{body}\n{}\n---\nSeed {}, scale `{}`, {} rows in `{EPISODES}`; this invocation took {:.0} s of wall time{}.\n\
          Repeat with: `soda experiment {} {}`.\n",
+        deviation::markdown(&config, &manifest.deviations),
         config.seed,
         config.scale.name(),
         rows.len(),

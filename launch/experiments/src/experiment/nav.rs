@@ -150,33 +150,11 @@ pub fn report(ctx: &Context, rows: &[ExpRow]) -> Result<(Vec<Written>, String), 
         p.curve_window,
         p.networks * p.trials,
     );
-    let _ = writeln!(s, "Not fixed by the paper, chosen here:\n");
     let _ = writeln!(
         s,
-        "- The networks have at most {} units (the paper does not give its networks' size).",
-        cfg.gng.max_units
+        "The choices of ours that shape these numbers (the networks' size, the HC option's termination, …) are listed \
+         under \"Choices of ours in force\" below.\n"
     );
-    if cfg.experiment == Kind::Aces && cfg.map == "aces3" {
-        let _ = writeln!(
-            s,
-            "- The map is the real ACES building's third floor, a grid made from a public SLAM laser log (Radish \
-             \"aces3\"; `maps/README.md`). The paper's Fig. 8 is the fourth floor; start and goal are placed by \
-             analogy with it."
-        );
-    }
-    match cfg.agent.hc.max_steps {
-        Some(m) => {
-            let _ = writeln!(
-                s,
-                "- A learned HC option is cut off after {m} steps (a truncation for its learner). The paper's only HC \
-                 termination is Eq. 4; without a limit an untrained HC that spins in place (turning changes a feature by \
-                 about 4 × c_stop a step) can hold one navigation decision for a thousand steps.\n"
-            );
-        }
-        None => {
-            let _ = writeln!(s, "- Learned HC options end only by Eq. 4, as in the paper (no step limit).\n");
-        }
-    }
     let _ = writeln!(
         s,
         "| agent | trials | steps, first 10 % | steps, last 10 % | steps, all episodes | goals in last 10 % | decisions per episode, last 10 % |"

@@ -17,13 +17,14 @@ use serde_json::Value;
 use soda_shared::config::Validate;
 
 /// Fields that have their own flags.
-const FLAGS: [(&str, &str); 6] = [
+const FLAGS: [(&str, &str); 7] = [
     ("experiment", "the first argument"),
     ("scale", "--scale"),
     ("seed", "--seed"),
     ("map", "--map"),
     ("start", "--start"),
     ("goals", "--goal"),
+    ("variants", "--variant"),
 ];
 
 /// `config` with every `PATH=VALUE` of `sets` applied, in order.
