@@ -153,6 +153,37 @@ pub fn in_force(c: &RunConfig) -> Vec<Deviation> {
             Stance::Open,
         ));
     }
+    if c.experiment == Kind::Tf {
+        out.push(dev(
+            "tf_places",
+            "map places tf_top_left, tf_top_right, tf_stem",
+            "§4.2, Fig. 4: three start places marked with circles, one in each corridor, \"follow forward\" from each",
+            if c.map == "tmaze" {
+                "(0.6, 5.0) facing east, (9.4, 5.0) facing west, (5.0, 3.4) facing south, read off Fig. 4; the option \
+                 of the place's winner"
+                    .to_owned()
+            } else {
+                format!("the places of map `{}`; the option of the place's winner", c.map)
+            },
+            Stance::Open,
+        ));
+    }
+    if c.experiment == Kind::Hc {
+        out.push(dev(
+            "hc_features",
+            "the feature poses (`hc::VIEWS`)",
+            "§4.3, Fig. 2: three learned features: the top corridor's view, that view turned 90° right, the intersection",
+            format!(
+                "the winners of the noise-free scans at {} (x, y m; heading °; the next-nearest prototype if one is taken)",
+                super::hc::VIEWS
+                    .iter()
+                    .map(|(n, [x, y, d])| format!("{n} ({x}, {y}, {d})"))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ),
+            Stance::Open,
+        ));
+    }
     let laser = GngParams::soda_laser();
     let preset = if (GngParams { max_units: laser.max_units, ..c.gng.clone() }) == laser {
         "the values of Provost's PLASTK toolkit for laser scans (ε_b 0.05, ε_n 0.0006, λ 200, a_max 100, β 0.0005)"
@@ -229,15 +260,20 @@ pub fn markdown(c: &RunConfig, list: &[Deviation]) -> String {
         }
     }
     let contra = list.iter().filter(|d| d.stance == Stance::Contradicts).count();
-    let _ = writeln!(
-        s,
-        "\n\n{}\n",
-        match (c.scale, contra) {
-            (Scale::Paper, 0) => "This run follows every rule the paper states; where the paper is silent the choice is ours (below).".to_owned(),
-            (_, 0) => "Nothing the paper states is changed; the protocol is smaller than the paper's and, where the paper is silent, the choice is ours (below).".to_owned(),
-            (_, k) => format!("{k} choice(s) below depart from a rule the paper states (marked NOT the paper's rule): this run is not the paper's protocol."),
-        }
-    );
+    let smaller = list.iter().any(|d| d.stance == Stance::Scale);
+    let verdict = match (contra, smaller) {
+        (0, false) => "This run follows every rule the paper states, at the paper's size; where the paper is silent the \
+                       choice is ours (below)."
+            .to_owned(),
+        (0, true) => "Nothing the paper states is changed, but the protocol is smaller than the paper's; where the paper \
+                      is silent the choice is ours (below)."
+            .to_owned(),
+        (k, _) => format!(
+            "{k} choice(s) below depart from a rule the paper states (marked NOT the paper's rule): this run is not the \
+             paper's protocol."
+        ),
+    };
+    let _ = writeln!(s, "\n\n{verdict}\n");
     let _ = writeln!(s, "| choice | the paper | this run | stance |");
     let _ = writeln!(s, "|---|---|---|---|");
     for d in list {

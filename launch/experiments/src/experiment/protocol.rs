@@ -169,7 +169,8 @@ mod tests {
     /// `timeout_override` moved into `RunConfig::new`: each scale still resolves to the same
     /// configs, so the same results. A deliberate change of a default changes these too:
     /// print the new ones with `SODA_PRINT_CONFIG_HASHES=1` and say why in the commit. (ACES moved
-    /// to the real building, `aces3`, on purpose.)
+    /// to the real building, `aces3`, on purpose; every scale dropped the HC step cap and the TF
+    /// stall rule, which the paper's Eqs. 1 and 4 do not have, on purpose: they are variants.)
     #[test]
     fn each_scale_resolves_to_the_configs_it_always_had() {
         let want: [(Kind, Scale, u64); 12] = PINNED;
@@ -193,22 +194,27 @@ mod tests {
         assert_eq!(tmaze(Scale::Paper).gng.max_units, 100);
         assert_eq!(tmaze(Scale::Test).agent.nav.timeout, 400);
         assert_eq!(RunConfig::new(Kind::Aces, Scale::Paper, 1).agent.nav.timeout, 30_000);
-        assert_eq!(RunConfig::new(Kind::Aces, Scale::Quick, 1).agent.hc.max_steps, Some(50));
-        assert_eq!(RunConfig::new(Kind::Hc, Scale::Quick, 1).agent.hc.max_steps, None);
+        for kind in [Kind::Tf, Kind::Hc, Kind::Tmaze, Kind::Aces] {
+            for scale in [Scale::Test, Scale::Quick, Scale::Paper] {
+                let c = RunConfig::new(kind, scale, 1);
+                assert_eq!(c.agent.hc.max_steps, None, "{kind} {scale:?}: Eq. 4 alone");
+                assert!(!c.agent.tf.stall_terminates, "{kind} {scale:?}: Eq. 1 alone");
+            }
+        }
     }
 
     const PINNED: [(Kind, Scale, u64); 12] = [
-        (Kind::Tf, Scale::Test, 0x4270_3cdd_e2cf_2d03),
-        (Kind::Tf, Scale::Quick, 0x4270_3cdd_e2cf_2d03),
-        (Kind::Tf, Scale::Paper, 0x4270_3cdd_e2cf_2d03),
-        (Kind::Hc, Scale::Test, 0x4270_3cdd_e2cf_2d03),
-        (Kind::Hc, Scale::Quick, 0x4270_3cdd_e2cf_2d03),
-        (Kind::Hc, Scale::Paper, 0x4270_3cdd_e2cf_2d03),
-        (Kind::Tmaze, Scale::Test, 0xf3b1_4eed_c18f_90c4),
-        (Kind::Tmaze, Scale::Quick, 0xf63a_e638_eaf8_dd88),
-        (Kind::Tmaze, Scale::Paper, 0xeac5_c025_4b66_e05f),
-        (Kind::Aces, Scale::Test, 0xcba7_fd00_5777_9847),
-        (Kind::Aces, Scale::Quick, 0x7660_10bf_bc0c_2d18),
-        (Kind::Aces, Scale::Paper, 0x7660_10bf_bc0c_2d18),
+        (Kind::Tf, Scale::Test, 0x1ef9_e6d1_f81e_d910),
+        (Kind::Tf, Scale::Quick, 0x1ef9_e6d1_f81e_d910),
+        (Kind::Tf, Scale::Paper, 0x1ef9_e6d1_f81e_d910),
+        (Kind::Hc, Scale::Test, 0x1ef9_e6d1_f81e_d910),
+        (Kind::Hc, Scale::Quick, 0x1ef9_e6d1_f81e_d910),
+        (Kind::Hc, Scale::Paper, 0x1ef9_e6d1_f81e_d910),
+        (Kind::Tmaze, Scale::Test, 0x31e5_40c8_6cf5_a365),
+        (Kind::Tmaze, Scale::Quick, 0x16be_ce2f_0e89_7e89),
+        (Kind::Tmaze, Scale::Paper, 0x1ef9_e6d1_f81e_d910),
+        (Kind::Aces, Scale::Test, 0xa0d7_c717_5845_9f88),
+        (Kind::Aces, Scale::Quick, 0x3605_32d8_1d15_f9f9),
+        (Kind::Aces, Scale::Paper, 0x3605_32d8_1d15_f9f9),
     ];
 }
