@@ -112,6 +112,16 @@ pub fn in_force(c: &RunConfig) -> Vec<Deviation> {
             Stance::Open,
         ));
     }
+    out.push(dev(
+        "sarsa_traces",
+        "agent.*.sarsa.trace_threshold",
+        "§3.3, §4.2–4.4: tabular Sarsa(λ); the kind of trace and the end of an episode by timeout are not given",
+        format!(
+            "replacing traces, dropped below {}; a timeout is not a terminal state (the learner bootstraps from it)",
+            c.agent.nav.sarsa.trace_threshold
+        ),
+        Stance::Open,
+    ));
     if nav {
         let n = &c.agent.nav;
         let ours = if n.reward_stall == -6.0 && n.reward_step == -1.0 {
