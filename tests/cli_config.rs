@@ -86,9 +86,14 @@ fn print_config_shows_the_resolved_config_reads_back_and_runs_nothing() {
             .unwrap();
     assert_eq!(back, want, "the printed config is the resolved one, --set included");
     // The scale's own changes and the fields unset by default are all there, with comments.
-    for line in
-        ["max_steps = 50", "max_units = 35", "c_w = 12", "# tile_size = …  (unset:", "# error_threshold = …  (unset:"]
-    {
+    for line in [
+        "stall_terminates = true",
+        "max_units = 35",
+        "c_w = 12",
+        "# tile_size = …  (unset:",
+        "# max_steps = …  (unset:",
+        "# error_threshold = …  (unset:",
+    ] {
         assert!(text.contains(line), "no `{line}`:\n{text}");
     }
     assert!(text.contains("[agent.hc]\n") && text.contains("[gng]\n") && text.contains("[protocol]\n"), "{text}");

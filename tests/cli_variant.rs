@@ -23,15 +23,11 @@ fn help_lists_every_variant_with_what_it_sets() {
 
 #[test]
 fn an_unknown_variant_is_refused_listing_the_known_ones() {
-    soda()
-        .args(["experiment", "tmaze", "--variant", "hc-cap-5", "--print-config"])
-        .assert()
-        .code(2)
-        .stderr(
-            predicate::str::contains("'hc-cap-5'")
-                .and(predicate::str::contains("--variant"))
-                .and(predicate::str::contains("hc-cap-50, tf-stall-ends, trace-per-step, stall-reward-adds")),
-        );
+    soda().args(["experiment", "tmaze", "--variant", "hc-cap-5", "--print-config"]).assert().code(2).stderr(
+        predicate::str::contains("'hc-cap-5'")
+            .and(predicate::str::contains("--variant"))
+            .and(predicate::str::contains("hc-cap-50, tf-stall-ends, trace-per-step, stall-reward-adds")),
+    );
 }
 
 #[test]

@@ -101,7 +101,9 @@ pub fn in_force(c: &RunConfig) -> Vec<Deviation> {
     }
     if nav && (options || has(NavAgent::Macros)) {
         let ours = match c.agent.nav.sarsa.trace_decay {
-            TraceDecay::PerDecision => "after a decision of k primitive steps the traces decay by λ·γ^k (λ once per decision)",
+            TraceDecay::PerDecision => {
+                "after a decision of k primitive steps the traces decay by λ·γ^k (λ once per decision)"
+            }
             TraceDecay::PerStep => "after a decision of k primitive steps the traces decay by (λγ)^k (λ at every step)",
         };
         out.push(dev(
@@ -240,9 +242,11 @@ pub fn in_force(c: &RunConfig) -> Vec<Deviation> {
             Stance::Open,
         ));
         let map = match c.map.as_str() {
-            "aces3" => "the third floor (Radish \"aces3\", a grid from a public SLAM laser log); start and goal placed \
+            "aces3" => {
+                "the third floor (Radish \"aces3\", a grid from a public SLAM laser log); start and goal placed \
                         by analogy with Fig. 8"
-                .to_owned(),
+                    .to_owned()
+            }
             "aces" => "a hand-drawn office floor after Fig. 8".to_owned(),
             m => format!("map `{m}`"),
         };
@@ -265,19 +269,33 @@ pub fn markdown(c: &RunConfig, list: &[Deviation]) -> String {
         s.push_str("Variants: none.");
     } else {
         s.push_str("Variants (`--variant`), each a bundle of `--set`s:\n");
+        let defaults = RunConfig::scale_variants(c.experiment, c.scale);
         for v in &c.variants {
-            let _ = write!(s, "\n- `{v}` (`{}`): {}.", v.sets().join("`, `"), v.summary());
+            let mut notes = Vec::new();
+            if defaults.contains(v) {
+                notes.push(format!("the default of `--scale {}`, not the paper's rule", c.scale.name()));
+            }
+            let sets: Vec<String> = v.sets().iter().map(|s| (*s).to_owned()).collect();
+            if super::overrides::apply(c.clone(), &sets).ok().as_ref() != Some(c) {
+                notes.push("changed again by a later --set".to_owned());
+            }
+            let notes = if notes.is_empty() { String::new() } else { format!(" ({})", notes.join("; ")) };
+            let _ = write!(s, "\n- `{v}` (`{}`){notes}: {}.", v.sets().join("`, `"), v.summary());
         }
     }
     let contra = list.iter().filter(|d| d.stance == Stance::Contradicts).count();
     let smaller = list.iter().any(|d| d.stance == Stance::Scale);
     let verdict = match (contra, smaller) {
-        (0, false) => "This run follows every rule the paper states, at the paper's size; where the paper is silent the \
+        (0, false) => {
+            "This run follows every rule the paper states, at the paper's size; where the paper is silent the \
                        choice is ours (below)."
-            .to_owned(),
-        (0, true) => "Nothing the paper states is changed, but the protocol is smaller than the paper's; where the paper \
+                .to_owned()
+        }
+        (0, true) => {
+            "Nothing the paper states is changed, but the protocol is smaller than the paper's; where the paper \
                       is silent the choice is ours (below)."
-            .to_owned(),
+                .to_owned()
+        }
         (k, _) => format!(
             "{k} choice(s) below depart from a rule the paper states (marked NOT the paper's rule): this run is not the \
              paper's protocol."
@@ -317,7 +335,10 @@ mod tests {
         assert_eq!(cap.stance, Stance::Contradicts);
         assert!(cap.ours.contains("50"), "{cap:?}");
         let md = markdown(&c, &list);
-        assert!(md.contains("`hc-cap-50` (`agent.hc.max_steps=50`)") && md.contains("not the paper's protocol"), "{md}");
+        assert!(
+            md.contains("`hc-cap-50` (`agent.hc.max_steps=50`)") && md.contains("not the paper's protocol"),
+            "{md}"
+        );
         // The cap is of no consequence where no learned HC runs.
         let tf = RunConfig::new(Kind::Tf, Scale::Paper, 1).with_variants(&[Variant::HcCap50]).unwrap();
         assert!(in_force(&tf).iter().all(|d| d.id != "hc_max_steps"));

@@ -38,8 +38,8 @@ pub mod trace;
 pub mod variant;
 
 use crate::plot::{PlotError, Written};
-pub use map_overrides::{GoalRect, MapFileError, MapOverrides, StartPose};
 pub use deviation::{Deviation, Stance};
+pub use map_overrides::{GoalRect, MapFileError, MapOverrides, StartPose};
 pub use protocol::{Protocol, Scale};
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
@@ -205,9 +205,9 @@ impl RunConfig {
             _ => ("tmaze", SimConfig::default(), AgentConfig::default()),
         };
         // Eq. 1 is a TF option's only termination: the stall rule (`TfConfig::stall_terminates`,
-        // on by default in the agent) is the variant `tf-stall-ends`, off at every scale here.
-        // A learned HC option ends only by Eq. 4 (`HcConfig::max_steps` is none; the cap is the
-        // variant `hc-cap-50`). Why both: `deviation` and the README's deviations table.
+        // on by default in the agent) is the variant `tf-stall-ends`, on only where a scale
+        // names it (`scale_variants`). A learned HC option ends only by Eq. 4 (`HcConfig::
+        // max_steps` is none; the cap is the variant `hc-cap-50`). Why: the README's deviations.
         agent.tf.stall_terminates = false;
         // The test scale shortens navigation episodes to 400 steps.
         if nav && scale == Scale::Test {
@@ -220,7 +220,7 @@ impl RunConfig {
             gng.max_units = 35;
         }
         let protocol = Protocol::new(kind, scale);
-        Self {
+        let c = Self {
             experiment: kind,
             scale,
             seed,
@@ -232,6 +232,17 @@ impl RunConfig {
             gng,
             protocol,
             variants: Vec::new(),
+        };
+        c.with_variants(Self::scale_variants(kind, scale)).expect("the scales' variants are valid --sets")
+    }
+
+    /// The variants a scale applies by default (`summary.md` and the README say so): the quick
+    /// navigation runs end a TF option on a stall (`tf-stall-ends`). Measured on the quick T-maze
+    /// (seed 1): with Eq. 1 alone, see the README's deviations table.
+    pub fn scale_variants(kind: Kind, scale: Scale) -> &'static [Variant] {
+        match (kind, scale) {
+            (Kind::Tmaze | Kind::Aces, Scale::Quick) => &[Variant::TfStallEnds],
+            _ => &[],
         }
     }
 

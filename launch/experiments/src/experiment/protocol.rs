@@ -170,7 +170,8 @@ mod tests {
     /// configs, so the same results. A deliberate change of a default changes these too:
     /// print the new ones with `SODA_PRINT_CONFIG_HASHES=1` and say why in the commit. (ACES moved
     /// to the real building, `aces3`, on purpose; every scale dropped the HC step cap and the TF
-    /// stall rule, which the paper's Eqs. 1 and 4 do not have, on purpose: they are variants.)
+    /// stall rule, which the paper's Eqs. 1 and 4 do not have, on purpose: they are variants; the
+    /// quick navigation runs keep the stall rule as their default variant.)
     #[test]
     fn each_scale_resolves_to_the_configs_it_always_had() {
         let want: [(Kind, Scale, u64); 12] = PINNED;
@@ -198,7 +199,11 @@ mod tests {
             for scale in [Scale::Test, Scale::Quick, Scale::Paper] {
                 let c = RunConfig::new(kind, scale, 1);
                 assert_eq!(c.agent.hc.max_steps, None, "{kind} {scale:?}: Eq. 4 alone");
-                assert!(!c.agent.tf.stall_terminates, "{kind} {scale:?}: Eq. 1 alone");
+                // Eq. 1 alone, but for the quick navigation runs' default variant.
+                let variant = RunConfig::scale_variants(kind, scale).contains(&crate::experiment::Variant::TfStallEnds);
+                assert_eq!(c.agent.tf.stall_terminates, variant, "{kind} {scale:?}");
+                assert_eq!(c.variants, RunConfig::scale_variants(kind, scale), "{kind} {scale:?}");
+                assert!(!c.repeat_flags(&[]).contains("--variant"), "a scale's own variants are not repeated");
             }
         }
     }
@@ -211,10 +216,10 @@ mod tests {
         (Kind::Hc, Scale::Quick, 0x1ef9_e6d1_f81e_d910),
         (Kind::Hc, Scale::Paper, 0x1ef9_e6d1_f81e_d910),
         (Kind::Tmaze, Scale::Test, 0x31e5_40c8_6cf5_a365),
-        (Kind::Tmaze, Scale::Quick, 0x16be_ce2f_0e89_7e89),
+        (Kind::Tmaze, Scale::Quick, 0xb5b0_460c_a3d1_cc3c),
         (Kind::Tmaze, Scale::Paper, 0x1ef9_e6d1_f81e_d910),
         (Kind::Aces, Scale::Test, 0xa0d7_c717_5845_9f88),
-        (Kind::Aces, Scale::Quick, 0x3605_32d8_1d15_f9f9),
+        (Kind::Aces, Scale::Quick, 0x7f92_bb8d_c7dd_39c4),
         (Kind::Aces, Scale::Paper, 0x3605_32d8_1d15_f9f9),
     ];
 }

@@ -74,9 +74,8 @@ pub fn straight_run(
     let mut ranges = [0f64; BEAMS];
     let mut winner = |x: f64, y: f64| -> u16 {
         laser.cast(map, Pose2 { x, y, theta: place[2] }, &mut scratch, &mut ranges);
-        let dist = |i: usize| -> f64 {
-            gng.prototype(i).iter().zip(&ranges).map(|(w, r)| (f64::from(*w) - r).powi(2)).sum()
-        };
+        let dist =
+            |i: usize| -> f64 { gng.prototype(i).iter().zip(&ranges).map(|(w, r)| (f64::from(*w) - r).powi(2)).sum() };
         (0..gng.units()).map(|i| (dist(i), i)).min_by(|a, b| a.0.total_cmp(&b.0)).map_or(0, |(_, i)| i as u16)
     };
     let j = winner(place[0], place[1]);

@@ -41,7 +41,8 @@ pub enum Variant {
 
 impl Variant {
     /// Every variant, in the order `--help` lists them.
-    pub const ALL: [Variant; 4] = [Variant::HcCap50, Variant::TfStallEnds, Variant::TracePerStep, Variant::StallRewardAdds];
+    pub const ALL: [Variant; 4] =
+        [Variant::HcCap50, Variant::TfStallEnds, Variant::TracePerStep, Variant::StallRewardAdds];
 
     /// The name `--variant` takes and the manifest records.
     pub fn name(self) -> &'static str {
@@ -81,7 +82,9 @@ impl Variant {
             Variant::TracePerStep => {
                 "traces decay by (λγ)^k after a decision of k steps (λ at every step) instead of λ·γ^k once per decision"
             }
-            Variant::StallRewardAdds => "a stalled step is rewarded −7 (−1 for the step, −6 for the stall) instead of −6",
+            Variant::StallRewardAdds => {
+                "a stalled step is rewarded −7 (−1 for the step, −6 for the stall) instead of −6"
+            }
         }
     }
 }
