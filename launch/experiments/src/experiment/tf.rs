@@ -191,20 +191,23 @@ pub fn report(ctx: &Context, rows: &[ExpRow]) -> Result<(Vec<Written>, String), 
     }
     let _ = writeln!(
         s,
-        "| place | macro length (steps) | learned length (steps) | noise-free straight run (steps) | macro spread (m) | learned spread (m) |"
+        "| place | macro length (steps) | learned length (steps) | macro spread (m) | learned spread (m) |"
     );
-    let _ = writeln!(s, "|---|---|---|---|---|---|");
+    let _ = writeln!(s, "|---|---|---|---|---|");
     let f = |x: &Option<Summary>| x.map_or_else(|| "–".into(), |x| x.to_string());
     let (lm, ll, sm, sl) = (length("macro"), length("learned"), spread("macro"), spread("learned"));
     for (i, (_, nice)) in PLACES.iter().enumerate() {
-        let run = straight[i].map_or_else(|| "–".into(), |(j, n)| format!("{n} (unit {j})"));
-        let _ = writeln!(s, "| {nice} | {} | {} | {run} | {} | {} |", f(&lm[i]), f(&ll[i]), f(&sm[i]), f(&sl[i]));
+        let _ = writeln!(s, "| {nice} | {} | {} | {} | {} |", f(&lm[i]), f(&ll[i]), f(&sm[i]), f(&sl[i]));
     }
     let _ = writeln!(
         s,
-        "\nThe noise-free straight run is how many forward steps from the place keep its winner (unit j) with neither \
-         motor nor laser noise: how far the start's neighbourhood reaches straight ahead."
+        "\nHow far each start's neighbourhood reaches straight ahead: the forward steps from the place that keep its \
+         winner with neither motor nor laser noise.\n\n| place | start's winner | noise-free straight run (steps) |\n|---|---|---|"
     );
+    for (i, (_, nice)) in PLACES.iter().enumerate() {
+        let (j, n) = straight[i].map_or_else(|| ("–".into(), "–".into()), |(j, n)| (j.to_string(), n.to_string()));
+        let _ = writeln!(s, "| {nice} | {j} | {n} |");
+    }
     let _ = writeln!(s, "\n## The paper's claims beside ours\n");
     let _ = writeln!(
         s,
