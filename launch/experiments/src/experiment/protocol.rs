@@ -113,7 +113,7 @@ impl Protocol {
                 ..base
             },
             // 35 units (`RunConfig::new`): measured in-process over 5 networks × 3 trials × 200
-            // episodes (30,000 babbling steps, HC limit 50, the last 10 %): options 1315, macros
+            // episodes (30,000 babbling steps, the former HC limit of 50, the last 10 %): options 1315, macros
             // 5423, primitive 9159 steps. With 100 units neither abstraction had learned by
             // episode 200 (both above 9000). With 10,000 babbling steps (about 50 units; the walk
             // from the start is short) whole networks failed: on 2 of 3, no agent's last 20
