@@ -112,6 +112,7 @@ pub fn read_folder(dir: &Path) -> Listed {
     let mut problems = Vec::new();
     let mut sets: Vec<String> = Vec::new();
     let mut shard: Option<(u64, u64)> = None;
+    let mut repeat: Option<String> = None;
     match read_json(&dir.join(MANIFEST)) {
         Ok(m) => {
             let config = &m["config"];
@@ -128,7 +129,14 @@ pub fn read_folder(dir: &Path) -> Listed {
                     .unwrap_or_default()
             };
             // `sets` since invocations moved to invocation.json; earlier, the command line.
-            sets = if m["sets"].is_array() { strings(&m["sets"]) } else { set_flags(&strings(&m["command_line"])) };
+            sets = if m["sets"].is_array() {
+                strings(&m["sets"])
+            } else {
+                values_of(&strings(&m["command_line"]), "--set")
+            };
+            repeat = serde_json::from_value::<crate::experiment::RunConfig>(config.clone())
+                .ok()
+                .map(|c| c.repeat_flags(&sets));
             shard = m["shard"]["index"].as_u64().zip(m["shard"]["count"].as_u64());
         }
         Err(e) => problems.push(e),
@@ -154,12 +162,13 @@ pub fn read_folder(dir: &Path) -> Listed {
             Err(e) => problems.push(format!("cannot read {}: {e}", summary.display())),
         }
     } else if let (Some(exp), Some(scale), Some(seed)) = (&l.experiment, &l.scale, l.seed) {
-        let sets: String = sets.iter().map(|s| format!(" --set {s}")).collect();
+        // The flags that give the config again: from the config itself (with its variants, map,
+        // start and goals) where this build reads it, else the --set flags alone.
+        let flags = repeat.unwrap_or_else(|| {
+            format!("--scale {scale} --seed {seed}{}", sets.iter().map(|s| format!(" --set {s}")).collect::<String>())
+        });
         let shard = shard.map_or(String::new(), |(k, n)| format!(" --shard {k}/{n}"));
-        l.command = Some(format!(
-            "soda experiment {exp} --scale {scale} --seed {seed}{sets}{shard} --out {} --resume",
-            dir.display()
-        ));
+        l.command = Some(format!("soda experiment {exp} {flags}{shard} --out {} --resume", dir.display()));
     }
     // The last invocation's wall time (folders before invocation.json: the summary's footer).
     if let Ok(inv) = read_json(&dir.join(crate::experiment::invocation::INVOCATION))
@@ -228,16 +237,17 @@ pub fn footer(summary: &str) -> Footer {
     f
 }
 
-/// The `--set` values of a command line (`--set X` or `--set=X`), in order.
-fn set_flags(args: &[String]) -> Vec<String> {
+/// The values of `flag` in a command line (`--set X` or `--set=X`), in order.
+fn values_of(args: &[String], flag: &str) -> Vec<String> {
     let mut out = Vec::new();
     let mut it = args.iter();
+    let joined = format!("{flag}=");
     while let Some(a) = it.next() {
-        if a == "--set" {
+        if a == flag {
             if let Some(v) = it.next() {
                 out.push(v.clone());
             }
-        } else if let Some(v) = a.strip_prefix("--set=") {
+        } else if let Some(v) = a.strip_prefix(&joined) {
             out.push(v.to_owned());
         }
     }

@@ -22,6 +22,7 @@
 //! saved are not babbled again. When all units are done the file is rewritten in plan order,
 //! so two runs with the same seed give byte-identical files however they were interrupted.
 
+pub mod deviation;
 mod hc;
 pub mod invocation;
 mod manifest;
@@ -35,8 +36,10 @@ mod stages;
 mod tests;
 mod tf;
 pub mod trace;
+pub mod variant;
 
 use crate::plot::{PlotError, Written};
+pub use deviation::{Deviation, Stance};
 pub use protocol::{Protocol, Scale};
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
@@ -48,6 +51,7 @@ use soda_sim::map::{PlaceError, Placement, Region, StartPose};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
+pub use variant::Variant;
 
 /// The file names of an experiment folder.
 pub const EPISODES: &str = "episodes.csv";
@@ -191,6 +195,10 @@ pub struct RunConfig {
     pub gng: GngParams,
     /// The experiment's sizes at this scale.
     pub protocol: Protocol,
+    /// `--variant`: the named departures from the paper in force, in the order applied (each
+    /// is a bundle of `--set`s, applied before the command line's own; [`variant`]).
+    #[serde(default)]
+    pub variants: Vec<Variant>,
 }
 
 impl RunConfig {
@@ -203,15 +211,11 @@ impl RunConfig {
             Kind::Aces => ("aces3", SimConfig::aces(), AgentConfig::aces()),
             _ => ("tmaze", SimConfig::default(), AgentConfig::default()),
         };
-        // Navigation: a learned HC option is cut off after 50 steps (not in the paper; see
-        // `HcConfig::max_steps`); the TF and HC experiments keep the paper's rule. Measured
-        // in-process (T-maze, 35 units, 5 networks × 3 trials × 200 episodes, the last 10 %):
-        // options 1315 steps with a limit of 50, 3162 without (5 of 15 trials still near the
-        // 10,000 timeout, each decision there often a 300–1500-step HC spinning in place); a
-        // limit of 100 left 2 of 15 trials near the timeout.
-        if nav {
-            agent.hc.max_steps = Some(50);
-        }
+        // Eq. 1 is a TF option's only termination: the stall rule (`TfConfig::stall_terminates`,
+        // on by default in the agent) is the variant `tf-stall-ends`, on only where a scale
+        // names it (`scale_variants`). A learned HC option ends only by Eq. 4 (`HcConfig::
+        // max_steps` is none; the cap is the variant `hc-cap-50`). Why: the README's deviations.
+        agent.tf.stall_terminates = false;
         // The test scale shortens navigation episodes to 400 steps.
         if nav && scale == Scale::Test {
             agent.nav.timeout = 400;
@@ -223,7 +227,7 @@ impl RunConfig {
             gng.max_units = 35;
         }
         let protocol = Protocol::new(kind, scale);
-        Self {
+        let c = Self {
             experiment: kind,
             scale,
             seed,
@@ -234,7 +238,39 @@ impl RunConfig {
             agent,
             gng,
             protocol,
+            variants: Vec::new(),
+        };
+        c.with_variants(Self::scale_variants(kind, scale)).expect("the scales' variants are valid --sets")
+    }
+
+    /// The variants a scale applies by default (`summary.md` and the README say so): the quick
+    /// navigation runs end a TF option on a stall (`tf-stall-ends`). Measured on the quick T-maze
+    /// (seed 1): with Eq. 1 alone, see the README's deviations table.
+    pub fn scale_variants(kind: Kind, scale: Scale) -> &'static [Variant] {
+        match (kind, scale) {
+            (Kind::Tmaze | Kind::Aces, Scale::Quick) => &[Variant::TfStallEnds],
+            _ => &[],
         }
+    }
+
+    /// This config with `variants` applied after its own (each variant's `--set`s, in order),
+    /// and recorded in [`RunConfig::variants`]. A variant already in force is not applied twice.
+    pub fn with_variants(mut self, variants: &[Variant]) -> Result<Self, ExperimentError> {
+        let mut new: Vec<Variant> = Vec::new();
+        for &v in variants {
+            if !self.variants.contains(&v) && !new.contains(&v) {
+                new.push(v);
+            }
+        }
+        let mut c = overrides::apply(self.clone(), &variant::sets_of(&new))?;
+        self.variants.extend(new);
+        c.variants = self.variants;
+        Ok(c)
+    }
+
+    /// The choices of ours in force for this config, each beside what the paper says.
+    pub fn deviations(&self) -> Vec<Deviation> {
+        deviation::in_force(self)
     }
 
     /// The configuration a command line asks for: the scale's ([`RunConfig::new`]) on `map`
@@ -247,13 +283,26 @@ impl RunConfig {
         site: &Placement,
         sets: &[String],
     ) -> Result<Self, ExperimentError> {
+        Self::resolve_with_variants(kind, scale, seed, map, site, &[], sets)
+    }
+
+    /// [`RunConfig::resolve`] with `--variant`s: applied after the scale, before every `--set`.
+    pub fn resolve_with_variants(
+        kind: Kind,
+        scale: Scale,
+        seed: u64,
+        map: Option<&str>,
+        site: &Placement,
+        variants: &[Variant],
+        sets: &[String],
+    ) -> Result<Self, ExperimentError> {
         let mut c = Self::new(kind, scale, seed);
         if let Some(m) = map {
             c.map = m.to_owned();
         }
         c.start = site.start;
         c.goals = site.goals.clone();
-        overrides::apply(c, sets)
+        overrides::apply(c.with_variants(variants)?, sets)
     }
 
     /// `--start` and `--goal` as a [`Placement`].
@@ -262,13 +311,18 @@ impl RunConfig {
     }
 
     /// The flags after `soda experiment KIND` that give this config again (with `sets`, the
-    /// `--set` flags it came from): `--scale S --seed N [--map M] [--start …] [--goal …] [--set …]`.
+    /// `--set` flags it came from): `--scale S --seed N [--map M] [--start …] [--goal …]
+    /// [--variant …] [--set …]`.
     pub fn repeat_flags(&self, sets: &[String]) -> String {
         let mut f = format!("--scale {} --seed {}", self.scale.name(), self.seed);
-        if self.map != Self::new(self.experiment, self.scale, self.seed).map {
+        let scale = Self::new(self.experiment, self.scale, self.seed);
+        if self.map != scale.map {
             f.push_str(&format!(" --map {}", self.map));
         }
         f.push_str(&self.placement().flags());
+        for v in self.variants.iter().filter(|v| !scale.variants.contains(v)) {
+            f.push_str(&format!(" --variant {v}"));
+        }
         for s in sets {
             f.push_str(&format!(" --set {s}"));
         }
@@ -344,6 +398,10 @@ pub struct Manifest {
     pub networks: Vec<PathBuf>,
     /// Choices made from the networks (the HC experiment's features), as text.
     pub choices: BTreeMap<String, String>,
+    /// Every choice of ours in force for the run, beside what the paper says
+    /// ([`RunConfig::deviations`]).
+    #[serde(default)]
+    pub deviations: Vec<Deviation>,
     pub units: Vec<Unit>,
 }
 
@@ -433,6 +491,7 @@ pub fn run_config(settings: &Settings, config: RunConfig) -> Result<Outcome, Exp
         git_commit: crate::GIT_COMMIT.map(str::to_owned),
         networks: (0..g_count).map(|g| network_path(Path::new(""), g)).collect(),
         choices: BTreeMap::new(),
+        deviations: config.deviations(),
         units: Vec::new(),
     };
     write_manifest(&manifest_path, &manifest)?;
@@ -499,8 +558,9 @@ fn finish(config: &RunConfig, out: &Path, manifest: &Manifest) -> Result<Outcome
         Kind::Tmaze | Kind::Aces => nav::report(&ctx, &rows)?,
     };
     let summary = format!(
-        "{body}\n---\nSeed {}, scale `{}`, {} rows in `{EPISODES}`; how and when they were made: `invocation.json`.\n\
+        "{body}\n{}\n---\nSeed {}, scale `{}`, {} rows in `{EPISODES}`; how and when they were made: `invocation.json`.\n\
          Repeat with: `soda experiment {} {}`.\n",
+        deviation::markdown(&config, &manifest.deviations),
         config.seed,
         config.scale.name(),
         rows.len(),

@@ -113,7 +113,7 @@ impl Protocol {
                 ..base
             },
             // 35 units (`RunConfig::new`): measured in-process over 5 networks × 3 trials × 200
-            // episodes (30,000 babbling steps, HC limit 50, the last 10 %): options 1315, macros
+            // episodes (30,000 babbling steps, the former HC limit of 50, the last 10 %): options 1315, macros
             // 5423, primitive 9159 steps. With 100 units neither abstraction had learned by
             // episode 200 (both above 9000). With 10,000 babbling steps (about 50 units; the walk
             // from the start is short) whole networks failed: on 2 of 3, no agent's last 20
@@ -169,7 +169,9 @@ mod tests {
     /// `timeout_override` moved into `RunConfig::new`: each scale still resolves to the same
     /// configs, so the same results. A deliberate change of a default changes these too:
     /// print the new ones with `SODA_PRINT_CONFIG_HASHES=1` and say why in the commit. (ACES moved
-    /// to the real building, `aces3`, on purpose.)
+    /// to the real building, `aces3`, on purpose; every scale dropped the HC step cap and the TF
+    /// stall rule, which the paper's Eqs. 1 and 4 do not have, on purpose: they are variants; the
+    /// quick navigation runs keep the stall rule as their default variant.)
     #[test]
     fn each_scale_resolves_to_the_configs_it_always_had() {
         let want: [(Kind, Scale, u64); 12] = PINNED;
@@ -193,22 +195,31 @@ mod tests {
         assert_eq!(tmaze(Scale::Paper).gng.max_units, 100);
         assert_eq!(tmaze(Scale::Test).agent.nav.timeout, 400);
         assert_eq!(RunConfig::new(Kind::Aces, Scale::Paper, 1).agent.nav.timeout, 30_000);
-        assert_eq!(RunConfig::new(Kind::Aces, Scale::Quick, 1).agent.hc.max_steps, Some(50));
-        assert_eq!(RunConfig::new(Kind::Hc, Scale::Quick, 1).agent.hc.max_steps, None);
+        for kind in [Kind::Tf, Kind::Hc, Kind::Tmaze, Kind::Aces] {
+            for scale in [Scale::Test, Scale::Quick, Scale::Paper] {
+                let c = RunConfig::new(kind, scale, 1);
+                assert_eq!(c.agent.hc.max_steps, None, "{kind} {scale:?}: Eq. 4 alone");
+                // Eq. 1 alone, but for the quick navigation runs' default variant.
+                let variant = RunConfig::scale_variants(kind, scale).contains(&crate::experiment::Variant::TfStallEnds);
+                assert_eq!(c.agent.tf.stall_terminates, variant, "{kind} {scale:?}");
+                assert_eq!(c.variants, RunConfig::scale_variants(kind, scale), "{kind} {scale:?}");
+                assert!(!c.repeat_flags(&[]).contains("--variant"), "a scale's own variants are not repeated");
+            }
+        }
     }
 
     const PINNED: [(Kind, Scale, u64); 12] = [
-        (Kind::Tf, Scale::Test, 0x4270_3cdd_e2cf_2d03),
-        (Kind::Tf, Scale::Quick, 0x4270_3cdd_e2cf_2d03),
-        (Kind::Tf, Scale::Paper, 0x4270_3cdd_e2cf_2d03),
-        (Kind::Hc, Scale::Test, 0x4270_3cdd_e2cf_2d03),
-        (Kind::Hc, Scale::Quick, 0x4270_3cdd_e2cf_2d03),
-        (Kind::Hc, Scale::Paper, 0x4270_3cdd_e2cf_2d03),
-        (Kind::Tmaze, Scale::Test, 0xf3b1_4eed_c18f_90c4),
-        (Kind::Tmaze, Scale::Quick, 0xf63a_e638_eaf8_dd88),
-        (Kind::Tmaze, Scale::Paper, 0xeac5_c025_4b66_e05f),
-        (Kind::Aces, Scale::Test, 0xcba7_fd00_5777_9847),
-        (Kind::Aces, Scale::Quick, 0x7660_10bf_bc0c_2d18),
-        (Kind::Aces, Scale::Paper, 0x7660_10bf_bc0c_2d18),
+        (Kind::Tf, Scale::Test, 0x1ef9_e6d1_f81e_d910),
+        (Kind::Tf, Scale::Quick, 0x1ef9_e6d1_f81e_d910),
+        (Kind::Tf, Scale::Paper, 0x1ef9_e6d1_f81e_d910),
+        (Kind::Hc, Scale::Test, 0x1ef9_e6d1_f81e_d910),
+        (Kind::Hc, Scale::Quick, 0x1ef9_e6d1_f81e_d910),
+        (Kind::Hc, Scale::Paper, 0x1ef9_e6d1_f81e_d910),
+        (Kind::Tmaze, Scale::Test, 0x31e5_40c8_6cf5_a365),
+        (Kind::Tmaze, Scale::Quick, 0xb5b0_460c_a3d1_cc3c),
+        (Kind::Tmaze, Scale::Paper, 0x1ef9_e6d1_f81e_d910),
+        (Kind::Aces, Scale::Test, 0xa0d7_c717_5845_9f88),
+        (Kind::Aces, Scale::Quick, 0x7f92_bb8d_c7dd_39c4),
+        (Kind::Aces, Scale::Paper, 0x3605_32d8_1d15_f9f9),
     ];
 }
