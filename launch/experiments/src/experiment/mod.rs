@@ -560,7 +560,7 @@ fn finish(config: &RunConfig, out: &Path, manifest: &Manifest) -> Result<Outcome
     let summary = format!(
         "{body}\n{}\n---\nSeed {}, scale `{}`, {} rows in `{EPISODES}`; how and when they were made: `invocation.json`.\n\
          Repeat with: `soda experiment {} {}`.\n",
-        deviation::markdown(&config, &manifest.deviations),
+        deviation::markdown(config, &manifest.deviations),
         config.seed,
         config.scale.name(),
         rows.len(),
