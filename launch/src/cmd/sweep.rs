@@ -11,7 +11,7 @@ pub struct Args {
     /// tf, hc, tmaze or aces, as `soda experiment` takes them.
     pub which: Kind,
     /// A config field and its values: PATH=V1|V2|… (a dotted path as --set takes it; each value
-    /// TOML, so --vary 'protocol.top_ns=[3,4]|[5]' keeps arrays whole). Repeatable: the grid is
+    /// TOML, so `--vary 'protocol.top_ns=[3,4]|[5]'` keeps arrays whole). Repeatable: the grid is
     /// every combination. Quote it in a shell: `|` is a pipe there.
     #[arg(long, value_name = "PATH=V1|V2|...", value_parser = sweep::parse_vary)]
     pub vary: Vec<Vary>,
