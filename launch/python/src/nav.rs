@@ -206,10 +206,8 @@ impl NavCore {
             return Err(err("num_envs 0: fix: at least 1 robot".into()));
         }
         let map = Map::open(map).map_err(|e| soda_err(e.into()))?;
-        let sim: SimConfig = match sim_config {
-            Some(p) => soda_shared::config::load(Path::new(p)).map_err(|e| soda_err(e.into()))?,
-            None => SimConfig::default(),
-        };
+        let sim: SimConfig =
+            soda_shared::config::load_or_default(sim_config.map(Path::new)).map_err(|e| soda_err(e.into()))?;
         let mut nav = NavConfig::default();
         if let Some(t) = timeout {
             if t == 0 {

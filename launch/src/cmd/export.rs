@@ -82,14 +82,8 @@ pub struct FeaturesArgs {
 }
 
 fn walk(c: &Common, kind: BabbleKind) -> Result<export::Walk> {
-    let sim = match &c.sim_config {
-        Some(p) => soda_shared::config::load(p)?,
-        None => SimConfig::default(),
-    };
-    let agent = match &c.agent_config {
-        Some(p) => soda_shared::config::load(p)?,
-        None => AgentConfig::default(),
-    };
+    let sim: SimConfig = soda_shared::config::load_or_default(c.sim_config.as_deref())?;
+    let agent: AgentConfig = soda_shared::config::load_or_default(c.agent_config.as_deref())?;
     let map = Arc::new(soda_sim::Map::open(&c.map)?);
     Ok(export::Walk { map, sim, agent, kind, seed: c.seed, steps: c.steps })
 }

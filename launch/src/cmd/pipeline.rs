@@ -136,14 +136,8 @@ fn configs(c: &Common) -> Result<(SimConfig, AgentConfig)> {
     if let Some(t) = c.trace.as_ref().filter(|t| t.exists() && !t.is_dir()) {
         bail!("--trace {}: a file, not a folder; fix: name a folder for the trace files", t.display());
     }
-    let sim = match &c.sim_config {
-        Some(p) => soda_shared::config::load(p)?,
-        None => SimConfig::default(),
-    };
-    let agent = match &c.agent_config {
-        Some(p) => soda_shared::config::load(p)?,
-        None => AgentConfig::default(),
-    };
+    let sim: SimConfig = soda_shared::config::load_or_default(c.sim_config.as_deref())?;
+    let agent: AgentConfig = soda_shared::config::load_or_default(c.agent_config.as_deref())?;
     Ok((sim, agent))
 }
 

@@ -109,6 +109,12 @@ pub fn load<T: DeserializeOwned + Validate>(path: &Path) -> Result<T, ConfigErro
     from_toml_str(&text, path)
 }
 
+/// [`load`] from `path` when one is given, else the paper's defaults (`T::default()`): what a
+/// `--sim-config`-style flag means.
+pub fn load_or_default<T: DeserializeOwned + Validate + Default>(path: Option<&Path>) -> Result<T, ConfigError> {
+    path.map_or_else(|| Ok(T::default()), load)
+}
+
 /// Writes a config as TOML (atomically: a temporary file, then a rename).
 pub fn save<T: Serialize>(path: &Path, value: &T) -> Result<(), ConfigError> {
     let text = toml::to_string_pretty(value)
