@@ -511,7 +511,7 @@ pub fn run_config(settings: &Settings, config: RunConfig) -> Result<Outcome, Exp
 
     let Some(shard) = settings.shard else {
         run_units(&staged, settings, &units, &csv)?;
-        let mut outcome = finish(&config, out, &manifest)?;
+        let mut outcome = finish(&config, &staged, out, &manifest)?;
         outcome.wall_seconds = started.elapsed().as_secs_f64();
         invocation::finish(out, outcome.wall_seconds)?;
         return Ok(outcome);
@@ -545,13 +545,13 @@ pub fn run_config(settings: &Settings, config: RunConfig) -> Result<Outcome, Exp
 /// The report of a folder whose units are all done: the rows in plan order, the figures and
 /// `summary.md`. Depends only on the folder's rows and `manifest` (never on how or in how many
 /// invocations or shards they were made), so a merge writes what a whole run writes.
-fn finish(config: &RunConfig, out: &Path, manifest: &Manifest) -> Result<Outcome, ExperimentError> {
-    let staged = RunConfig { map: check_map(config, out, true)?, ..config.clone() };
+/// `staged` is `config` on the map its stages open (`map.toml` with `--start`/`--goal`).
+fn finish(config: &RunConfig, staged: &RunConfig, out: &Path, manifest: &Manifest) -> Result<Outcome, ExperimentError> {
     let csv = out.join(EPISODES);
     let units = &manifest.units;
     let rows = canonicalise(&csv, units)?;
     let networks: Vec<PathBuf> = (0..config.protocol.networks).map(|g| network_path(out, g)).collect();
-    let ctx = Context { config: &staged, out, units, networks: &networks, choices: &manifest.choices };
+    let ctx = Context { config: staged, out, units, networks: &networks, choices: &manifest.choices };
     let (figures, body) = match config.experiment {
         Kind::Tf => tf::report(&ctx, &rows)?,
         Kind::Hc => hc::report(&ctx, &rows)?,

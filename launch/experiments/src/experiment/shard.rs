@@ -183,7 +183,9 @@ pub fn merge(out: &Path, shards: &[PathBuf], command_line: &[String]) -> Result<
     invocation::append(out, Invocation { merged_from: shards.to_vec(), ..Invocation::now(command_line, false) }, true)?;
     let csv = out.join(EPISODES);
     super::stages::rewrite(&csv, &rows)?;
-    let mut outcome = super::finish(&config, out, &manifest)?;
+    // The merged folder's stages never run, but its report opens the map as they would.
+    let staged = RunConfig { map: super::check_map(&config, out, true)?, ..config.clone() };
+    let mut outcome = super::finish(&config, &staged, out, &manifest)?;
     outcome.wall_seconds = started.elapsed().as_secs_f64();
     invocation::finish(out, outcome.wall_seconds)?;
     Ok(outcome)
