@@ -107,8 +107,10 @@ pub fn segment_segment_dist_sq(p: P2, q: P2, a: P2, b: P2) -> f64 {
 /// Solving `t·d = w + s·e` with `w = a − o` by crossing with `e` and with `d`:
 /// `t = (w × e) / (d × e)`, `s = (w × d) / (d × e)`. The numerator `n = w × e` is the same for
 /// every ray, so the wall is oriented (its ends swapped if need be) to make `n > 0`; then a ray
-/// meets it iff `d × e > 0` and `0 ≤ w × d ≤ d × e`, at `t = n / (d × e)`, and the hit is nearer
-/// than `best` iff `n < best·(d × e)`: no division unless the range improves. A ray parallel to
+/// meets it iff `d × e > 0` and `0 ≤ w × d ≤ d × e`, at `t = n / (d × e)`, nearer than `best`
+/// iff `t < best`. The division waits for `n < best·(d × e)·(1 + 10⁻¹²)`, which every nearer
+/// hit passes (the slack covers both sides' rounding), so the least `t` over a set of walls is
+/// the same in whatever order they come. A ray parallel to
 /// the wall (`d × e = 0`) misses it (a beam grazing along a wall meets the walls at its ends),
 /// and so does every ray when `o` is on the wall's line (`n = 0`).
 #[derive(Debug, Clone, Copy)]
@@ -131,11 +133,13 @@ impl RayWall {
     pub fn nearer(&self, d: V2, best: f64) -> Option<f64> {
         let den = cross(d, self.e);
         let sn = cross(self.w, d);
-        if self.n > 0.0 && den > 0.0 && sn >= 0.0 && sn <= den && self.n < best * den {
-            Some(self.n / den)
-        } else {
-            None
+        if self.n > 0.0 && den > 0.0 && sn >= 0.0 && sn <= den && self.n < best * den * (1.0 + 1e-12) {
+            let t = self.n / den;
+            if t < best {
+                return Some(t);
+            }
         }
+        None
     }
 }
 

@@ -15,16 +15,18 @@
 //!
 //! **Noise** (§4.1, "alternately adding Gaussian error and rounding"): for each stage in
 //! order, `r ← round(r + σ·z, q)` with `z ~ N(0, 1)` and `round(x, q) = q·⌊x·(1/q)⌉` (nearest,
-//! ties to even; no rounding if `q = 0`), then `r` is clamped to `[0, max_range]`. Misses are exact: a miss reads
-//! `max_range`, as Stage's does, and draws no noise.
-
+//! ties to even; no rounding if `q = 0`), then `r` is clamped to `[0, max_range]`. Each stage
+//! draws one batch of 180 `z` ([`normal::fill`]), beam `k` taking the batch's `k`-th, so a
+//! scan always takes the same share of its stream and the arithmetic runs over all beams at
+//! once. Misses are exact: a miss reads `max_range`, as Stage's does, and its draws go unused.
 use crate::geom::{P2, Pose2, RayWall, V2, fast_atan2, point_segment_dist_sq};
 use crate::map::Map;
+use crate::normal;
 use rand::Rng;
-use rand_distr::{Distribution, StandardNormal};
 use soda_shared::config::{LaserConfig, NoiseStage};
 use soda_shared::msg::BEAMS;
 use std::f64::consts::PI;
+use std::ops::ControlFlow;
 
 /// Bound on [`fast_atan2`]'s error (0.0016), with a margin, rad.
 const ATAN_ERR: f64 = 0.0025;
@@ -92,8 +94,22 @@ impl Laser {
         self.max_range
     }
 
-    /// The exact ranges from `pose` (no noise), by the segment sweep.
+    /// The exact ranges from `pose` (no noise): the least hit over every wall within
+    /// range, each wall swept over the beams of its arc. On a map whose cells hold few walls
+    /// (hand-drawn ones: long walls) every wall near enough is swept; on one whose cells
+    /// hold many (SLAM grids: many short walls), the cells are visited nearest first and
+    /// culled. Both give the same bits (the least `t` does not depend
+    /// on the order of the walls, and a test compares both with sweeping every wall).
     pub fn cast(&self, map: &Map, pose: Pose2, scratch: &mut LaserScratch, out: &mut [f64; BEAMS]) {
+        if map.wall_grid().mean_walls() >= CULL_WALLS as f64 {
+            self.cast_culled(map, pose, scratch, out);
+        } else {
+            self.cast_swept(map, pose, scratch, out);
+        }
+    }
+
+    /// [`Self::cast`] by sweeping every wall within range.
+    fn cast_swept(&self, map: &Map, pose: Pose2, scratch: &mut LaserScratch, out: &mut [f64; BEAMS]) {
         out.fill(self.max_range);
         let generation = scratch.next_generation();
         let p = pose.position();
@@ -107,11 +123,66 @@ impl Laser {
             }
             scratch.stamp[w] = generation;
             let (a, b) = walls[w];
-            if point_segment_dist_sq(p, a, b) >= max_sq {
-                return;
+            if point_segment_dist_sq(p, a, b) < max_sq {
+                self.sweep_wall(p, sc, a, b, out);
             }
-            self.sweep_wall(p, sc, a, b, out);
         });
+    }
+
+    /// [`Self::cast`] over the wall grid's cells, nearest first. A cell is passed over when
+    /// no beam that points into it has its range beyond the cell's distance, and the scan
+    /// ends when no beam's does beyond the bound of the cells left. Either is exact: a beam's
+    /// nearest hit lies in some cell's box, that cell lists the wall hit, and a beam whose
+    /// range is already shorter than that box's distance cannot be lowered by it.
+    fn cast_culled(&self, map: &Map, pose: Pose2, scratch: &mut LaserScratch, out: &mut [f64; BEAMS]) {
+        out.fill(self.max_range);
+        let generation = scratch.next_generation();
+        let p = pose.position();
+        let sc = pose.theta.sin_cos();
+        let walls = map.walls();
+        let max_sq = self.max_range * self.max_range;
+        let mut ring = f64::NEG_INFINITY;
+        map.wall_grid().cells_nearest_first(p, self.max_range, |cell| {
+            if cell.bound > ring {
+                ring = cell.bound;
+                if reach(out) < below(cell.bound) {
+                    return ControlFlow::Break(());
+                }
+            }
+            if cell.walls.len() >= CULL_WALLS && !self.may_lower(p, sc, cell.min, cell.max, out) {
+                return ControlFlow::Continue(());
+            }
+            for &w in cell.walls {
+                let w = w as usize;
+                if scratch.stamp[w] == generation {
+                    continue;
+                }
+                scratch.stamp[w] = generation;
+                let (a, b) = walls[w];
+                if point_segment_dist_sq(p, a, b) < max_sq {
+                    self.sweep_wall(p, sc, a, b, out);
+                }
+            }
+            ControlFlow::Continue(())
+        });
+    }
+
+    /// Whether a wall in the box `min..max` could lower a range of `out`: whether some beam
+    /// pointing into the box has its range beyond the box's distance from `p`. The beams
+    /// that point into a box seen from outside are those of its two diagonals' arcs.
+    #[inline(always)]
+    fn may_lower(&self, p: P2, sc: (f64, f64), min: P2, max: P2, out: &[f64; BEAMS]) -> bool {
+        let dx = (min.x - p.x).max(p.x - max.x).max(0.0);
+        let dy = (min.y - p.y).max(p.y - max.y).max(0.0);
+        if dx == 0.0 && dy == 0.0 {
+            return true;
+        }
+        let limit = below((dx * dx + dy * dy).sqrt());
+        let corner = |x: f64, y: f64| to_local(p, sc, P2::new(x, y));
+        let diagonals = [(corner(min.x, min.y), corner(max.x, max.y)), (corner(max.x, min.y), corner(min.x, max.y))];
+        diagonals.iter().any(|&(a, b)| {
+            self.arc_beams(a, b).into_iter().flatten().any(|(k0, k1)| out[k0..=k1].iter().any(|&r| r >= limit))
+        })
     }
 
     /// The beams from `from` to `to` (radians from the heading, `from ≤ to`), widened by the
@@ -126,75 +197,84 @@ impl Laser {
         Some((floor_index(from / self.step, last), ceil_index(to / self.step, last)))
     }
 
-    /// Lowers `out`'s ranges where the wall `a b` is nearer (`sc` = sin, cos of the heading).
+    /// The beams that can meet the segment from `la` to `lb` (in the robot's frame): those
+    /// of the shorter arc between its ends' angles, in two parts if it runs through the
+    /// robot's back (±π).
     #[inline(always)]
-    fn sweep_wall(&self, p: P2, (s, c): (f64, f64), a: P2, b: P2, out: &mut [f64; BEAMS]) {
-        // Into the robot's frame: rotate by −θ.
-        let to_local = |q: P2| {
-            let d = q - p;
-            V2::new(c * d.x + s * d.y, -s * d.x + c * d.y)
-        };
-        let (la, lb) = (to_local(a), to_local(b));
-        let wall = RayWall::new(la, lb - la);
+    fn arc_beams(&self, la: V2, lb: V2) -> [Option<(usize, usize)>; 2] {
         let aa = fast_atan2(la.y, la.x);
         let ab = fast_atan2(lb.y, lb.x);
         let (lo, hi) = if aa <= ab { (aa, ab) } else { (ab, aa) };
-        if hi - lo <= PI {
-            self.sweep_beams(&wall, lo, hi, out);
-        } else {
-            // The shorter arc runs through the robot's back (±π).
-            self.sweep_beams(&wall, hi, PI, out);
-            self.sweep_beams(&wall, -PI, lo, out);
-        }
+        if hi - lo <= PI { [self.beams(lo, hi), None] } else { [self.beams(hi, PI), self.beams(-PI, lo)] }
     }
 
-    /// The beams from `from` to `to` that meet `wall` nearer than their range now.
+    /// Lowers `out`'s ranges where the wall `a b` is nearer (`sc` = sin, cos of the heading).
     #[inline(always)]
-    fn sweep_beams(&self, wall: &RayWall, from: f64, to: f64, out: &mut [f64; BEAMS]) {
-        let Some((k0, k1)) = self.beams(from, to) else { return };
-        for (d, o) in self.dirs[k0..=k1].iter().zip(&mut out[k0..=k1]) {
-            if let Some(t) = wall.nearer(*d, *o) {
-                *o = t;
+    fn sweep_wall(&self, p: P2, sc: (f64, f64), a: P2, b: P2, out: &mut [f64; BEAMS]) {
+        let (la, lb) = (to_local(p, sc, a), to_local(p, sc, b));
+        let wall = RayWall::new(la, lb - la);
+        for (k0, k1) in self.arc_beams(la, lb).into_iter().flatten() {
+            for (d, o) in self.dirs[k0..=k1].iter().zip(&mut out[k0..=k1]) {
+                if let Some(t) = wall.nearer(*d, *o) {
+                    *o = t;
+                }
             }
         }
     }
 
     /// Applies the noise stages to the hits of `ranges` and writes them as `f32`.
     pub fn add_noise(&self, ranges: &[f64; BEAMS], rng: &mut impl Rng, out: &mut [f32; BEAMS]) {
-        // The usual one or two stages as fixed-size arrays, so the stage loop unrolls: the
-        // same draws and the same operations in the same order as the general loop.
-        match self.noise[..] {
-            [a] => self.noise_stages(&[a], ranges, rng, out),
-            [a, b] => self.noise_stages(&[a, b], ranges, rng, out),
-            _ => self.noise_stages(&self.noise[..], ranges, rng, out),
-        }
-    }
-
-    #[inline(always)]
-    fn noise_stages<S: AsRef<[(f64, f64, f64)]> + ?Sized>(
-        &self,
-        stages: &S,
-        ranges: &[f64; BEAMS],
-        rng: &mut impl Rng,
-        out: &mut [f32; BEAMS],
-    ) {
-        let stages = stages.as_ref();
-        for (o, &r) in out.iter_mut().zip(ranges) {
-            if r >= self.max_range {
-                *o = self.max_range as f32;
-                continue;
-            }
-            let mut r = r;
-            for &(sigma, q, inv_q) in stages {
-                let z: f64 = StandardNormal.sample(rng);
-                r += sigma * z;
-                if q > 0.0 {
-                    r = round_half_even(r * inv_q) * q;
+        let mut r = *ranges;
+        let mut z = [0.0; BEAMS];
+        for &(sigma, q, inv_q) in &self.noise {
+            normal::fill(rng, &mut z);
+            if q > 0.0 {
+                for (r, &z) in r.iter_mut().zip(&z) {
+                    *r = round_half_even((*r + sigma * z) * inv_q) * q;
+                }
+            } else {
+                for (r, &z) in r.iter_mut().zip(&z) {
+                    *r += sigma * z;
                 }
             }
-            *o = r.clamp(0.0, self.max_range) as f32;
+        }
+        let max = self.max_range;
+        for ((o, &exact), &r) in out.iter_mut().zip(ranges).zip(&r) {
+            *o = if exact >= max { max as f32 } else { r.max(0.0).min(max) as f32 };
         }
     }
+}
+
+/// Cells with fewer walls are swept without asking [`Laser::may_lower`] first: sweeping a
+/// wall or two costs less than the question. Maps whose cells hold fewer on average are
+/// swept whole: there, ordering and culling cost more than they save.
+const CULL_WALLS: usize = 3;
+
+/// `q` in the frame of a robot at `p` with heading sine and cosine `(s, c)`: rotated by −θ.
+#[inline(always)]
+fn to_local(p: P2, (s, c): (f64, f64), q: P2) -> V2 {
+    let d = q - p;
+    V2::new(c * d.x + s * d.y, -s * d.x + c * d.y)
+}
+
+/// The longest range of a scan so far, in four lanes of selects so it vectorises (ranges are
+/// never NaN).
+#[inline(always)]
+fn reach(out: &[f64; BEAMS]) -> f64 {
+    let mut lanes = [0.0f64; 4];
+    for chunk in out.chunks_exact(4) {
+        for (m, &r) in lanes.iter_mut().zip(chunk) {
+            *m = if r > *m { r } else { *m };
+        }
+    }
+    lanes.into_iter().fold(0.0, f64::max)
+}
+
+/// A distance `d` less a margin far above the rounding of ranges and distances, so a range
+/// compared with it is shorter than every hit at distance `d` or more.
+#[inline(always)]
+fn below(d: f64) -> f64 {
+    d * (1.0 - 1e-9) - 1e-9
 }
 
 /// `⌊x⌋` clamped to `0..=last`. `f64::floor` is a libm call on baseline x86-64; for `x > 0`
@@ -217,12 +297,13 @@ fn ceil_index(x: f64, last: i64) -> usize {
 
 /// Rounds to the nearest integer, ties to even, for `|x| < 2⁵¹`: adding and subtracting
 /// 1.5·2⁵² leaves no fraction bits (IEEE round-to-nearest-even does the rounding). `f64::round`
-/// is a libm call on baseline x86-64; this is two additions. Larger `|x|` (ranges of
-/// 10¹³ steps) are already integers.
+/// is a libm call on baseline x86-64; this is two additions, and a select rather than a branch
+/// so a loop of it vectorises. Larger `|x|` (ranges of 10¹³ steps) are already integers.
 #[inline(always)]
 fn round_half_even(x: f64) -> f64 {
     const MAGIC: f64 = 6_755_399_441_055_744.0; // 1.5 · 2⁵²
-    if x.abs() < 2_251_799_813_685_248.0 { (x + MAGIC) - MAGIC } else { x }
+    let rounded = (x + MAGIC) - MAGIC;
+    if x.abs() < 2_251_799_813_685_248.0 { rounded } else { x }
 }
 
 #[cfg(test)]

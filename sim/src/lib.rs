@@ -16,6 +16,7 @@ mod index;
 pub mod laser;
 pub mod map;
 pub mod motion;
+pub mod normal;
 pub mod world;
 
 pub use error::{At, MapError, SimError};

@@ -206,10 +206,10 @@ fn floor_and_ceil_indices_are_the_clamped_floor_and_ceiling() {
     }
 }
 
-/// The unrolled one- and two-stage noise gives the general loop's bits and leaves the stream
-/// where the general loop leaves it.
+/// Each stage takes one batch of draws, beam `k` the batch's `k`-th, hits and misses alike,
+/// for any number of stages.
 #[test]
-fn unrolled_noise_matches_the_general_loop() {
+fn each_stage_takes_one_batch_and_beam_k_its_kth_draw() {
     let stage = |sigma, round_to| NoiseStage { sigma, round_to };
     for noise in [
         vec![stage(0.02, 0.0)],
@@ -224,23 +224,66 @@ fn unrolled_noise_matches_the_general_loop() {
         let (mut a, mut b) = (stream(5, 1, Purpose::Laser), stream(5, 1, Purpose::Laser));
         let mut got = [0.0f32; BEAMS];
         laser.add_noise(&ranges, &mut a, &mut got);
-        let mut want = [0.0f32; BEAMS];
-        for (o, &r) in want.iter_mut().zip(&ranges) {
-            if r >= laser.max_range() {
-                *o = laser.max_range() as f32;
-                continue;
+        let batches: Vec<[f64; BEAMS]> = noise
+            .iter()
+            .map(|_| {
+                let mut z = [0.0; BEAMS];
+                crate::normal::fill(&mut b, &mut z);
+                z
+            })
+            .collect();
+        let want: [f32; BEAMS] = std::array::from_fn(|k| {
+            if ranges[k] >= laser.max_range() {
+                return laser.max_range() as f32;
             }
-            let mut r = r;
-            for s in &noise {
-                let z: f64 = StandardNormal.sample(&mut b);
-                r += s.sigma * z;
+            let mut r = ranges[k];
+            for (s, z) in noise.iter().zip(&batches) {
+                r += s.sigma * z[k];
                 if s.round_to > 0.0 {
                     r = round_half_even(r * (1.0 / s.round_to)) * s.round_to;
                 }
             }
-            *o = r.clamp(0.0, laser.max_range()) as f32;
-        }
+            r.clamp(0.0, laser.max_range()) as f32
+        });
         assert_eq!(got.map(f32::to_bits), want.map(f32::to_bits), "{} stages", noise.len());
         assert_eq!(a.random::<u64>(), b.random::<u64>(), "the streams part ({} stages)", noise.len());
+    }
+}
+
+/// Every wall swept over its beams, in index order: what [`Laser::cast`] must equal.
+fn cast_every_wall(laser: &Laser, map: &Map, pose: Pose2) -> [f64; BEAMS] {
+    let mut out = [laser.max_range(); BEAMS];
+    let sc = pose.theta.sin_cos();
+    for &(a, b) in map.walls() {
+        laser.sweep_wall(pose.position(), sc, a, b, &mut out);
+    }
+    out
+}
+
+/// Both casts, the culled one passing cells over and stopping early, give the bits of
+/// sweeping every wall, and [`Laser::cast`] takes the culled one on the SLAM grid only: on
+/// the hand-drawn maps and the SLAM grid, from random free poses and from poses hard against
+/// a wall, looking every way.
+#[test]
+fn both_casts_give_the_bits_of_sweeping_every_wall() {
+    let laser = Laser::new(&LaserConfig::default());
+    for name in ["tmaze", "aces", "aces3"] {
+        let m = Map::builtin(name).unwrap();
+        let mut scratch = LaserScratch::new(&m);
+        let mut rng = stream(21, 0, Purpose::Reset);
+        let mut out = [0.0; BEAMS];
+        let mut hits = 0usize;
+        for i in 0..2000 {
+            let mut pose = m.random_free_pose(&mut rng, if i % 2 == 0 { 0.2 } else { 0.01 });
+            pose.theta = (i as f64 * 0.61).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI;
+            let want = cast_every_wall(&laser, &m, pose);
+            laser.cast_culled(&m, pose, &mut scratch, &mut out);
+            assert_eq!(out.map(f64::to_bits), want.map(f64::to_bits), "culled, {name} pose {pose:?}");
+            laser.cast_swept(&m, pose, &mut scratch, &mut out);
+            assert_eq!(out.map(f64::to_bits), want.map(f64::to_bits), "swept, {name} pose {pose:?}");
+            hits += out.iter().filter(|&&r| r < laser.max_range()).count();
+        }
+        assert!(hits > 2000 * 60, "{name}: most beams hit something ({hits})");
+        assert_eq!(m.wall_grid().mean_walls() >= super::CULL_WALLS as f64, name == "aces3", "{name}");
     }
 }

@@ -20,6 +20,22 @@ pub(super) fn write_manifest(path: &Path, m: &Manifest) -> Result<(), Experiment
     std::fs::rename(&tmp, path).map_err(io_err(path))
 }
 
+/// Refuses to resume a folder whose rows another results version made: the same seed now gives
+/// other numbers, and the two would mix.
+pub(super) fn check_same_results_version(path: &Path, old: u32) -> Result<(), ExperimentError> {
+    let now = soda_shared::RESULTS_VERSION;
+    if old == now {
+        return Ok(());
+    }
+    Err(ExperimentError::Mismatch {
+        path: path.to_owned(),
+        problem: format!(
+            "its rows are of results version {old} and this build makes version {now} (the same seed gives \
+             other numbers)"
+        ),
+    })
+}
+
 /// Refuses to resume a folder made with another config, naming the first part that differs.
 pub(super) fn check_same_config(path: &Path, old: &RunConfig, new: &RunConfig) -> Result<(), ExperimentError> {
     let a = serde_json::to_value(old).unwrap_or_default();

@@ -392,6 +392,9 @@ pub struct Manifest {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub shard: Option<Shard>,
     pub version: String,
+    /// [`soda_shared::RESULTS_VERSION`] of the build that made it (1 before it was recorded).
+    #[serde(default = "results_version_1")]
+    pub results_version: u32,
     /// The commit the binary was built from, when the build could ask git.
     pub git_commit: Option<String>,
     /// The babbled networks, by index, relative to the experiment folder.
@@ -403,6 +406,10 @@ pub struct Manifest {
     #[serde(default)]
     pub deviations: Vec<Deviation>,
     pub units: Vec<Unit>,
+}
+
+fn results_version_1() -> u32 {
+    1
 }
 
 /// What the stages hand the report.
@@ -458,6 +465,7 @@ pub fn run_config(settings: &Settings, config: RunConfig) -> Result<Outcome, Exp
     if settings.resume {
         if manifest_path.exists() {
             let old = read_manifest(&manifest_path)?;
+            check_same_results_version(&manifest_path, old.results_version)?;
             check_same_config(&manifest_path, &old.config, &config)?;
             if old.shard != settings.shard {
                 let name = |s: Option<Shard>| s.map_or("the whole run".to_owned(), |s| format!("shard {s}"));
@@ -488,6 +496,7 @@ pub fn run_config(settings: &Settings, config: RunConfig) -> Result<Outcome, Exp
         sets: settings.sets.clone(),
         shard: settings.shard,
         version: env!("CARGO_PKG_VERSION").into(),
+        results_version: soda_shared::RESULTS_VERSION,
         git_commit: crate::GIT_COMMIT.map(str::to_owned),
         networks: (0..g_count).map(|g| network_path(Path::new(""), g)).collect(),
         choices: BTreeMap::new(),
@@ -572,6 +581,6 @@ fn finish(config: &RunConfig, staged: &RunConfig, out: &Path, manifest: &Manifes
     Ok(Outcome { out: out.to_owned(), rows: rows.len(), figures, summary, wall_seconds: 0.0 })
 }
 
-use manifest::{check_same_config, read_manifest, write_manifest};
+use manifest::{check_same_config, check_same_results_version, read_manifest, write_manifest};
 use stages::{babble, canonicalise, run_units};
 pub use stages::{network_path, rows_by_unit, split_complete};

@@ -113,7 +113,10 @@ pub fn merge(out: &Path, shards: &[PathBuf], command_line: &[String]) -> Result<
             let field = super::manifest::first_difference(&first.manifest.config, &p.manifest.config);
             return Err(differs("config", format!("`{field}` as there"), format!("`{field}`")));
         }
-        let version = |m: &Manifest| format!("{} {}", m.version, m.git_commit.as_deref().unwrap_or("(no commit)"));
+        let version = |m: &Manifest| {
+            let commit = m.git_commit.as_deref().unwrap_or("(no commit)");
+            format!("{} {commit}, results version {}", m.version, m.results_version)
+        };
         if version(&p.manifest) != version(&first.manifest) {
             return Err(differs("code version", version(&first.manifest), version(&p.manifest)));
         }

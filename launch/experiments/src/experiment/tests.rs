@@ -78,6 +78,24 @@ fn resuming_with_another_config_names_what_differs() {
     assert!(err.contains("`seed`") && err.contains("it was 1, now 2"), "{err}");
 }
 
+#[test]
+fn a_folder_of_another_results_version_is_not_resumed() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("tmaze");
+    let s = Settings { sets: vec!["protocol.episodes=1".into()], ..settings(Kind::Tmaze, &out) };
+    run(&s).unwrap();
+    let path = out.join(MANIFEST);
+    assert_eq!(read_manifest(&path).unwrap().results_version, soda_shared::RESULTS_VERSION);
+    // A manifest from before the version was recorded reads as version 1.
+    let mut m: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    m.as_object_mut().unwrap().remove("results_version");
+    std::fs::write(&path, m.to_string()).unwrap();
+    let err = run(&Settings { resume: true, ..s }).unwrap_err().to_string();
+    let now = soda_shared::RESULTS_VERSION;
+    assert!(err.contains(&format!("results version 1 and this build makes version {now}")), "{err}");
+    assert!(err.contains("another --out"), "{err}");
+}
+
 fn settings(kind: Kind, out: &Path) -> Settings {
     Settings {
         kind,

@@ -1,0 +1,125 @@
+use super::*;
+use rand::RngExt;
+use rand_distr::{Distribution, StandardNormal};
+use soda_shared::seed::{Purpose, stream};
+
+/// `|got − want|` in units of the last place of `want`.
+fn ulps(got: f64, want: f64) -> f64 {
+    let ulp = f64::from_bits(want.abs().to_bits() + 1) - want.abs();
+    (got - want).abs() / ulp
+}
+
+#[test]
+fn the_kernels_are_within_two_ulps_of_libm() {
+    let mut rng = stream(7, 0, Purpose::Experiment);
+    let mut worst = (0.0f64, 0.0f64, 0.0f64);
+    for i in 0..200_000u64 {
+        // ln over the whole range of u, by its 32-bit grid and at random.
+        let u = if i < 1000 { 1.0 - (i as f64) * 2f64.powi(-32) } else { 2f64.powi(-32) + rng.random::<f64>() };
+        let u = u.min(1.0);
+        if u < 1.0 {
+            worst.0 = worst.0.max(ulps(ln(u), u.ln()));
+        } else {
+            assert_eq!(ln(u), 0.0);
+        }
+        let x = (rng.random::<f64>() - 0.5) * std::f64::consts::FRAC_PI_2;
+        worst.1 = worst.1.max(ulps(sin_kernel(x), x.sin()));
+        worst.2 = worst.2.max(ulps(cos_kernel(x), x.cos()));
+    }
+    assert!(worst.0 <= 2.0 && worst.1 <= 2.0 && worst.2 <= 2.0, "ln, sin, cos: worst {worst:?} ulps");
+}
+
+#[test]
+fn the_extreme_words_give_zero_and_the_largest_radius() {
+    assert_eq!(pair(0), (0.0, 0.0), "u = 1 gives ρ = 0");
+    let rho_max = (64.0 * std::f64::consts::LN_2).sqrt();
+    // h = 2³² − 1 gives u = 2⁻³²; the angle's quadrant and offset only turn it.
+    for low in [0u64, 0x3FFF_FFFF, 0x4000_0000, 0x8000_0000, 0xC000_0000, 0xFFFF_FFFF] {
+        let (a, b) = pair(0xFFFF_FFFF_0000_0000 | low);
+        assert!(((a * a + b * b).sqrt() / rho_max - 1.0).abs() < 1e-14, "{low:#x}: ({a}, {b})");
+    }
+    // Quadrant j turns the angle by j quarter turns.
+    let (c, s) = pair(0x8000_0000_2000_0000);
+    for j in 1..4u64 {
+        let (a, b) = pair(0x8000_0000_2000_0000 | (j << 30));
+        let want = match j {
+            1 => (-s, c),
+            2 => (-c, -s),
+            _ => (s, -c),
+        };
+        assert_eq!((a, b), want, "quadrant {j}");
+    }
+}
+
+#[test]
+fn a_batch_takes_one_word_a_pair_and_both_paths_agree() {
+    let (mut a, mut b) = (stream(3, 1, Purpose::Laser), stream(3, 1, Purpose::Laser));
+    let (mut x, mut y) = ([0.0; BATCH], [0.0; BATCH]);
+    for _ in 0..2000 {
+        fill(&mut a, &mut x);
+        fill_portable(&mut b, &mut y);
+        assert_eq!(x.map(f64::to_bits), y.map(f64::to_bits));
+    }
+    let mut c = stream(3, 1, Purpose::Laser);
+    for _ in 0..2000 * WORDS {
+        c.next_u64();
+    }
+    assert_eq!(a.next_u64(), c.next_u64(), "2000 batches took 2000 × {WORDS} words");
+    // The first word's pair, by the formulas.
+    let w = stream(3, 1, Purpose::Laser).next_u64();
+    let mut first = [0.0; BATCH];
+    fill(&mut stream(3, 1, Purpose::Laser), &mut first);
+    assert_eq!((first[0], first[WORDS]), pair(w));
+}
+
+/// 400,000 draws against as many from `rand_distr`'s ziggurat: the two-sample
+/// Kolmogorov–Smirnov distance below its 0.1 % critical value (1.95·√(2/n)), the moments and
+/// the two-sided 3σ tail within 5 standard errors of N(0, 1)'s, and no correlation between
+/// the two draws of a word or between neighbours.
+#[test]
+fn the_draws_are_standard_normal() {
+    const N: usize = 400_000;
+    let mut rng = stream(11, 0, Purpose::Laser);
+    let mut ours = Vec::with_capacity(N);
+    let mut pairs = 0.0;
+    let mut batch = [0.0; BATCH];
+    while ours.len() < N {
+        fill(&mut rng, &mut batch);
+        pairs += (0..WORDS).map(|i| batch[i] * batch[WORDS + i]).sum::<f64>();
+        ours.extend_from_slice(&batch);
+    }
+    ours.truncate(N);
+    let n = N as f64;
+    let se = 1.0 / n.sqrt();
+    let mean = ours.iter().sum::<f64>() / n;
+    let m2 = ours.iter().map(|z| z * z).sum::<f64>() / n;
+    let m3 = ours.iter().map(|z| z.powi(3)).sum::<f64>() / n;
+    let m4 = ours.iter().map(|z| z.powi(4)).sum::<f64>() / n;
+    assert!(mean.abs() < 5.0 * se, "mean {mean}");
+    assert!((m2 - 1.0).abs() < 5.0 * 2f64.sqrt() * se, "variance {m2}");
+    assert!(m3.abs() < 5.0 * 15f64.sqrt() * se, "third moment {m3}");
+    assert!((m4 - 3.0).abs() < 5.0 * 96f64.sqrt() * se, "fourth moment {m4}");
+    let p3 = 0.002_699_796;
+    let tail = ours.iter().filter(|z| z.abs() > 3.0).count() as f64 / n;
+    assert!((tail - p3).abs() < 5.0 * (p3 * (1.0 - p3) / n).sqrt(), "P(|z| > 3) = {tail}");
+    let within_word = pairs / (N / 2) as f64;
+    assert!(within_word.abs() < 5.0 * (2.0 / n).sqrt(), "E[z₁z₂] of a word {within_word}");
+    let neighbours = ours.windows(2).map(|w| w[0] * w[1]).sum::<f64>() / n;
+    assert!(neighbours.abs() < 5.0 * se, "E[z_i z_(i+1)] {neighbours}");
+
+    let mut zig = stream(12, 0, Purpose::Laser);
+    let mut theirs: Vec<f64> = (0..N).map(|_| StandardNormal.sample(&mut zig)).collect();
+    ours.sort_by(f64::total_cmp);
+    theirs.sort_by(f64::total_cmp);
+    let (mut i, mut j, mut d) = (0, 0, 0.0f64);
+    while i < N && j < N {
+        if ours[i] <= theirs[j] {
+            i += 1;
+        } else {
+            j += 1;
+        }
+        d = d.max((i as f64 - j as f64).abs() / n);
+    }
+    let critical = 1.95 * (2.0 / n).sqrt();
+    assert!(d < critical, "KS distance {d} ≥ {critical}");
+}
