@@ -1,6 +1,7 @@
 //! The web observer (`soda observe RUN --web`): attached mid-run it changes no result, a
-//! browser that never reads does not hold it up, and headless Chromium shows the live T-maze
-//! run and drives its clock (pause, step 5).
+//! browser that never reads does not hold it up, it and `soda view` refuse a foreign Host (DNS
+//! rebinding), and headless Chromium shows the live T-maze run and drives its clock (pause,
+//! step 5).
 
 #[path = "web/cdp.rs"]
 mod cdp;
@@ -39,12 +40,21 @@ fn collect(mut r: BufReader<std::process::ChildStderr>) -> std::sync::Arc<std::s
 
 impl WebObserver {
     fn start(run: RunId, extra: &[&str]) -> WebObserver {
-        let mut child = Command::new(soda())
-            .args(["observe", &run.to_string(), "--web", "127.0.0.1:0"])
-            .args(extra)
-            .stderr(Stdio::piped())
-            .spawn()
-            .unwrap();
+        let mut c = Command::new(soda());
+        c.args(["observe", &run.to_string(), "--web", "127.0.0.1:0"]).args(extra);
+        Self::spawn(c)
+    }
+
+    /// `soda view DIR --web 127.0.0.1:0`, with `extra` flags.
+    fn view(dir: &std::path::Path, extra: &[&str]) -> WebObserver {
+        let mut c = Command::new(soda());
+        c.arg("view").arg(dir).args(["--web", "127.0.0.1:0"]).args(extra);
+        Self::spawn(c)
+    }
+
+    /// Starts `c` and waits for the address it serves on (its first line of stderr).
+    fn spawn(mut c: Command) -> WebObserver {
+        let mut child = c.stderr(Stdio::piped()).spawn().unwrap();
         let mut line = String::new();
         let mut stderr = BufReader::new(child.stderr.take().unwrap());
         stderr.read_line(&mut line).unwrap();
@@ -52,7 +62,7 @@ impl WebObserver {
             .split("http://")
             .nth(1)
             .and_then(|s| s.split('/').next())
-            .unwrap_or_else(|| panic!("soda observe --web said: {line}"))
+            .unwrap_or_else(|| panic!("soda observe/view --web said: {line}"))
             .to_owned();
         WebObserver { child, addr, said: collect(stderr) }
     }
@@ -85,21 +95,44 @@ impl Drop for WebObserver {
     }
 }
 
-/// One HTTP/1.1 request; the body of the answer (which must be 200).
-fn http(addr: &str, method: &str, path: &str, body: &str) -> String {
+/// One HTTP/1.1 request to `addr` with the header `Host: host`; the answer's head and body.
+fn request(addr: &str, host: &str, method: &str, path: &str, body: &str) -> (String, String) {
     let mut s = TcpStream::connect(addr).unwrap();
     s.set_read_timeout(Some(Duration::from_secs(20))).unwrap();
     write!(
         s,
-        "{method} {path} HTTP/1.1\r\nHost: {addr}\r\nConnection: close\r\nContent-Type: application/json\r\nContent-Length: {}\r\n\r\n{body}",
+        "{method} {path} HTTP/1.1\r\nHost: {host}\r\nConnection: close\r\nContent-Type: application/json\r\nContent-Length: {}\r\n\r\n{body}",
         body.len()
     )
     .unwrap();
     let mut out = String::new();
     s.read_to_string(&mut out).unwrap();
     let (head, body) = out.split_once("\r\n\r\n").unwrap();
+    (head.to_owned(), body.to_owned())
+}
+
+/// One HTTP/1.1 request as a browser on this machine sends it; the body of the answer (which
+/// must be 200).
+fn http(addr: &str, method: &str, path: &str, body: &str) -> String {
+    let (head, body) = request(addr, addr, method, path, body);
     assert!(head.starts_with("HTTP/1.1 200"), "{method} {path}: {head}\n{body}");
-    body.to_owned()
+    body
+}
+
+/// A page reached under another name than loopback's (as after DNS rebinding) is refused with
+/// 403 and the fix; under `127.0.0.1` and `localhost` it is answered.
+fn assert_host_checked(addr: &str, method: &str, path: &str, body: &str) {
+    let port = addr.rsplit(':').next().unwrap();
+    for host in ["rebind.example".to_owned(), format!("rebind.example:{port}")] {
+        let (head, why) = request(addr, &host, method, path, body);
+        assert!(head.starts_with("HTTP/1.1 403"), "{method} {path} with Host {host}: {head}\n{why}");
+        assert!(why.contains(&format!("Host `{host}` is not a loopback name")), "{why}");
+        assert!(why.contains(&format!("fix: open http://127.0.0.1:{port}/")) && why.contains("--public"), "{why}");
+    }
+    for host in [format!("127.0.0.1:{port}"), format!("localhost:{port}")] {
+        let (head, why) = request(addr, &host, "GET", "/", "");
+        assert!(head.starts_with("HTTP/1.1 200"), "GET / with Host {host}: {head}\n{why}");
+    }
 }
 
 /// Opens the event stream and returns the first `n` frames it sends.
@@ -171,6 +204,8 @@ fn a_web_observer_attached_midway_changes_nothing() {
     let web = WebObserver::start(run_id, &["--pipeline", "1"]);
     let info: serde_json::Value = serde_json::from_str(&http(&web.addr, "GET", "/api/info", "")).unwrap();
     assert_eq!(info["robots"].as_array().unwrap().len(), 2, "{info}");
+    // The clock buttons are what a rebinding site would press: refused under its name.
+    assert_host_checked(&web.addr, "POST", "/api/ctl", r#"{"op":"resume"}"#);
     // A browser that asks for the stream and never reads it.
     let mut stuck = TcpStream::connect(&web.addr).unwrap();
     write!(stuck, "GET /api/events HTTP/1.1\r\nHost: {}\r\n\r\n", web.addr).unwrap();
@@ -321,29 +356,21 @@ fn soda_view_serves_a_finished_folder_and_nothing_else() {
     let svg = r#"<svg xmlns="http://www.w3.org/2000/svg" width="40" height="20"><rect width="40" height="20" fill="red"/></svg>"#;
     std::fs::write(exp.join("fig6_learning_curves.svg"), svg).unwrap();
     std::fs::write(exp.join("gng/gng-0.gng"), "not served").unwrap();
-    let mut child = Command::new(soda())
-        .args(["view"])
-        .arg(&exp)
-        .args(["--web", "127.0.0.1:0"])
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    let mut line = String::new();
-    let mut stderr = BufReader::new(child.stderr.take().unwrap());
-    stderr.read_line(&mut line).unwrap();
-    let addr = line.split("http://").nth(1).and_then(|s| s.split('/').next()).unwrap().to_owned();
-    let web = WebObserver { child, addr, said: collect(stderr) };
+    let web = WebObserver::view(&exp, &[]);
     let files: serde_json::Value = serde_json::from_str(&http(&web.addr, "GET", "/api/files", "")).unwrap();
     assert_eq!(files["files"], serde_json::json!(["episodes.csv", "fig6_learning_curves.svg", "summary.md"]));
     assert!(http(&web.addr, "GET", "/files/fig6_learning_curves.svg", "").contains("<svg"));
     // Nothing outside the listing: not a subfolder's file, not a path out of the folder.
     for path in ["/files/gng%2Fgng-0.gng", "/files/..%2F..%2Fetc%2Fpasswd", "/files/nope.svg"] {
-        let mut s = TcpStream::connect(&web.addr).unwrap();
-        write!(s, "GET {path} HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n").unwrap();
-        let mut out = String::new();
-        s.read_to_string(&mut out).unwrap();
-        assert!(out.starts_with("HTTP/1.1 404"), "{path}: {out}");
+        let (head, body) = request(&web.addr, &web.addr, "GET", path, "");
+        assert!(head.starts_with("HTTP/1.1 404"), "{path}: {head}\n{body}");
     }
+    assert_host_checked(&web.addr, "GET", "/files/summary.md", "");
+    // With --public any name is answered.
+    let public = WebObserver::view(&exp, &["--public"]);
+    let (head, body) = request(&public.addr, "rebind.example", "GET", "/files/summary.md", "");
+    assert!(head.starts_with("HTTP/1.1 200") && body == "# tmaze\n", "{head}\n{body}");
+    public.stop();
     if let Some(chromium) = cdp::find() {
         let mut b = cdp::Browser::start(&chromium, 1200, 800);
         b.open(&format!("http://{}/", web.addr), 1200, 800);

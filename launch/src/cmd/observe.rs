@@ -50,7 +50,8 @@ pub struct Args {
     /// curve and clock buttons. Open it in a browser; Ctrl-C stops serving.
     #[arg(long, num_args = 0..=1, default_missing_value = super::web::DEFAULT_ADDR, value_parser = super::web::parse_addr, value_name = "ADDR")]
     pub web: Option<std::net::SocketAddr>,
-    /// Let --web listen on an address other than loopback (anyone who reaches it can pause the run).
+    /// Let --web listen on an address other than loopback, and answer any Host name (anyone who
+    /// reaches it can pause the run).
     #[arg(long, requires = "web")]
     pub public: bool,
     /// How often to look, milliseconds (1 to 60000).
@@ -167,7 +168,7 @@ fn observe(a: Args) -> Result<()> {
         anyhow::bail!("pipeline {} has {slots} slots; --slot {s} does not exist", a.pipeline);
     }
     if let Some(addr) = a.web {
-        return super::web::serve(&entry, a.pipeline, a.slot, addr);
+        return super::web::serve(&entry, a.pipeline, a.slot, addr, a.public);
     }
     let slot = a.slot.unwrap_or(0);
     let labels = Labels::from_run(&entry.out, a.pipeline, slot);

@@ -12,7 +12,7 @@ pub struct Args {
     /// The address to serve on (port 0 lets the system choose).
     #[arg(long, default_value = super::web::DEFAULT_ADDR, value_parser = super::web::parse_addr)]
     pub web: SocketAddr,
-    /// Let --web listen on an address other than loopback.
+    /// Let --web listen on an address other than loopback, and answer any Host name.
     #[arg(long)]
     pub public: bool,
 }
@@ -20,7 +20,7 @@ pub struct Args {
 pub fn run(a: Args) -> Result<()> {
     soda_web::check_addr(a.web, a.public)?;
     let quit = ipc::signals::install();
-    soda_web::folder::serve(&a.dir, a.web, quit, |at| {
+    soda_web::folder::serve(&a.dir, a.web, a.public, quit, |at| {
         eprintln!("serving {} at http://{at}/ (Ctrl-C to stop)", a.dir.display());
     })?;
     Ok(())

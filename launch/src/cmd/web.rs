@@ -19,8 +19,8 @@ pub fn parse_addr(s: &str) -> Result<SocketAddr, String> {
 }
 
 /// Serves the page of `pipeline` (every slot, or only `slot`) until Ctrl-C; `addr` is checked
-/// ([`soda_web::check_addr`]).
-pub fn serve(entry: &RunEntry, pipeline: u32, slot: Option<u32>, addr: SocketAddr) -> Result<()> {
+/// ([`soda_web::check_addr`]); unless `public`, only to a loopback host name.
+pub fn serve(entry: &RunEntry, pipeline: u32, slot: Option<u32>, addr: SocketAddr, public: bool) -> Result<()> {
     let run_id: RunId = entry.run_id.parse().map_err(|e: String| anyhow!(e))?;
     let spec = RunSpec::load(&entry.out.join(SPEC_FILE)).ok();
     let labels: Vec<Labels> = spec
@@ -42,7 +42,7 @@ pub fn serve(entry: &RunEntry, pipeline: u32, slot: Option<u32>, addr: SocketAdd
         }),
     };
     let quit = ipc::signals::install();
-    soda_web::serve(live, addr, quit, |at| {
+    soda_web::serve(live, addr, public, quit, |at| {
         eprintln!("serving run {} pipeline {pipeline} at http://{at}/ (Ctrl-C to stop)", entry.run_id);
     })?;
     eprintln!("web observer stopped");

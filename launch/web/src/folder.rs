@@ -44,10 +44,12 @@ struct Folder {
     dir: Arc<PathBuf>,
 }
 
-/// Serves the page of experiment folder `dir` on `addr` until `quit` is set.
+/// Serves the page of experiment folder `dir` on `addr` until `quit` is set; unless `public`,
+/// only to a loopback host name ([`crate::host`]).
 pub fn serve(
     dir: &Path,
     addr: SocketAddr,
+    public: bool,
     quit: &'static AtomicBool,
     on_listen: impl FnOnce(SocketAddr),
 ) -> Result<(), WebError> {
@@ -64,7 +66,9 @@ pub fn serve(
     let rt = tokio::runtime::Builder::new_current_thread().enable_all().build()?;
     let listener =
         rt.block_on(tokio::net::TcpListener::bind(addr)).map_err(|source| WebError::Bind { addr, source })?;
-    on_listen(listener.local_addr()?);
+    let at = listener.local_addr()?;
+    let app = crate::host::guarded(app, crate::host::Hosts::new(public, at));
+    on_listen(at);
     rt.block_on(async move { axum::serve(listener, app).with_graceful_shutdown(crate::until(quit)).await })?;
     Ok(())
 }

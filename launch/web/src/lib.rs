@@ -7,6 +7,7 @@
 //! let alone the run. The page itself (`static/`) is plain HTML and JavaScript inside the binary.
 
 pub mod folder;
+pub mod host;
 pub mod view;
 
 use axum::extract::State;
@@ -87,9 +88,11 @@ struct App {
 }
 
 /// Serves `live` on `addr` until `quit` is set; `on_listen` is told the address it listens on.
+/// Unless `public`, only requests to a loopback host name are answered ([`host`]).
 pub fn serve(
     live: Live,
     addr: SocketAddr,
+    public: bool,
     quit: &'static AtomicBool,
     on_listen: impl FnOnce(SocketAddr),
 ) -> Result<(), WebError> {
@@ -137,10 +140,12 @@ pub fn serve(
         r
     });
     attached.recv().map_err(|_| WebError::Observer("the observer thread died".into()))??;
-    on_listen(listener.local_addr()?);
+    let at = listener.local_addr()?;
+    let app = host::guarded(router(app), host::Hosts::new(public, at));
+    on_listen(at);
     let served = rt.block_on(async move {
         use std::future::IntoFuture;
-        let server = axum::serve(listener, router(app)).with_graceful_shutdown(until(quit));
+        let server = axum::serve(listener, app).with_graceful_shutdown(until(quit));
         // Event streams end once the watcher drops its channel; a browser that is stuck must
         // still not keep us from exiting.
         tokio::select! {
