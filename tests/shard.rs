@@ -17,6 +17,7 @@ const REPORT: &[&str] = &[
     "fig6_learning_curves.png",
     "fig7_route.svg",
     "fig7_route.png",
+    "fig7_route.json",
     "gng/gng-0.gng",
 ];
 

@@ -193,4 +193,23 @@ fn check_route(run: &Run) {
     assert!(dx.hypot(dy) <= 4.0, "{what}: the route starts at {:?}, the start is at {:?}", path[0], start[0]);
     let goals = all.with_tag("rect").filter(|e| e.filled("#2CA02C", "0.3")).count();
     assert_eq!(goals, map.goals.len(), "{what}: the goal regions");
+
+    // The same route as data, for `soda view`'s replay: a pose per step and the end pose, a
+    // start per decision, in step order, on the figure's map.
+    let what = "tmaze: fig7_route.json";
+    let data: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(run.out.join("fig7_route.json")).unwrap()).unwrap();
+    assert_eq!(data["label"], label.as_str(), "{what}");
+    let poses = data["poses"].as_array().unwrap();
+    assert_eq!(poses.len() as u64, last.steps + 1, "{what}: a pose per step and the end pose");
+    let at = |p: &serde_json::Value, k: usize| p[k].as_f64().unwrap();
+    let end = poses.last().unwrap();
+    assert!((at(end, 0) - f64::from(last.end_pose[0])).abs() < 1e-3, "{what}: end {end}");
+    assert!((at(end, 1) - f64::from(last.end_pose[1])).abs() < 1e-3, "{what}: end {end}");
+    let starts = data["starts"].as_array().unwrap();
+    assert_eq!(starts.len() as u64, last.decisions, "{what}: a start per decision");
+    let steps: Vec<u64> = starts.iter().map(|s| s["step"].as_u64().unwrap()).collect();
+    assert!(steps.windows(2).all(|w| w[0] < w[1]) && steps.iter().all(|&k| k < last.steps), "{what}: {steps:?}");
+    assert!(starts.iter().all(|s| s["action"].as_str().unwrap().starts_with("TF(i=")), "{what}: {starts:?}");
+    assert_eq!(data["map"]["walls"].as_array().unwrap().len(), map.walls().len(), "{what}: the map's walls");
 }

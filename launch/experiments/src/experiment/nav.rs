@@ -316,7 +316,7 @@ fn route_trace(
     bare.places.clear();
     let bare = std::sync::Arc::new(bare);
     let mut panel = plot::MapPanel::new(
-        bare,
+        bare.clone(),
         format!(
             "Last episode: {} primitive steps, {} high-level actions (triangles)",
             trace.steps,
@@ -328,5 +328,9 @@ fn route_trace(
         &ctx.out.join("fig7_route"),
         &plot::MapOverlay { title: "Navigation using SODA (cf. Fig. 7)".into(), panels: vec![panel] },
     )?);
+    // The same route as data, which `soda view` replays.
+    let path = ctx.out.join(super::trace::ROUTE_FILE);
+    let text = serde_json::to_string(&super::trace::route_json(&trace, &bare)).expect("a route serialises");
+    std::fs::write(&path, text + "\n").map_err(super::io_err(&path))?;
     Ok(Some(trace))
 }
