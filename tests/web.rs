@@ -1,7 +1,7 @@
 //! The web observer (`soda observe RUN --web`): attached mid-run it changes no result, a
 //! browser that never reads does not hold it up, it and `soda view` refuse a foreign Host (DNS
 //! rebinding), and headless Chromium shows the live T-maze run and drives its clock (pause,
-//! step 5).
+//! step 5), and plays, pauses and scrubs `soda view`'s route replay.
 
 #[path = "web/cdp.rs"]
 mod cdp;
@@ -356,9 +356,33 @@ fn soda_view_serves_a_finished_folder_and_nothing_else() {
     let svg = r#"<svg xmlns="http://www.w3.org/2000/svg" width="40" height="20"><rect width="40" height="20" fill="red"/></svg>"#;
     std::fs::write(exp.join("fig6_learning_curves.svg"), svg).unwrap();
     std::fs::write(exp.join("gng/gng-0.gng"), "not served").unwrap();
+    // A route as `soda experiment tmaze` writes it: 200 steps east along a corridor, three actions.
+    let poses: Vec<[f64; 3]> =
+        (0..=ROUTE_STEPS).map(|k| [0.5 + 3.0 * k as f64 / ROUTE_STEPS as f64, 1.0, 0.0]).collect();
+    let route = serde_json::json!({
+        "label": "options agent, network 0, trial 0",
+        "steps": ROUTE_STEPS,
+        "map": {
+            "name": "corridor",
+            "bounds": [0.0, 0.0, 4.0, 2.0],
+            "walls": [[0.0, 0.0, 4.0, 0.0], [4.0, 0.0, 4.0, 2.0], [4.0, 2.0, 0.0, 2.0], [0.0, 2.0, 0.0, 0.0]],
+            "goals": [{ "rect": { "min_x": 3.4, "min_y": 0.5, "max_x": 3.9, "max_y": 1.5 } }],
+            "start": [0.5, 1.0, 0.0],
+        },
+        "poses": poses,
+        "starts": [
+            { "step": 0, "action": "TF(i=forward, j=1)" },
+            { "step": 80, "action": "TF(i=forward, j=4)" },
+            { "step": 150, "action": "TF(i=left, j=2)" },
+        ],
+    });
+    std::fs::write(exp.join("fig7_route.json"), route.to_string()).unwrap();
     let web = WebObserver::view(&exp, &[]);
     let files: serde_json::Value = serde_json::from_str(&http(&web.addr, "GET", "/api/files", "")).unwrap();
-    assert_eq!(files["files"], serde_json::json!(["episodes.csv", "fig6_learning_curves.svg", "summary.md"]));
+    assert_eq!(
+        files["files"],
+        serde_json::json!(["episodes.csv", "fig6_learning_curves.svg", "fig7_route.json", "summary.md"])
+    );
     assert!(http(&web.addr, "GET", "/files/fig6_learning_curves.svg", "").contains("<svg"));
     // Nothing outside the listing: not a subfolder's file, not a path out of the folder.
     for path in ["/files/gng%2Fgng-0.gng", "/files/..%2F..%2Fetc%2Fpasswd", "/files/nope.svg"] {
@@ -385,7 +409,54 @@ fn soda_view_serves_a_finished_folder_and_nothing_else() {
             std::thread::sleep(Duration::from_millis(100));
         };
         assert_eq!(state["rows"], 15);
+        check_replay(&mut b, &poses);
         std::fs::write(std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("web-view.png"), b.screenshot()).unwrap();
     }
     web.stop();
+}
+
+/// Steps of the test folder's route.
+const ROUTE_STEPS: usize = 200;
+
+/// The folder page's replay of the test route: it loads at step 0, play moves the robot along the
+/// route showing each action start it passes, pause stops it, and the slider puts it anywhere.
+fn check_replay(b: &mut cdp::Browser, poses: &[[f64; 3]]) {
+    let wait = |b: &mut cdp::Browser, what: &str, ok: &dyn Fn(&serde_json::Value) -> bool| {
+        let t0 = Instant::now();
+        loop {
+            let v: serde_json::Value =
+                serde_json::from_str(b.eval("JSON.stringify(window.sodaView.replay)").as_str().unwrap()).unwrap();
+            if ok(&v) {
+                return v;
+            }
+            assert!(t0.elapsed() < Duration::from_secs(20), "the replay never showed {what}: {v}");
+            std::thread::sleep(Duration::from_millis(50));
+        }
+    };
+    let r = wait(b, "the route loaded", &|v| v["steps"] == ROUTE_STEPS && v["draws"].as_u64() > Some(0));
+    assert_eq!((r["frame"].as_u64(), r["playing"].as_bool()), (Some(0), Some(false)), "{r}");
+    assert_eq!((r["x"].as_f64(), r["startsShown"].as_u64()), (Some(poses[0][0]), Some(1)), "{r}");
+    b.eval("document.getElementById('play').click()");
+    let first = wait(b, "the robot moving", &|v| v["playing"] == true && v["frame"].as_u64() > Some(0));
+    let later = wait(b, "the robot moving on", &|v| v["frame"].as_u64() > first["frame"].as_u64());
+    let k = later["frame"].as_u64().unwrap() as usize;
+    assert!(
+        later["x"].as_f64().unwrap() > poses[0][0] && (later["x"].as_f64().unwrap() - poses[k][0]).abs() < 1e-9,
+        "{later}"
+    );
+    // Pause: the frame stays where it is.
+    b.eval("document.getElementById('play').click()");
+    let paused = wait(b, "pause", &|v| v["playing"] == false);
+    std::thread::sleep(Duration::from_millis(600));
+    let still = wait(b, "a frame", &|v| v["frame"].is_u64());
+    assert_eq!(still["frame"], paused["frame"], "the replay moved while paused");
+    // The slider: past the second action start and before the third.
+    b.eval("{ const s = document.getElementById('scrub'); s.value = '120'; s.dispatchEvent(new Event('input')); }");
+    let at = wait(b, "step 120", &|v| v["frame"] == 120);
+    assert_eq!((at["x"].as_f64(), at["startsShown"].as_u64()), (Some(poses[120][0]), Some(2)), "{at}");
+    assert_eq!(at["action"], "TF(i=forward, j=4)");
+    // Played from there, it runs to the end, shows all three starts and stops by itself.
+    b.eval("document.getElementById('play').click()");
+    let end = wait(b, "the route's end", &|v| v["frame"] == ROUTE_STEPS && v["playing"] == false);
+    assert_eq!((end["x"].as_f64(), end["startsShown"].as_u64()), (Some(poses[ROUTE_STEPS][0]), Some(3)), "{end}");
 }

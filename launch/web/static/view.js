@@ -1,7 +1,12 @@
-// The page of a finished experiment folder: its figures, its curves from episodes.csv, its summary.
+// The page of a finished experiment folder: its figures, its curves from episodes.csv, its summary,
+// and the route of fig7_route.json replayed on its map.
 "use strict";
 
-window.sodaView = { files: 0, figures: 0, figuresLoaded: 0, curves: 0, rows: 0 };
+// The page's state, read by the browser test; `replay.frame` is the pose index drawn.
+window.sodaView = {
+  files: 0, figures: 0, figuresLoaded: 0, curves: 0, rows: 0,
+  replay: { steps: 0, frame: 0, playing: false, x: null, y: null, startsShown: 0, action: null, draws: 0 },
+};
 const COLORS = ["#d62728", "#1f77b4", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b", "#e377c2", "#17becf"];
 const $ = (id) => document.getElementById(id);
 
@@ -48,6 +53,91 @@ function drawCurves(curves) {
   });
 }
 
+// The route replay: the map, the path so far, a triangle where each high-level action began (as
+// Fig. 7) and the robot at pose `frame`.
+const replay = { data: null, timer: null };
+// Frames advanced per 40 ms, so that any route plays in about 16 s.
+let perTick = 1;
+
+function fit(canvas, b, pad) {
+  const w = canvas.width, h = canvas.height;
+  const s = Math.min((w - 2 * pad) / (b[2] - b[0]), (h - 2 * pad) / (b[3] - b[1]));
+  const ox = (w - s * (b[2] - b[0])) / 2, oy = (h - s * (b[3] - b[1])) / 2;
+  return { s, X: (x) => ox + (x - b[0]) * s, Y: (y) => h - oy - (y - b[1]) * s };
+}
+
+function drawReplay() {
+  const d = replay.data, st = window.sodaView.replay, c = $("replay"), g = c.getContext("2d");
+  g.clearRect(0, 0, c.width, c.height);
+  const m = d.map, f = fit(c, m.bounds, 12), P = d.poses, k = st.frame;
+  g.fillStyle = "rgba(60,180,60,0.25)";
+  for (const goal of m.goals) {
+    if (goal.rect) { const r = goal.rect; g.fillRect(f.X(r.min_x), f.Y(r.max_y), (r.max_x - r.min_x) * f.s, (r.max_y - r.min_y) * f.s); }
+    if (goal.circle) { const r = goal.circle; g.beginPath(); g.arc(f.X(r.x), f.Y(r.y), r.r * f.s, 0, 2 * Math.PI); g.fill(); }
+  }
+  g.strokeStyle = "#000"; g.lineWidth = 2; g.beginPath();
+  for (const w of m.walls) { g.moveTo(f.X(w[0]), f.Y(w[1])); g.lineTo(f.X(w[2]), f.Y(w[3])); }
+  g.stroke();
+  g.fillStyle = "#000"; g.beginPath(); g.arc(f.X(m.start[0]), f.Y(m.start[1]), 4, 0, 2 * Math.PI); g.fill();
+  // The whole route faintly, the part driven so far boldly.
+  const line = (from, to) => { g.beginPath(); for (let i = from; i <= to; i++) i > from ? g.lineTo(f.X(P[i][0]), f.Y(P[i][1])) : g.moveTo(f.X(P[i][0]), f.Y(P[i][1])); g.stroke(); };
+  g.lineWidth = 1; g.strokeStyle = "#d6272840"; line(0, P.length - 1);
+  g.lineWidth = 2; g.strokeStyle = "#d62728"; line(0, k);
+  const shown = d.starts.filter((s) => s.step <= k);
+  g.fillStyle = "#000";
+  for (const s of shown) {
+    const [x, y, t] = P[s.step], r = 7, X = f.X(x), Y = f.Y(y);
+    g.beginPath();
+    g.moveTo(X + r * Math.cos(t), Y - r * Math.sin(t));
+    g.lineTo(X + r * Math.cos(t + 2.5), Y - r * Math.sin(t + 2.5));
+    g.lineTo(X + r * Math.cos(t - 2.5), Y - r * Math.sin(t - 2.5));
+    g.closePath(); g.fill();
+  }
+  const [x, y, t] = P[k], rad = Math.max(4, 0.2 * f.s), action = shown.length ? shown[shown.length - 1].action : null;
+  g.fillStyle = "#1f77b4"; g.strokeStyle = "#000"; g.lineWidth = 2;
+  g.beginPath(); g.arc(f.X(x), f.Y(y), rad, 0, 2 * Math.PI); g.fill(); g.stroke();
+  g.beginPath(); g.moveTo(f.X(x), f.Y(y)); g.lineTo(f.X(x) + 2 * rad * Math.cos(t), f.Y(y) - 2 * rad * Math.sin(t)); g.stroke();
+  if (action) {
+    // Beside the robot, on whichever side has room.
+    g.font = "12px sans-serif"; g.fillStyle = "#000";
+    const w = g.measureText(action).width, right = f.X(x) + rad + 4 + w < c.width;
+    g.fillText(action, right ? f.X(x) + rad + 4 : f.X(x) - rad - 4 - w, f.Y(y) - rad - 4);
+  }
+  $("scrub").value = String(k);
+  $("replay-at").textContent = "step " + k + " of " + (P.length - 1) + ", action " + shown.length + " of " + d.starts.length + (action ? ": " + action : "");
+  Object.assign(st, { x, y, startsShown: shown.length, action, draws: st.draws + 1 });
+}
+
+function setPlaying(on) {
+  const st = window.sodaView.replay;
+  clearInterval(replay.timer);
+  replay.timer = null;
+  st.playing = on;
+  $("play").textContent = on ? "pause" : "play";
+  if (!on) return;
+  // At the end, play starts over.
+  if (st.frame >= st.steps) { st.frame = 0; drawReplay(); }
+  replay.timer = setInterval(() => {
+    st.frame = Math.min(st.steps, st.frame + perTick);
+    drawReplay();
+    if (st.frame >= st.steps) setPlaying(false);
+  }, 40);
+}
+
+function startReplay(d) {
+  replay.data = d;
+  const st = window.sodaView.replay;
+  st.steps = d.poses.length - 1;
+  perTick = Math.max(1, Math.ceil(d.poses.length / 400));
+  const s = $("scrub");
+  s.max = String(st.steps); s.disabled = false; $("play").disabled = false;
+  s.addEventListener("input", () => { st.frame = Number(s.value); drawReplay(); });
+  $("play").addEventListener("click", () => setPlaying(!st.playing));
+  $("replay-note").textContent = d.label + ": " + st.steps + " primitive steps, " + d.starts.length +
+    " high-level actions (triangles, as Fig. 7) on " + d.map.name + ".";
+  drawReplay();
+}
+
 async function start() {
   const listing = await (await fetch("/api/files")).json();
   $("dir").textContent = listing.dir;
@@ -62,6 +152,10 @@ async function start() {
     $("curve-note").textContent = rows.length + " episodes in " + curves.length + " curves.";
   }
   if (names.has("summary.md")) $("summary").textContent = await (await fetch("/files/summary.md")).text();
+  if (names.has("fig7_route.json")) {
+    const d = await (await fetch("/files/fig7_route.json")).json();
+    if (d.poses && d.poses.length) startReplay(d);
+  }
   // Each figure once: its SVG when there is one, else its PNG.
   const figs = listing.files.filter((n) => n.endsWith(".svg") || (n.endsWith(".png") && !names.has(n.replace(/\.png$/, ".svg"))));
   window.sodaView.figures = figs.length;
