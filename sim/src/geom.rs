@@ -108,11 +108,11 @@ pub fn segment_segment_dist_sq(p: P2, q: P2, a: P2, b: P2) -> f64 {
 /// `t = (w × e) / (d × e)`, `s = (w × d) / (d × e)`. The numerator `n = w × e` is the same for
 /// every ray, so the wall is oriented (its ends swapped if need be) to make `n > 0`; then a ray
 /// meets it iff `d × e > 0` and `0 ≤ w × d ≤ d × e`, at `t = n / (d × e)`, nearer than `best`
-/// iff `t < best`. The division waits for `n < best·(d × e)·(1 + 10⁻¹²)`, which every nearer
-/// hit passes (the slack covers both sides' rounding), so the least `t` over a set of walls is
-/// the same in whatever order they come. A ray parallel to
-/// the wall (`d × e = 0`) misses it (a beam grazing along a wall meets the walls at its ends),
-/// and so does every ray when `o` is on the wall's line (`n = 0`).
+/// iff `t < best`. Comparing the rounded `t` itself makes the least `t` over a set of walls the
+/// same in whatever order they come; dividing for every ray and selecting, with no branch, lets
+/// a sweep over many rays run in vector lanes. A ray parallel to the wall (`d × e = 0`) misses
+/// it (a beam grazing along a wall meets the walls at its ends), and so does every ray when `o`
+/// is on the wall's line (`n = 0`).
 #[derive(Debug, Clone, Copy)]
 pub struct RayWall {
     w: V2,
@@ -128,18 +128,14 @@ impl RayWall {
         if n < 0.0 { Self { w: w + e, e: -e, n: -n } } else { Self { w, e, n } }
     }
 
-    /// The distance along `d` (a unit vector) to the wall if it is less than `best`.
+    /// `best`, or the distance along `d` (a unit vector) to the wall where that is less.
     #[inline(always)]
-    pub fn nearer(&self, d: V2, best: f64) -> Option<f64> {
+    pub fn lower(&self, d: V2, best: f64) -> f64 {
         let den = cross(d, self.e);
         let sn = cross(self.w, d);
-        if self.n > 0.0 && den > 0.0 && sn >= 0.0 && sn <= den && self.n < best * den * (1.0 + 1e-12) {
-            let t = self.n / den;
-            if t < best {
-                return Some(t);
-            }
-        }
-        None
+        let t = self.n / den;
+        // `&`, not `&&`: every test evaluated, so the choice is a select.
+        if (self.n > 0.0) & (den > 0.0) & (sn >= 0.0) & (sn <= den) & (t < best) { t } else { best }
     }
 }
 
@@ -217,15 +213,15 @@ mod tests {
         // Either orientation of the wall gives the same answer.
         for (w, e) in [(V2::new(3.0, -1.0), V2::new(0.0, 2.0)), (V2::new(3.0, 1.0), V2::new(0.0, -2.0))] {
             let wall = RayWall::new(w, e);
-            assert_eq!(wall.nearer(x, 8.0), Some(3.0));
-            assert_eq!(wall.nearer(x, 3.0), None, "not nearer than the best so far");
-            assert_eq!(wall.nearer(-x, 8.0), None, "behind");
-            assert_eq!(wall.nearer(V2::new(0.0, 1.0), 8.0), None, "parallel");
+            assert_eq!(wall.lower(x, 8.0), 3.0);
+            assert_eq!(wall.lower(x, 2.5), 2.5, "not nearer than the best so far");
+            assert_eq!(wall.lower(-x, 8.0), 8.0, "behind");
+            assert_eq!(wall.lower(V2::new(0.0, 1.0), 8.0), 8.0, "parallel");
         }
-        assert_eq!(RayWall::new(V2::new(3.0, 1.0), V2::new(0.0, 2.0)).nearer(x, 8.0), None, "passes beside the end");
-        assert_eq!(RayWall::new(V2::new(3.0, 0.0), V2::new(2.0, 0.0)).nearer(x, 8.0), None, "along the wall's line");
+        assert_eq!(RayWall::new(V2::new(3.0, 1.0), V2::new(0.0, 2.0)).lower(x, 8.0), 8.0, "passes beside the end");
+        assert_eq!(RayWall::new(V2::new(3.0, 0.0), V2::new(2.0, 0.0)).lower(x, 8.0), 8.0, "along the wall's line");
         // Hitting an end exactly counts.
-        assert_eq!(RayWall::new(V2::new(3.0, 0.0), V2::new(0.0, 2.0)).nearer(x, 8.0), Some(3.0));
+        assert_eq!(RayWall::new(V2::new(3.0, 0.0), V2::new(0.0, 2.0)).lower(x, 8.0), 3.0);
     }
 
     proptest! {

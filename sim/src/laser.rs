@@ -213,12 +213,21 @@ impl Laser {
     fn sweep_wall(&self, p: P2, sc: (f64, f64), a: P2, b: P2, out: &mut [f64; BEAMS]) {
         let (la, lb) = (to_local(p, sc, a), to_local(p, sc, b));
         let wall = RayWall::new(la, lb - la);
-        for (k0, k1) in self.arc_beams(la, lb).into_iter().flatten() {
-            for (d, o) in self.dirs[k0..=k1].iter().zip(&mut out[k0..=k1]) {
-                if let Some(t) = wall.nearer(*d, *o) {
-                    *o = t;
-                }
-            }
+        let [first, second] = self.arc_beams(la, lb);
+        // The two parts by hand: a loop over the array's options costs a scan a sixth more.
+        if let Some((k0, k1)) = first {
+            Self::sweep_beams(&wall, &self.dirs[k0..=k1], &mut out[k0..=k1]);
+        }
+        if let Some((k0, k1)) = second {
+            Self::sweep_beams(&wall, &self.dirs[k0..=k1], &mut out[k0..=k1]);
+        }
+    }
+
+    /// Lowers the ranges `out` of the beams `dirs` where `wall` is nearer.
+    #[inline(always)]
+    fn sweep_beams(wall: &RayWall, dirs: &[V2], out: &mut [f64]) {
+        for (d, o) in dirs.iter().zip(out) {
+            *o = wall.lower(*d, *o);
         }
     }
 

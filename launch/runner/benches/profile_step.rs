@@ -5,7 +5,7 @@
 //!
 //! ```text
 //! cargo bench -p soda-runner --bench profile_step --no-run
-//! valgrind --tool=callgrind --toggle-collect='*Slots*run*' \
+//! valgrind --tool=callgrind --toggle-collect='*measured*' \
 //!     target/release/deps/profile_step-* primitive tmaze 300
 //! ```
 //!
@@ -41,7 +41,14 @@ fn run(kind: NavAgent, map_name: &str, ticks: u64) -> u64 {
     let slots = (0..SLOTS)
         .map(|t| SlotSpec { trial: t, kind: AgentKind::Nav(kind), perception: PerceptionSlot::serve(features.clone()) })
         .collect();
-    let mut world = Slots::new(map, &sim, &agent, 1, 1, slots, 1).expect("slots");
+    let world = Slots::new(map, &sim, &agent, 1, 1, slots, 1).expect("slots");
+    measured(world)
+}
+
+/// The work counted: babbling runs the same tick loop, so the profile is collected on this
+/// function only (`--toggle-collect='*measured*'`), not on `Slots::run`.
+#[inline(never)]
+fn measured(mut world: Slots) -> u64 {
     let mut steps = 0u64;
     world.run(&mut Records(|r: &soda_shared::msg::EpisodeRecord| steps += r.steps));
     steps
