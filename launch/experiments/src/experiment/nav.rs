@@ -229,6 +229,12 @@ pub fn report(ctx: &Context, rows: &[ExpRow]) -> Result<(Vec<Written>, String), 
                     100.0 * r.goal_rate_last
                 );
             }
+            let rate = |a: NavAgent| res.iter().find(|r| r.agent == a).map(|r| r.goal_rate_last);
+            if let (Some(o), Some(p), Some(ro), Some(rp)) =
+                (get(NavAgent::Options), get(NavAgent::Primitive), rate(NavAgent::Options), rate(NavAgent::Primitive))
+            {
+                let _ = writeln!(s, "- {}", aces_verdict(ro, rp, o.mean < p.mean && o.separated_from(&p)));
+            }
         }
         _ => {
             let _ = writeln!(
@@ -288,6 +294,21 @@ pub fn report(ctx: &Context, rows: &[ExpRow]) -> Result<(Vec<Written>, String), 
     Ok((figures, s))
 }
 
+/// Whether Fig. 9's claim holds in the last 10 %: the options agent reaches the goal in most
+/// episodes and in fewer steps than primitive (±1 s.e. apart), and the primitive agent does not
+/// reach it in most.
+fn aces_verdict(options_rate: f64, primitive_rate: f64, options_fewer_apart: bool) -> &'static str {
+    if options_rate > 0.5 && primitive_rate <= 0.5 && options_fewer_apart {
+        "The paper's claim holds in our last 10 %: options learn the task within the timeout, primitives do not."
+    } else if options_rate <= 0.5 {
+        "The paper's claim does NOT hold in our last 10 %: the options agent does not reach the goal in most \
+         episodes within the timeout."
+    } else {
+        "The paper's claim does NOT hold in our last 10 %: the options agent is not clear of the primitive agent \
+         (fewer steps, ±1 s.e. apart), or the primitive agent reaches the goal in most episodes too."
+    }
+}
+
 /// Fig. 7: replays one options trial in-process and draws its last episode's route. The trial
 /// is the one whose last episode reached the goal in the fewest steps (the first options trial
 /// if none did): the paper shows a learned route.
@@ -333,4 +354,18 @@ fn route_trace(
     let text = serde_json::to_string(&super::trace::route_json(&trace, &bare)).expect("a route serialises");
     std::fs::write(&path, text + "\n").map_err(super::io_err(&path))?;
     Ok(Some(trace))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::aces_verdict;
+
+    #[test]
+    fn the_aces_verdict_needs_options_to_reach_the_goal_mostly_and_clear_of_primitive() {
+        assert!(aces_verdict(0.9, 0.0, true).contains("holds"));
+        assert!(aces_verdict(0.0, 0.0, false).contains("does not reach the goal in most"));
+        assert!(aces_verdict(0.5, 0.0, true).contains("NOT"), "a half is not most");
+        assert!(aces_verdict(0.9, 0.8, true).contains("not clear of the primitive"));
+        assert!(aces_verdict(0.9, 0.0, false).contains("not clear of the primitive"));
+    }
 }
