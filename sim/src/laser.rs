@@ -56,14 +56,13 @@ impl LaserScratch {
     }
 
     /// A fresh stamp for a scan: no wall carries it yet.
-    fn next_generation(&mut self) -> u32 {
+    fn next_generation(&mut self) {
         self.generation = self.generation.wrapping_add(1);
         if self.generation == 0 {
             // After 2³² passes the stamps wrap: clear them so no wall looks already swept.
             self.stamp.fill(0);
             self.generation = 1;
         }
-        self.generation
     }
 }
 
@@ -111,22 +110,23 @@ impl Laser {
     /// [`Self::cast`] by sweeping every wall within range.
     fn cast_swept(&self, map: &Map, pose: Pose2, scratch: &mut LaserScratch, out: &mut [f64; BEAMS]) {
         out.fill(self.max_range);
-        let generation = scratch.next_generation();
-        let p = pose.position();
-        let sc = pose.theta.sin_cos();
-        let walls = map.walls();
-        let max_sq = self.max_range * self.max_range;
-        map.wall_grid().for_each_near(p, self.max_range, |w| {
-            let w = w as usize;
-            if scratch.stamp[w] == generation {
-                return;
-            }
-            scratch.stamp[w] = generation;
-            let (a, b) = walls[w];
-            if point_segment_dist_sq(p, a, b) < max_sq {
-                self.sweep_wall(p, sc, a, b, out);
-            }
-        });
+        scratch.next_generation();
+        let (p, sc) = (pose.position(), pose.theta.sin_cos());
+        map.wall_grid().for_each_near(p, self.max_range, |w| self.sweep_once(map, p, sc, w, scratch, out));
+    }
+
+    /// Sweeps wall `w` if this scan has not yet (its stamp) and it is within range of `p`.
+    #[inline(always)]
+    fn sweep_once(&self, map: &Map, p: P2, sc: (f64, f64), w: u32, scratch: &mut LaserScratch, out: &mut [f64; BEAMS]) {
+        let w = w as usize;
+        if scratch.stamp[w] == scratch.generation {
+            return;
+        }
+        scratch.stamp[w] = scratch.generation;
+        let (a, b) = map.walls()[w];
+        if point_segment_dist_sq(p, a, b) < self.max_range * self.max_range {
+            self.sweep_wall(p, sc, a, b, out);
+        }
     }
 
     /// [`Self::cast`] over the wall grid's cells, nearest first. A cell is passed over when
@@ -136,11 +136,8 @@ impl Laser {
     /// range is already shorter than that box's distance cannot be lowered by it.
     fn cast_culled(&self, map: &Map, pose: Pose2, scratch: &mut LaserScratch, out: &mut [f64; BEAMS]) {
         out.fill(self.max_range);
-        let generation = scratch.next_generation();
-        let p = pose.position();
-        let sc = pose.theta.sin_cos();
-        let walls = map.walls();
-        let max_sq = self.max_range * self.max_range;
+        scratch.next_generation();
+        let (p, sc) = (pose.position(), pose.theta.sin_cos());
         let mut ring = f64::NEG_INFINITY;
         map.wall_grid().cells_nearest_first(p, self.max_range, |cell| {
             if cell.bound > ring {
@@ -153,15 +150,7 @@ impl Laser {
                 return ControlFlow::Continue(());
             }
             for &w in cell.walls {
-                let w = w as usize;
-                if scratch.stamp[w] == generation {
-                    continue;
-                }
-                scratch.stamp[w] = generation;
-                let (a, b) = walls[w];
-                if point_segment_dist_sq(p, a, b) < max_sq {
-                    self.sweep_wall(p, sc, a, b, out);
-                }
+                self.sweep_once(map, p, sc, w, scratch, out);
             }
             ControlFlow::Continue(())
         });
