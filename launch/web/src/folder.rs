@@ -60,6 +60,7 @@ pub fn serve(
             "/view.js",
             get(|| async { ([(header::CONTENT_TYPE, "text/javascript")], include_str!("../static/view.js")) }),
         )
+        .route("/canvas.js", get(crate::canvas_js))
         .route("/api/files", get(files))
         .route("/files/{name}", get(file))
         .with_state(Folder { dir: Arc::new(dir.to_owned()) });

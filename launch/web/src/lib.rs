@@ -164,6 +164,11 @@ pub(crate) async fn until(quit: &'static AtomicBool) {
     }
 }
 
+/// `static/canvas.js`, what both pages draw with.
+pub(crate) async fn canvas_js() -> impl axum::response::IntoResponse {
+    ([(header::CONTENT_TYPE, "text/javascript")], include_str!("../static/canvas.js"))
+}
+
 fn router(app: App) -> Router {
     Router::new()
         .route("/", get(|| async { Html(include_str!("../static/index.html")) }))
@@ -171,6 +176,7 @@ fn router(app: App) -> Router {
             "/app.js",
             get(|| async { ([(header::CONTENT_TYPE, "text/javascript")], include_str!("../static/app.js")) }),
         )
+        .route("/canvas.js", get(canvas_js))
         .route("/api/map", get(|State(a): State<App>| async move { json(a.map.to_string()) }))
         .route("/api/info", get(|State(a): State<App>| async move { json(a.info.to_string()) }))
         .route("/api/trails", get(trails))

@@ -15,13 +15,6 @@ async function getJson(url) {
   return r.json();
 }
 
-function fit(canvas, b, pad) {
-  const w = canvas.width, h = canvas.height;
-  const s = Math.min((w - 2 * pad) / (b[2] - b[0]), (h - 2 * pad) / (b[3] - b[1]));
-  const ox = (w - s * (b[2] - b[0])) / 2, oy = (h - s * (b[3] - b[1])) / 2;
-  return { s, X: (x) => ox + (x - b[0]) * s, Y: (y) => h - oy - (y - b[1]) * s };
-}
-
 function drawMap() {
   const c = $("map"), g = c.getContext("2d");
   g.clearRect(0, 0, c.width, c.height);

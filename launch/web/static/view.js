@@ -59,13 +59,6 @@ const replay = { data: null, timer: null };
 // Frames advanced per 40 ms, so that any route plays in about 16 s.
 let perTick = 1;
 
-function fit(canvas, b, pad) {
-  const w = canvas.width, h = canvas.height;
-  const s = Math.min((w - 2 * pad) / (b[2] - b[0]), (h - 2 * pad) / (b[3] - b[1]));
-  const ox = (w - s * (b[2] - b[0])) / 2, oy = (h - s * (b[3] - b[1])) / 2;
-  return { s, X: (x) => ox + (x - b[0]) * s, Y: (y) => h - oy - (y - b[1]) * s };
-}
-
 function drawReplay() {
   const d = replay.data, st = window.sodaView.replay, c = $("replay"), g = c.getContext("2d");
   g.clearRect(0, 0, c.width, c.height);
