@@ -224,23 +224,44 @@ impl Laser {
     pub fn add_noise(&self, ranges: &[f64; BEAMS], rng: &mut impl Rng, out: &mut [f32; BEAMS]) {
         let mut r = *ranges;
         let mut z = [0.0; BEAMS];
-        for &(sigma, q, inv_q) in &self.noise {
+        for &stage in &self.noise {
             normal::fill(rng, &mut z);
-            if q > 0.0 {
-                for (r, &z) in r.iter_mut().zip(&z) {
-                    *r = round_half_even((*r + sigma * z) * inv_q) * q;
-                }
-            } else {
-                for (r, &z) in r.iter_mut().zip(&z) {
-                    *r += sigma * z;
-                }
+            #[cfg(target_arch = "x86_64")]
+            if std::arch::is_x86_feature_detected!("avx2") {
+                // SAFETY: the CPU has AVX2, checked just above.
+                unsafe { noise_stage_avx2(&mut r, &z, stage) };
+                continue;
             }
+            noise_stage(&mut r, &z, stage);
         }
         let max = self.max_range;
         for ((o, &exact), &r) in out.iter_mut().zip(ranges).zip(&r) {
             *o = if exact >= max { max as f32 } else { r.max(0.0).min(max) as f32 };
         }
     }
+}
+
+/// One noise stage `(σ, q, 1/q)` over every beam: `r ← round(r + σ·z, q)`, or `r + σ·z` if
+/// `q = 0`. Lane-wise IEEE additions, products and selects, so any vector width gives the
+/// same bits.
+#[inline(always)]
+fn noise_stage(r: &mut [f64; BEAMS], z: &[f64; BEAMS], (sigma, q, inv_q): (f64, f64, f64)) {
+    if q > 0.0 {
+        for (r, &z) in r.iter_mut().zip(z) {
+            *r = round_half_even((*r + sigma * z) * inv_q) * q;
+        }
+    } else {
+        for (r, &z) in r.iter_mut().zip(z) {
+            *r += sigma * z;
+        }
+    }
+}
+
+/// [`noise_stage`] compiled for AVX2: four beams a lane-wise operation instead of SSE2's two.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn noise_stage_avx2(r: &mut [f64; BEAMS], z: &[f64; BEAMS], stage: (f64, f64, f64)) {
+    noise_stage(r, z, stage);
 }
 
 /// Cells with fewer walls are swept without asking [`Laser::may_lower`] first: sweeping a
