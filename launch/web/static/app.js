@@ -20,14 +20,7 @@ function drawMap() {
   g.clearRect(0, 0, c.width, c.height);
   if (!map) return;
   const f = fit(c, map.bounds, 12);
-  g.fillStyle = "rgba(60,180,60,0.25)";
-  for (const goal of map.goals) {
-    if (goal.rect) { const r = goal.rect; g.fillRect(f.X(r.min_x), f.Y(r.max_y), (r.max_x - r.min_x) * f.s, (r.max_y - r.min_y) * f.s); }
-    if (goal.circle) { const r = goal.circle; g.beginPath(); g.arc(f.X(r.x), f.Y(r.y), r.r * f.s, 0, 2 * Math.PI); g.fill(); }
-  }
-  g.strokeStyle = "#000"; g.lineWidth = 2; g.beginPath();
-  for (const w of map.walls) { g.moveTo(f.X(w[0]), f.Y(w[1])); g.lineTo(f.X(w[2]), f.Y(w[3])); }
-  g.stroke();
+  drawMapBase(g, f, map);
   if (!frame) return;
   frame.robots.forEach((r, i) => {
     const col = COLORS[r.slot % COLORS.length];

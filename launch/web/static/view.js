@@ -63,14 +63,7 @@ function drawReplay() {
   const d = replay.data, st = window.sodaView.replay, c = $("replay"), g = c.getContext("2d");
   g.clearRect(0, 0, c.width, c.height);
   const m = d.map, f = fit(c, m.bounds, 12), P = d.poses, k = st.frame;
-  g.fillStyle = "rgba(60,180,60,0.25)";
-  for (const goal of m.goals) {
-    if (goal.rect) { const r = goal.rect; g.fillRect(f.X(r.min_x), f.Y(r.max_y), (r.max_x - r.min_x) * f.s, (r.max_y - r.min_y) * f.s); }
-    if (goal.circle) { const r = goal.circle; g.beginPath(); g.arc(f.X(r.x), f.Y(r.y), r.r * f.s, 0, 2 * Math.PI); g.fill(); }
-  }
-  g.strokeStyle = "#000"; g.lineWidth = 2; g.beginPath();
-  for (const w of m.walls) { g.moveTo(f.X(w[0]), f.Y(w[1])); g.lineTo(f.X(w[2]), f.Y(w[3])); }
-  g.stroke();
+  drawMapBase(g, f, m);
   g.fillStyle = "#000"; g.beginPath(); g.arc(f.X(m.start[0]), f.Y(m.start[1]), 4, 0, 2 * Math.PI); g.fill();
   // The whole route faintly, the part driven so far boldly.
   const line = (from, to) => { g.beginPath(); for (let i = from; i <= to; i++) i > from ? g.lineTo(f.X(P[i][0]), f.Y(P[i][1])) : g.moveTo(f.X(P[i][0]), f.Y(P[i][1])); g.stroke(); };
