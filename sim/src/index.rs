@@ -117,9 +117,7 @@ impl SegmentGrid {
             ControlFlow::Continue(())
         });
     }
-}
 
-impl SegmentGrid {
     /// The mean number of walls listed in a non-empty cell (0 for a grid with none).
     pub fn mean_walls(&self) -> f64 {
         self.mean_walls

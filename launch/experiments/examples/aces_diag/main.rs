@@ -16,7 +16,12 @@
 //! of the poses where the robot's disc is free, for several clearances), then one line per
 //! episode and block summaries; `--csv` writes the per-episode numbers.
 
+mod episode;
+mod field;
+
 use clap::Parser;
+use episode::Ep;
+use field::Field;
 use soda_agent::{AgentKind, BabbleKind, NavKey};
 use soda_experiments::experiment::{Kind, RunConfig, Scale};
 use soda_perception::{FeatureMap, PerceptionSlot};
@@ -24,7 +29,7 @@ use soda_runner::{SlotSpec, Slots, TickState, Watch};
 use soda_shared::NavAgent;
 use soda_shared::msg::{BEAMS, EpisodeRecord, ResetKind};
 use soda_sim::{Map, Placement};
-use std::collections::{BTreeMap, BTreeSet, BinaryHeap, HashSet};
+use std::collections::{BTreeMap, BTreeSet};
 use std::io::Write as _;
 use std::path::PathBuf;
 use std::sync::{Arc, Mutex};
@@ -103,87 +108,6 @@ fn probe(map: &Arc<Map>, cfg: &RunConfig, fm: &FeatureMap, pose: [f32; 3]) -> (V
     (runs, stalled)
 }
 
-/// Geodesic distance (m) to the goal over a grid of free robot positions.
-struct Field {
-    x0: f64,
-    y0: f64,
-    h: f64,
-    nx: usize,
-    ny: usize,
-    dist: Vec<f32>,
-}
-
-impl Field {
-    fn new(map: &Map, clearance: f64, h: f64) -> Self {
-        let (x0, y0, x1, y1) = map.bounds();
-        let (nx, ny) = (((x1 - x0) / h).ceil() as usize, ((y1 - y0) / h).ceil() as usize);
-        let centre = |i: usize| (x0 + ((i % nx) as f64 + 0.5) * h, y0 + ((i / nx) as f64 + 0.5) * h);
-        let free: Vec<bool> = (0..nx * ny)
-            .map(|i| {
-                let (x, y) = centre(i);
-                map.is_free(x, y, clearance)
-            })
-            .collect();
-        let mut dist = vec![f32::INFINITY; nx * ny];
-        let mut heap = BinaryHeap::new();
-        for i in 0..nx * ny {
-            let (x, y) = centre(i);
-            if free[i] && map.in_goal(x, y) {
-                dist[i] = 0.0;
-                heap.push((std::cmp::Reverse(0u64), i));
-            }
-        }
-        // Dijkstra in millimetres (integer keys), 8-connected.
-        while let Some((std::cmp::Reverse(d), i)) = heap.pop() {
-            if (d as f32) / 1000.0 > dist[i] + 1e-6 {
-                continue;
-            }
-            let (ix, iy) = ((i % nx) as i64, (i / nx) as i64);
-            for (dx, dy) in [(1, 0), (-1, 0), (0, 1), (0, -1), (1, 1), (1, -1), (-1, 1), (-1, -1)] {
-                let (jx, jy) = (ix + dx, iy + dy);
-                if jx < 0 || jy < 0 || jx >= nx as i64 || jy >= ny as i64 {
-                    continue;
-                }
-                let j = jy as usize * nx + jx as usize;
-                if !free[j] {
-                    continue;
-                }
-                let step = if dx != 0 && dy != 0 { 1414 } else { 1000 } as u64 * (h * 1000.0) as u64 / 1000;
-                let nd = d + step;
-                if (nd as f32) / 1000.0 < dist[j] {
-                    dist[j] = nd as f32 / 1000.0;
-                    heap.push((std::cmp::Reverse(nd), j));
-                }
-            }
-        }
-        Self { x0, y0, h, nx, ny, dist }
-    }
-    /// The distance at (x, y): of its cell, else of the nearest reachable cell within 0.5 m.
-    fn at(&self, x: f64, y: f64) -> f32 {
-        let (cx, cy) = (((x - self.x0) / self.h).floor() as i64, ((y - self.y0) / self.h).floor() as i64);
-        let mut best = f32::INFINITY;
-        let r = (0.5 / self.h).ceil() as i64;
-        for ring in 0..=r {
-            for dy in -ring..=ring {
-                for dx in -ring..=ring {
-                    if dx.abs().max(dy.abs()) != ring {
-                        continue;
-                    }
-                    let (jx, jy) = (cx + dx, cy + dy);
-                    if jx < 0 || jy < 0 || jx >= self.nx as i64 || jy >= self.ny as i64 {
-                        continue;
-                    }
-                    best = best.min(self.dist[jy as usize * self.nx + jx as usize]);
-                }
-            }
-            if best.is_finite() {
-                return best;
-            }
-        }
-        best
-    }
-}
-
 /// The previous frame: position, winner, the winner's feature value, and the command's v and ω.
 type Before = ((f64, f64), u16, f32, f32, f32);
 
@@ -194,51 +118,6 @@ enum Leg {
     /// Prototype j, progress action i, where the leg started.
     Tf(u16, usize, (f64, f64)),
     Hc,
-}
-
-#[derive(Default, Clone)]
-struct Ep {
-    steps: u64,
-    decisions: u64,
-    goal: bool,
-    tf_steps: u64,
-    hc_steps: u64,
-    tf_legs: u64,
-    hc_legs: u64,
-    /// Legs cut by the episode's end.
-    tf_cut: u64,
-    hc_cut: u64,
-    /// Length of the leg cut by the end.
-    cut_len: u64,
-    tf_end_stall: u64,
-    hc_long: u64,
-    longest_hc: u64,
-    longest_tf: u64,
-    /// HC legs that ended (Eq. 4) after a window of stalled steps.
-    hc_end_stalled: u64,
-    stall_steps: u64,
-    /// Steps in 100-step blocks that moved the robot less than 0.25 m.
-    still_steps: u64,
-    min_geo: f32,
-    min_euclid: f64,
-    tiles: BTreeSet<(u16, u16)>,
-    states: HashSet<NavKey>,
-    /// Over the states visited this episode, at its end: mean max_a Q(s, a).
-    mean_max_q: f64,
-    table_states: usize,
-    epsilon: f64,
-    end: (f64, f64),
-    /// Metres driven (sum of pose displacements).
-    path: f64,
-    /// TF legs and their steps by progress action (forward, backward, left, right).
-    tf_by_progress: [(u64, u64); 4],
-    /// Metres the TF legs moved the robot (start to end of each leg).
-    tf_metres: f64,
-    /// HC steps that turned in place.
-    hc_turn_steps: u64,
-    /// Σ|Δf_w| and steps for turning and for straight commands (w the winner before the step).
-    dturn: (f64, u64),
-    dfwd: (f64, u64),
 }
 
 struct Diag {
@@ -372,7 +251,7 @@ impl Watch for Diag {
             let ep = std::mem::take(&mut self.ep);
             let k = self.out.len();
             if self.print_all || k.is_multiple_of(10) || k + 10 >= self.episodes as usize {
-                println!("trial {} {}", self.trial, line(k, &ep));
+                println!("trial {} {}", self.trial, ep.line(k));
             }
             self.out.push(ep);
             self.leg = None;
@@ -403,44 +282,6 @@ impl Watch for Diag {
         }
         self.leg_len += 1;
     }
-}
-
-fn line(k: usize, e: &Ep) -> String {
-    format!(
-        "ep {k:3}: {:5} steps {} dec {:4} | TF {:5} steps/{:4} legs (cut {}, stall-ends {}, max {}) HC {:5}/{:4} (cut {}, >500 {}, max {}, after stall {}) cut-leg {} | stall {:4} still {:5} | geo-min {:5.1} m eucl-min {:5.1} | tiles {:2} states {:4} table {:5} maxQ {:9.1} eps {:.3} end ({:.1}, {:.1}) | path {:.0} m TF {:.0} m, TF legs/steps by progress {:?}, HC turn {:.0}%, |Δf| turn {:.4} fwd {:.4}",
-        e.steps,
-        if e.goal { "GOAL" } else { "tout" },
-        e.decisions,
-        e.tf_steps,
-        e.tf_legs,
-        e.tf_cut,
-        e.tf_end_stall,
-        e.longest_tf,
-        e.hc_steps,
-        e.hc_legs,
-        e.hc_cut,
-        e.hc_long,
-        e.longest_hc,
-        e.hc_end_stalled,
-        e.cut_len,
-        e.stall_steps,
-        e.still_steps,
-        e.min_geo,
-        e.min_euclid,
-        e.tiles.len(),
-        e.states.len(),
-        e.table_states,
-        e.mean_max_q,
-        e.epsilon,
-        e.end.0,
-        e.end.1,
-        e.path,
-        e.tf_metres,
-        e.tf_by_progress,
-        100.0 * e.hc_turn_steps as f64 / e.hc_steps.max(1) as f64,
-        e.dturn.0 / e.dturn.1.max(1) as f64,
-        e.dfwd.0 / e.dfwd.1.max(1) as f64
-    )
 }
 
 fn mean(v: impl Iterator<Item = f64>) -> f64 {
@@ -634,40 +475,10 @@ fn main() {
     }
     if let Some(path) = &a.csv {
         let mut w = std::io::BufWriter::new(std::fs::File::create(path).expect("csv"));
-        writeln!(w, "trial,episode,steps,goal,decisions,tf_steps,tf_legs,tf_cut,tf_stall_ends,longest_tf,hc_steps,hc_legs,hc_cut,hc_over_500,longest_hc,hc_end_stalled,cut_leg_len,stall_steps,still_steps,geo_min,euclid_min,tiles,states,table_states,mean_max_q,epsilon,end_x,end_y").expect("write");
+        writeln!(w, "trial,episode,{}", Ep::csv_header()).expect("write");
         for (trial, eps, _) in &results {
             for (k, e) in eps.iter().enumerate() {
-                writeln!(
-                    w,
-                    "{trial},{k},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{:.2},{:.2},{},{},{},{:.2},{:.4},{:.2},{:.2}",
-                    e.steps,
-                    e.goal as u8,
-                    e.decisions,
-                    e.tf_steps,
-                    e.tf_legs,
-                    e.tf_cut,
-                    e.tf_end_stall,
-                    e.longest_tf,
-                    e.hc_steps,
-                    e.hc_legs,
-                    e.hc_cut,
-                    e.hc_long,
-                    e.longest_hc,
-                    e.hc_end_stalled,
-                    e.cut_len,
-                    e.stall_steps,
-                    e.still_steps,
-                    e.min_geo,
-                    e.min_euclid,
-                    e.tiles.len(),
-                    e.states.len(),
-                    e.table_states,
-                    e.mean_max_q,
-                    e.epsilon,
-                    e.end.0,
-                    e.end.1
-                )
-                .expect("write");
+                writeln!(w, "{trial},{k},{}", e.csv_row()).expect("write");
             }
         }
     }
