@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The README's measurements after results version 2, one after another on an idle machine.
-# Each step is skipped when its output exists, so a cut-off chain is resumed by running it again.
+# Each step is skipped when its output exists, so a cut-off chain is resumed by running it again;
+# ONLY=name runs that step alone.
 set -uo pipefail
 cd "$(dirname "$0")/../../.."
 here=launch/doc/runs-v2-2026-12
@@ -10,6 +11,7 @@ soda=target/release/soda
 step() { # name, command...
   local name=$1; shift
   [ -e "$here/$name.time" ] && return
+  [ -n "${ONLY:-}" ] && [ "$name" != "$ONLY" ] && return
   echo "== $name: $*" >&2
   local t0=$(date +%s.%N)
   "$@" > "$scratch/$name.log" 2>&1
@@ -33,3 +35,5 @@ step hc $soda experiment hc --out "$scratch/hc"; keep hc
 bin() { ls -t target/release/deps/$1-* | grep -v '\.d$' | head -1; }
 step trial_step sh -c "$(bin trial_step) --bench > $here/trial_step.txt"
 step scan sh -c "$(bin sim) --bench scan > $here/scan.txt"
+# The paper's scale (issue: speed), ~45 minutes of the whole machine.
+step tmaze-paper $soda experiment tmaze --scale paper --out "$scratch/tmaze-paper"; keep tmaze-paper
