@@ -32,6 +32,116 @@ fn pipeline_matches_the_in_process_runner_bit_for_bit() {
     assert_no_leftovers(outcome.run_id);
 }
 
+/// The cores a process may run on, from its `Cpus_allowed_list` ("0-1,3").
+fn allowed_cores(pid: u32) -> Vec<usize> {
+    let status = std::fs::read_to_string(format!("/proc/{pid}/status")).unwrap();
+    let list = status.lines().find_map(|l| l.strip_prefix("Cpus_allowed_list:")).unwrap().trim();
+    let mut cores = Vec::new();
+    for part in list.split(',') {
+        match part.split_once('-') {
+            Some((a, b)) => cores.extend(a.parse::<usize>().unwrap()..=b.parse::<usize>().unwrap()),
+            None => cores.push(part.parse().unwrap()),
+        }
+    }
+    cores
+}
+
+/// The pid of each worker of pipeline `p` started with the spec file `spec_file`.
+fn workers_of(spec_file: &std::path::Path, p: u32) -> Vec<u32> {
+    let want = format!("--spec\0{}\0--pipeline\0{p}\0", spec_file.display());
+    let mut pids = Vec::new();
+    for e in std::fs::read_dir("/proc").unwrap().flatten() {
+        let Ok(pid) = e.file_name().to_string_lossy().parse::<u32>() else { continue };
+        let Ok(cmd) = std::fs::read(format!("/proc/{pid}/cmdline")) else { continue };
+        if String::from_utf8_lossy(&cmd).contains(&want) {
+            pids.push(pid);
+        }
+    }
+    pids
+}
+
+#[test]
+fn each_pipeline_keeps_to_its_own_core_and_placement_changes_no_bit() {
+    use soda_launch::run::{Placement, run_pipeline_placed};
+    let dir = tempfile::tempdir().unwrap();
+    let model = small_gng(dir.path(), 3000);
+    let mut spec = train_spec(&dir.path().join("core"), &model, 6, 3, 2, 2, 300);
+    // Paused until the workers' cores are read.
+    spec.clock = soda_launch::spec::ClockStart::Paused;
+    let mut free = spec.clone();
+    free.out = dir.path().join("free");
+    let out = spec.out.clone();
+    let run = std::thread::spawn(move || {
+        let mut v = Vec::new();
+        let o = run_pipeline(&spec, |r| v.push(*r)).unwrap();
+        (o, v)
+    });
+    let run_id = wait_run_id(&out);
+    let spec_file = out.join(soda_launch::spec::SPEC_FILE);
+    let t0 = Instant::now();
+    while (0..3).any(|p| workers_of(&spec_file, p).len() < 3) && t0.elapsed() < Duration::from_secs(30) {
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let mine = allowed_cores(std::process::id());
+    for p in 0..3u32 {
+        let pids = workers_of(&spec_file, p);
+        assert_eq!(pids.len(), 3, "pipeline {p}: the three workers");
+        for pid in pids {
+            let want = if mine.len() >= 2 { vec![mine[p as usize % mine.len()]] } else { mine.clone() };
+            assert_eq!(allowed_cores(pid), want, "pipeline {p}, worker {pid}");
+        }
+    }
+    for p in 0..3 {
+        let t0 = Instant::now();
+        while soda_launch::control::state(run_id, p, Duration::from_millis(100)).is_err()
+            && t0.elapsed() < Duration::from_secs(20)
+        {}
+    }
+    ctl(run_id, &["resume"]);
+    let (outcome, pinned) = run.join().unwrap();
+    assert_eq!(outcome.episodes, 12);
+    assert_no_leftovers(outcome.run_id);
+    free.clock = soda_launch::spec::ClockStart::Headless;
+    let mut loose = Vec::new();
+    let o = run_pipeline_placed(&free, "test", Placement::Free, |r| loose.push(*r)).unwrap();
+    assert_no_leftovers(o.run_id);
+    assert_eq!(canonical(&pinned), canonical(&loose));
+    assert_eq!(canonical(&pinned), canonical(&in_process(&free)));
+}
+
+/// `soda bench`, small: every repeat of the batched runs (a core per pipeline, placed by the
+/// kernel, in-process) ran the same trial-steps (the bench refuses otherwise), and the figures
+/// it reports are the medians of the repeats it lists.
+#[test]
+fn bench_repeats_the_same_trials_and_reports_their_medians() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = Command::new(soda())
+        .args(["bench", "--json", "--slots", "3", "--pipelines", "2", "--ticks", "200", "--batch-ticks", "150"])
+        .args(["--rounds", "200", "--repeats", "3", "--dir"])
+        .arg(dir.path())
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "soda bench: {}", String::from_utf8_lossy(&out.stderr));
+    let f: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let steps = f["batched_trial_steps"].as_u64().unwrap();
+    assert!(steps > 0 && steps <= 6 * 150, "{steps} trial-steps of 6 trials of at most 150");
+    let repeats = f["repeats"].as_array().unwrap();
+    assert_eq!(repeats.len(), 3);
+    for (key, of) in [
+        ("batched_trial_steps_per_s", "pipeline"),
+        ("batched_free_trial_steps_per_s", "pipeline_free"),
+        ("in_process_trial_steps_per_s", "in_process"),
+    ] {
+        let mut v: Vec<f64> = repeats.iter().map(|r| r[of].as_f64().unwrap()).collect();
+        assert!(v.iter().all(|x| x.is_finite() && *x > 0.0), "{of}: {v:?}");
+        v.sort_by(f64::total_cmp);
+        assert_eq!(f[key].as_f64().unwrap(), v[1], "{key} is the median of the repeats' {of}");
+    }
+    let ratio = f["batched_over_in_process"].as_f64().unwrap();
+    let want = f["batched_trial_steps_per_s"].as_f64().unwrap() / f["in_process_trial_steps_per_s"].as_f64().unwrap();
+    assert!((ratio - want).abs() < 1e-12);
+}
+
 #[test]
 fn babbling_through_the_pipeline_gives_the_in_process_network() {
     let dir = tempfile::tempdir().unwrap();

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# The deviations table's sweeps (quick T-maze, seeds 1-3, in-process), one after another at the
-# lowest priority. Each sweep resumes where it stopped; its tables are copied here when it is
+# The deviations table's sweeps (quick scale, seeds 1-3, in-process; the T-maze unless `exp=`
+# says otherwise), one after another at the lowest priority. Each sweep resumes where it stopped; its tables are copied here when it is
 # whole. Run again to continue.
 set -uo pipefail
 cd "$(dirname "$0")/../../.."
@@ -13,10 +13,11 @@ sweep() { # name, sweep args...
   echo "== $name: $*" >&2
   local t0=$(date +%s)
   local resume=; [ -d "$out/$name" ] && resume=--resume
-  nice -n 19 $soda sweep tmaze --seeds 3 --backend in-process --quiet --out "$out/$name" $resume "$@" > "$out/$name.log" 2>&1 || { echo "$name failed" >&2; return; }
+  local exp=${exp:-tmaze}
+  nice -n 19 $soda sweep $exp --seeds 3 --backend in-process --quiet --out "$out/$name" $resume "$@" > "$out/$name.log" 2>&1 || { echo "$name failed" >&2; return; }
   mkdir -p "$here/$name"
   cp "$out/$name"/sweep.{md,csv,json} "$here/$name/" && cp "$out/$name"/sweep.png "$here/$name/" 2>/dev/null
-  echo "soda sweep tmaze --seeds 3 --backend in-process $* ($(( $(date +%s) - t0 )) s this invocation, $resume)" >> "$here/$name/command.txt"
+  echo "soda sweep $exp --seeds 3 --backend in-process $* ($(( $(date +%s) - t0 )) s this invocation, $resume)" >> "$here/$name/command.txt"
 }
 mkdir -p "$out"
 sweep hc-cap --set 'protocol.agents=["options"]' --vary 'agent.hc.max_steps=none|50|100'
@@ -26,3 +27,7 @@ sweep macro-gain --set 'protocol.agents=["macros"]' --vary 'agent.hc.macro_min_g
 sweep stall-reward --set 'protocol.agents=["macros","options"]' --vary 'agent.nav.reward_stall=-6.0|-7.0'
 sweep gng-size --vary 'gng.max_units=35|60|100'
 sweep babble --vary 'protocol.babble_steps=10000|30000|100000'
+sweep nav-tf-top-n --set 'protocol.agents=["options"]' --vary 'agent.tf.top_n=2|3|4'
+sweep nav-hc-top-n --set 'protocol.agents=["options"]' --vary 'agent.hc.top_n=3|4|5'
+sweep trace-threshold --set 'protocol.agents=["macros","options"]' --vary 'agent.nav.sarsa.trace_threshold=1e-4|1e-6'
+exp=tf sweep laser-noise-tf --vary 'sim.laser.noise=[]|[{sigma=0.005,round_to=0.001},{sigma=0.01,round_to=0.01}]|[{sigma=0.02,round_to=0.01},{sigma=0.04,round_to=0.01}]'

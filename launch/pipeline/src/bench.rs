@@ -2,16 +2,19 @@
 //!
 //! 1. single-slot lockstep ticks/s through the three worker processes (a primitive agent);
 //! 2. trial-steps/s with S slots × P pipelines of a mix of agent kinds (primitive, macros and
-//!    options in turn over the trials);
+//!    options in turn over the trials), with each pipeline on its own core (the default
+//!    [`Placement`]) and with the kernel's placement;
 //! 3. the in-process runner's trial-steps/s on the same trials (P threads, S slots each), and
 //!    the microseconds per trial-step of each of its stages (summed over its threads);
 //! 4. the floor: round trips/s of a bare three-process ring over the same transport.
 //!
-//! Every agent serves one network babbled in-process first; trial-steps are counted from the
-//! episode records (`steps`), time from the clocks' start to the last worker's exit.
+//! Runs 2 and 3 are repeated (`repeats` times, the three runs in a rotating order), so that a
+//! slow spell of a shared machine falls on all three alike; the headline figures are the medians, every repeat is
+//! reported. Every agent serves one network babbled in-process first; trial-steps are counted
+//! from the episode records (`steps`), time from the clocks' start to the last worker's exit.
 
 use crate::ipc::{self, Received, Receiver, Sender};
-use crate::run::run_pipeline;
+use crate::run::{Placement, run_pipeline_placed};
 use anyhow::{Context, Result, anyhow};
 use iceoryx2::service::port_factory::PortFactory as _;
 use soda_runner::spec::{AgentSpec, ClockStart, PerceptionSpec, RunSpec, SlotSpec};
@@ -30,19 +33,51 @@ pub struct Figures {
     pub single_slot_ticks_per_s: f64,
     /// The agent kinds of the batched runs, in turn over the trials.
     pub batched_agents: Vec<&'static str>,
+    /// Through the pipeline, one core per pipeline: the median over the repeats.
     pub batched_trial_steps_per_s: f64,
     pub batched_slots: usize,
     pub batched_pipelines: usize,
     /// Wall microseconds per trial-step through the pipeline (all pipelines together).
     pub batched_us_per_trial_step: f64,
+    /// Through the pipeline, placed by the kernel: the median over the repeats.
+    pub batched_free_trial_steps_per_s: f64,
+    /// The in-process runner: the median over the repeats.
     pub in_process_trial_steps_per_s: f64,
     /// Wall microseconds per trial-step of the in-process runner (all threads together).
     pub in_process_us_per_trial_step: f64,
-    /// Microseconds of one thread per trial-step in each in-process stage.
+    /// Microseconds of one thread per trial-step in each in-process stage, over every repeat.
     pub in_process_stage_us: StageUs,
+    /// The medians' ratio, one core per pipeline.
     pub batched_over_in_process: f64,
+    /// The medians' ratio, placed by the kernel.
+    pub batched_free_over_in_process: f64,
+    /// Trial-steps of each batched run (the same trials, so the same count in every run).
+    pub batched_trial_steps: u64,
+    /// Every repeat, in the order run.
+    pub repeats: Vec<Repeat>,
     pub ring_round_trips_per_s: f64,
     pub ring_us_per_round: f64,
+}
+
+/// One repeat of the batched runs, trial-steps/s.
+#[derive(Debug, Clone, Copy, serde::Serialize)]
+pub struct Repeat {
+    pub pipeline: f64,
+    pub pipeline_free: f64,
+    pub in_process: f64,
+}
+
+/// The median of `v` (the mean of the middle two for an even count).
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    if n == 0 {
+        f64::NAN
+    } else if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        (v[n / 2 - 1] + v[n / 2]) / 2.0
+    }
 }
 
 /// Microseconds per trial-step of each stage.
@@ -89,10 +124,10 @@ pub fn spec(
     })
 }
 
-/// Trial-steps per second of a pipeline run.
-pub fn through_pipeline(spec: &RunSpec) -> Result<(u64, Duration)> {
+/// Trial-steps and running time of a pipeline run with its workers placed by `placement`.
+pub fn through_pipeline(spec: &RunSpec, placement: Placement) -> Result<(u64, Duration)> {
     let mut steps = 0u64;
-    let o = run_pipeline(spec, |r| steps += r.steps)?;
+    let o = run_pipeline_placed(spec, "bench", placement, |r| steps += r.steps)?;
     Ok((steps, o.running))
 }
 
@@ -212,6 +247,8 @@ pub struct Plan {
     pub batch_ticks: u64,
     /// Round trips of the bare ring.
     pub rounds: u64,
+    /// Repeats of the batched runs (at least 1).
+    pub repeats: usize,
 }
 
 /// Runs the four measurements in `dir` (scratch); `exe` is the `soda` binary (for the ring).
@@ -235,26 +272,58 @@ pub fn measure(plan: &Plan, dir: &Path, exe: &Path) -> Result<Figures> {
 
     eprintln!("single slot, {} ticks ...", plan.ticks);
     let single_spec = spec(&dir.join("single"), &model, 1, 1, plan.ticks, &[NavAgent::Primitive])?;
-    let (steps, t) = through_pipeline(&single_spec)?;
+    let (steps, t) = through_pipeline(&single_spec, Placement::default())?;
     let single = steps as f64 / t.as_secs_f64();
 
     let trials = (plan.slots * plan.pipelines) as u64;
     let names: Vec<&'static str> = MIX.iter().map(|k| k.name()).collect();
-    eprintln!(
-        "{} slots x {} pipelines of {}, {} ticks ...",
-        plan.slots,
-        plan.pipelines,
-        names.join(", "),
-        plan.batch_ticks
-    );
-    let batched_spec = spec(&dir.join("batched"), &model, trials, plan.pipelines, plan.batch_ticks, &MIX)?;
-    let (steps, t) = through_pipeline(&batched_spec)?;
-    let batched = steps as f64 / t.as_secs_f64();
-
-    eprintln!("in-process runner, the same trials on {} threads ...", plan.pipelines);
-    let (in_steps, t, times) = in_process(&batched_spec)?;
-    let inproc = in_steps as f64 / t.as_secs_f64();
-    let us = |d: Duration| d.as_secs_f64() * 1e6 / in_steps as f64;
+    // Each run in its own folder: a pipeline run appends to its folder's episodes.csv.
+    let batched_spec = |name: String| spec(&dir.join(name), &model, trials, plan.pipelines, plan.batch_ticks, &MIX);
+    let mut repeats = Vec::new();
+    let mut times = soda_runner::StageTimes::default();
+    let mut batched_steps = None;
+    // The same trials each time: any other count is a fault, not noise.
+    let mut same = |what: &str, steps: u64| -> Result<()> {
+        let want = *batched_steps.get_or_insert(steps);
+        anyhow::ensure!(steps == want, "bench: {what} ran {steps} trial-steps, the first batched run {want}");
+        Ok(())
+    };
+    for r in 1..=plan.repeats.max(1) {
+        eprintln!(
+            "repeat {r}/{}: {} slots x {} pipelines of {}, {} ticks, per core / kernel-placed / in-process ...",
+            plan.repeats.max(1),
+            plan.slots,
+            plan.pipelines,
+            names.join(", "),
+            plan.batch_ticks
+        );
+        // The three runs in a rotating order, so that none is always first (or last) in a repeat.
+        let mut rates = [0.0; 3];
+        for k in (0..3).map(|i| (i + r - 1) % 3) {
+            let (steps, t) = match k {
+                0 => through_pipeline(&batched_spec(format!("batched-{r}-core"))?, Placement::CorePerPipeline)?,
+                1 => through_pipeline(&batched_spec(format!("batched-{r}-free"))?, Placement::Free)?,
+                _ => {
+                    let (steps, t, st) = in_process(&batched_spec(format!("batched-{r}-in-process"))?)?;
+                    times += st;
+                    (steps, t)
+                }
+            };
+            same(
+                ["the pipeline (a core per pipeline)", "the pipeline (placed by the kernel)", "the in-process runner"]
+                    [k],
+                steps,
+            )?;
+            rates[k] = steps as f64 / t.as_secs_f64();
+        }
+        repeats.push(Repeat { pipeline: rates[0], pipeline_free: rates[1], in_process: rates[2] });
+    }
+    let batched_steps = batched_steps.unwrap_or(0);
+    let all_steps = batched_steps as f64 * repeats.len() as f64;
+    let us = |d: Duration| d.as_secs_f64() * 1e6 / all_steps;
+    let batched = median(repeats.iter().map(|r| r.pipeline).collect());
+    let free = median(repeats.iter().map(|r| r.pipeline_free).collect());
+    let inproc = median(repeats.iter().map(|r| r.in_process).collect());
 
     eprintln!("bare three-process ring, {} rounds ...", plan.rounds);
     let ring = bare_ring(exe, plan.rounds)?;
@@ -266,10 +335,14 @@ pub fn measure(plan: &Plan, dir: &Path, exe: &Path) -> Result<Figures> {
         batched_slots: plan.slots,
         batched_pipelines: plan.pipelines,
         batched_us_per_trial_step: 1e6 / batched,
+        batched_free_trial_steps_per_s: free,
         in_process_trial_steps_per_s: inproc,
         in_process_us_per_trial_step: 1e6 / inproc,
         in_process_stage_us: StageUs { sim: us(times.sim), perception: us(times.perception), agent: us(times.agent) },
         batched_over_in_process: batched / inproc,
+        batched_free_over_in_process: free / inproc,
+        batched_trial_steps: batched_steps,
+        repeats,
         ring_round_trips_per_s: ring,
         ring_us_per_round: 1e6 / ring,
     };

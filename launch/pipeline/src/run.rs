@@ -35,6 +35,23 @@ pub struct RunOutcome {
     pub running: Duration,
 }
 
+/// Where the launcher puts the workers' processes.
+///
+/// A pipeline's stages take turns (each waits for the one before, in lockstep), so one
+/// pipeline keeps about one core busy. Left to the kernel, two pipelines' processes sometimes
+/// share a core while another core idles, and a waking stage may land on a core other than the
+/// one that woke it. Results do not depend on the placement.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Placement {
+    /// With two or more pipelines and cores: all three processes of pipeline `p` on core
+    /// `p mod n` of the `n` cores the launcher may use, so that pipelines never compete while a
+    /// core idles and each hand-over stays on its core.
+    #[default]
+    CorePerPipeline,
+    /// Wherever the kernel schedules them.
+    Free,
+}
+
 /// The three worker binaries, in chain order.
 pub const WORKERS: [&str; 3] = ["soda-sim", "soda-perception", "soda-agent"];
 
@@ -204,9 +221,15 @@ pub fn command_label(spec: &RunSpec) -> &'static str {
 
 /// [`run_pipeline`], with the label `soda runs` shows for the run: `<experiment>/<stage>` for
 /// a stage of an experiment, or the command.
-pub fn run_pipeline_labelled(
+pub fn run_pipeline_labelled(spec: &RunSpec, label: &str, on_record: impl FnMut(&EpisodeRecord)) -> Result<RunOutcome> {
+    run_pipeline_placed(spec, label, Placement::default(), on_record)
+}
+
+/// [`run_pipeline_labelled`] with the workers placed by `placement` (the bench compares).
+pub fn run_pipeline_placed(
     spec: &RunSpec,
     label: &str,
+    placement: Placement,
     mut on_record: impl FnMut(&EpisodeRecord),
 ) -> Result<RunOutcome> {
     let started = Instant::now();
@@ -244,7 +267,7 @@ pub fn run_pipeline_labelled(
     let result = spec
         .save(&spec_path)
         .map_err(anyhow::Error::from)
-        .and_then(|()| launch_and_supervise(&spec, &spec_path, &bins, quit, &mut on_record));
+        .and_then(|()| launch_and_supervise(&spec, &spec_path, &bins, placement, quit, &mut on_record));
     registry::remove(&entry.run_id);
     let (episodes, running) = result?;
     Ok(RunOutcome { run_id, out: spec.out.clone(), episodes, wall: started.elapsed(), running })
@@ -254,6 +277,7 @@ fn launch_and_supervise(
     spec: &RunSpec,
     spec_path: &Path,
     bins: &Path,
+    placement: Placement,
     quit: &std::sync::atomic::AtomicBool,
     on_record: &mut dyn FnMut(&EpisodeRecord),
 ) -> Result<(u64, Duration)> {
@@ -263,7 +287,7 @@ fn launch_and_supervise(
         .collect::<Result<_>>()?;
     let mut csv = CsvWriter::append_rows::<EpisodeRecord>(&spec.out.join(EPISODES_FILE))?;
     let mut workers = Vec::new();
-    let spawned = spawn_all(spec, spec_path, bins, &mut workers);
+    let spawned = spawn_all(spec, spec_path, bins, placement, &mut workers);
     let outcome = spawned.and_then(|_| supervise(spec, &ends, &mut workers, &mut csv, quit, on_record));
     // Whatever happened, no worker outlives the launcher, and nothing of the run stays in
     // shared memory.
@@ -276,9 +300,45 @@ fn launch_and_supervise(
     outcome
 }
 
-fn spawn_all(spec: &RunSpec, spec_path: &Path, bins: &Path, workers: &mut Vec<Worker>) -> Result<()> {
+/// The cores this process may run on, in order (empty if the kernel does not say).
+fn allowed_cores() -> Vec<usize> {
+    // SAFETY: cpu_set_t is plain bits; sched_getaffinity writes at most its size.
+    unsafe {
+        let mut set: libc::cpu_set_t = std::mem::zeroed();
+        if libc::sched_getaffinity(0, std::mem::size_of::<libc::cpu_set_t>(), &mut set) != 0 {
+            return Vec::new();
+        }
+        (0..libc::CPU_SETSIZE as usize).filter(|&c| libc::CPU_ISSET(c, &set)).collect()
+    }
+}
+
+/// The core set of each pipeline's workers under `placement` (`None`: the launcher's own).
+fn core_sets(placement: Placement, pipelines: usize) -> Vec<Option<libc::cpu_set_t>> {
+    let cores = allowed_cores();
+    (0..pipelines)
+        .map(|p| {
+            (placement == Placement::CorePerPipeline && pipelines >= 2 && cores.len() >= 2).then(|| {
+                // SAFETY: as above.
+                unsafe {
+                    let mut set: libc::cpu_set_t = std::mem::zeroed();
+                    libc::CPU_SET(cores[p % cores.len()], &mut set);
+                    set
+                }
+            })
+        })
+        .collect()
+}
+
+fn spawn_all(
+    spec: &RunSpec,
+    spec_path: &Path,
+    bins: &Path,
+    placement: Placement,
+    workers: &mut Vec<Worker>,
+) -> Result<()> {
     use std::os::unix::process::CommandExt;
-    for p in 0..spec.pipelines.len() {
+    let sets = core_sets(placement, spec.pipelines.len());
+    for (p, set) in sets.into_iter().enumerate() {
         for w in WORKERS {
             let log = spec.out.join("logs").join(format!("p{p}-{w}.log"));
             let file = std::fs::File::create(&log).with_context(|| format!("cannot create {}", log.display()))?;
@@ -287,11 +347,15 @@ fn spawn_all(spec: &RunSpec, spec_path: &Path, bins: &Path, workers: &mut Vec<Wo
             cmd.stdin(Stdio::null()).stdout(Stdio::null()).stderr(Stdio::from(file));
             // SAFETY: only async-signal-safe calls between fork and exec.
             unsafe {
-                cmd.pre_exec(|| {
+                cmd.pre_exec(move || {
                     // Own process group: a terminal's Ctrl-C reaches the launcher only, which
                     // stops the workers in order. If the launcher dies, the kernel stops them.
                     libc::setpgid(0, 0);
                     libc::prctl(libc::PR_SET_PDEATHSIG, libc::SIGTERM);
+                    // A refused core set (a container's limits, say) only costs speed.
+                    if let Some(set) = &set {
+                        libc::sched_setaffinity(0, std::mem::size_of::<libc::cpu_set_t>(), set);
+                    }
                     Ok(())
                 });
             }

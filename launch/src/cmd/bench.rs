@@ -25,6 +25,10 @@ pub struct Args {
     /// Round trips of the bare ring.
     #[arg(long, default_value_t = 50_000)]
     pub rounds: u64,
+    /// Repeats of the batched runs (pipeline per core, pipeline placed by the kernel,
+    /// in-process, in turn); the figures are the medians.
+    #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u32).range(1..=100))]
+    pub repeats: u32,
     /// Scratch folder (default: a fresh one under the system's temp dir).
     #[arg(long)]
     pub dir: Option<PathBuf>,
@@ -51,18 +55,26 @@ pub fn run(a: Args) -> Result<()> {
         }
     };
     std::fs::create_dir_all(&dir)?;
-    let plan =
-        Plan { slots: a.slots, pipelines: a.pipelines, ticks: a.ticks, batch_ticks: a.batch_ticks, rounds: a.rounds };
+    let plan = Plan {
+        slots: a.slots,
+        pipelines: a.pipelines,
+        ticks: a.ticks,
+        batch_ticks: a.batch_ticks,
+        rounds: a.rounds,
+        repeats: a.repeats as usize,
+    };
     let f = measure(&plan, &dir, &std::env::current_exe()?)?;
     if a.json {
         println!("{}", serde_json::to_string_pretty(&f)?);
     } else {
         println!("single-slot lockstep through the pipeline: {:>10.0} ticks/s", f.single_slot_ticks_per_s);
         println!("batched runs: {} slots x {} pipelines, agents {}", a.slots, a.pipelines, f.batched_agents.join(", "));
+        println!("  medians of {} repeats ({} trial-steps a run):", f.repeats.len(), f.batched_trial_steps);
         println!(
-            "  through the pipeline:                  {:>10.0} trial-steps/s ({:.2} µs a trial-step)",
+            "  through the pipeline, a core each:     {:>10.0} trial-steps/s ({:.2} µs a trial-step)",
             f.batched_trial_steps_per_s, f.batched_us_per_trial_step
         );
+        println!("  through the pipeline, kernel-placed:   {:>10.0} trial-steps/s", f.batched_free_trial_steps_per_s);
         println!(
             "  in-process runner ({} threads):         {:>10.0} trial-steps/s ({:.2} µs a trial-step)",
             a.pipelines, f.in_process_trial_steps_per_s, f.in_process_us_per_trial_step
@@ -72,7 +84,19 @@ pub fn run(a: Args) -> Result<()> {
             "  in-process stages, µs of one thread a trial-step: sim {:.2}, perception {:.2}, agent {:.2}",
             st.sim, st.perception, st.agent
         );
-        println!("batched pipeline / in-process:           {:>10.2}", f.batched_over_in_process);
+        println!(
+            "batched pipeline / in-process:           {:>10.2} (kernel-placed {:.2})",
+            f.batched_over_in_process, f.batched_free_over_in_process
+        );
+        for (i, r) in f.repeats.iter().enumerate() {
+            println!(
+                "  repeat {}: pipeline {:.0} (kernel-placed {:.0}), in-process {:.0} trial-steps/s",
+                i + 1,
+                r.pipeline,
+                r.pipeline_free,
+                r.in_process
+            );
+        }
         println!(
             "bare iceoryx2 ring of three processes:   {:>10.0} round trips/s ({:.1} µs a round)",
             f.ring_round_trips_per_s, f.ring_us_per_round
