@@ -70,14 +70,8 @@ fn each_pipeline_keeps_to_its_own_core_and_placement_changes_no_bit() {
     spec.clock = soda_launch::spec::ClockStart::Paused;
     let mut free = spec.clone();
     free.out = dir.path().join("free");
-    let out = spec.out.clone();
-    let run = std::thread::spawn(move || {
-        let mut v = Vec::new();
-        let o = run_pipeline(&spec, |r| v.push(*r)).unwrap();
-        (o, v)
-    });
-    let run_id = wait_run_id(&out);
-    let spec_file = out.join(soda_launch::spec::SPEC_FILE);
+    let spec_file = spec.out.join(soda_launch::spec::SPEC_FILE);
+    let (run_id, run) = run_in_background(spec);
     let t0 = Instant::now();
     while (0..3).any(|p| workers_of(&spec_file, p).len() < 3) && t0.elapsed() < Duration::from_secs(30) {
         std::thread::sleep(Duration::from_millis(20));
@@ -172,14 +166,8 @@ fn an_observer_attached_midway_changes_nothing() {
     let dir = tempfile::tempdir().unwrap();
     let model = small_gng(dir.path(), 3000);
     let spec = train_spec(&dir.path().join("run"), &model, 4, 2, 2, 6, 400);
-    let out = spec.out.clone();
-    let run = std::thread::spawn(move || {
-        let mut v = Vec::new();
-        let o = run_pipeline(&spec, |r| v.push(*r)).unwrap();
-        (o, v)
-    });
     // Attach once the run is going, look for a while, detach, while the run goes on.
-    let run_id = wait_run_id(&out);
+    let (run_id, run) = run_in_background(spec);
     let mut seen = 0;
     let t0 = Instant::now();
     while t0.elapsed() < Duration::from_secs(20) && seen < 20 {

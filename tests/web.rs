@@ -8,7 +8,6 @@ mod cdp;
 mod common;
 
 use common::*;
-use soda_launch::run::run_pipeline;
 use soda_launch::spec::ClockStart;
 use soda_shared::names::RunId;
 use std::io::{BufRead, BufReader, Read, Write};
@@ -188,13 +187,7 @@ fn a_web_observer_attached_midway_changes_nothing() {
     let mut spec = train_spec(&dir.path().join("run"), &model, 4, 2, 2, 6, 400);
     // Start paused, so the observer surely attaches mid-run: 60 ticks first, the rest after.
     spec.clock = ClockStart::Paused;
-    let out = spec.out.clone();
-    let run = std::thread::spawn(move || {
-        let mut v = Vec::new();
-        let o = run_pipeline(&spec, |r| v.push(*r)).unwrap();
-        (o, v)
-    });
-    let run_id = wait_run_id(&out);
+    let (run_id, run) = run_in_background(spec);
     let t0 = Instant::now();
     while soda_launch::control::state(run_id, 1, Duration::from_millis(100)).is_err() {
         assert!(t0.elapsed() < Duration::from_secs(30), "the run's clock never came up");

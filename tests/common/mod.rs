@@ -122,6 +122,20 @@ pub fn children_of(parent: u32) -> Vec<(u32, String)> {
     out
 }
 
+/// A pipeline run of `spec` on a thread of its own, with the run id once its launcher wrote it;
+/// joining gives the outcome and the records it streamed.
+pub fn run_in_background(
+    spec: RunSpec,
+) -> (RunId, std::thread::JoinHandle<(soda_launch::run::RunOutcome, Vec<soda_shared::msg::EpisodeRecord>)>) {
+    let out = spec.out.clone();
+    let run = std::thread::spawn(move || {
+        let mut v = Vec::new();
+        let o = soda_launch::run::run_pipeline(&spec, |r| v.push(*r)).unwrap();
+        (o, v)
+    });
+    (wait_run_id(&out), run)
+}
+
 /// True while a process exists (zombies included).
 pub fn exists(pid: u32) -> bool {
     Path::new(&format!("/proc/{pid}")).exists()
