@@ -20,6 +20,12 @@ impl NavAgent {
     /// Every kind, in the order the figures list them.
     pub const ALL: [NavAgent; 3] = [NavAgent::Primitive, NavAgent::Macros, NavAgent::Options];
 
+    /// Its place in [`Self::ALL`]: also its colour in every figure, so that an agent looks the
+    /// same in Fig. 6, Fig. 9 and a sweep's bars.
+    pub fn index(self) -> usize {
+        self as usize
+    }
+
     /// The name used in files and on the command line.
     pub fn name(self) -> &'static str {
         match self {
@@ -49,6 +55,13 @@ impl std::str::FromStr for NavAgent {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn index_is_the_place_in_all() {
+        for (i, k) in NavAgent::ALL.into_iter().enumerate() {
+            assert_eq!(k.index(), i, "{k}");
+        }
+    }
 
     #[test]
     fn names_round_trip_through_text_and_serde() {

@@ -330,7 +330,13 @@ fn write_tables(s: &SweepSettings, cells: &[Cell]) -> Result<(PathBuf, PathBuf, 
         categories: variants.clone(),
         series: agents
             .iter()
-            .map(|a| BarSeries { label: a.clone(), values: variants.iter().map(|v| over_seeds(v, a, f)).collect() })
+            .enumerate()
+            .map(|(i, a)| BarSeries {
+                label: a.clone(),
+                // A navigation agent in its colour of Figs. 6 and 9; other series in turn.
+                colour: a.parse::<soda_shared::NavAgent>().map_or(i, |k| k.index()),
+                values: variants.iter().map(|v| over_seeds(v, a, f)).collect(),
+            })
             .collect(),
     };
     let sw = &s.sweep;

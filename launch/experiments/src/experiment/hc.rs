@@ -137,8 +137,10 @@ pub fn report(ctx: &Context, rows: &[ExpRow]) -> Result<(Vec<Written>, String), 
     let measure = |get: fn(&ExpRow) -> f64| -> Vec<BarSeries> {
         series_keys
             .iter()
-            .map(|(label, n)| BarSeries {
+            .enumerate()
+            .map(|(i, (label, n))| BarSeries {
                 label: label.clone(),
+                colour: i,
                 values: feats
                     .iter()
                     .map(|&f| summarize(&compared(ctx, rows, &condition(f, *n)).iter().map(get).collect::<Vec<_>>()))

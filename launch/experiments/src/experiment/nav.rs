@@ -103,7 +103,11 @@ pub fn report(ctx: &Context, rows: &[ExpRow]) -> Result<(Vec<Written>, String), 
     let curves: Vec<Curve> = p
         .agents
         .iter()
-        .map(|&a| Curve { label: a.to_string(), points: learning_curve(&series(ctx, rows, a), p.curve_window) })
+        .map(|&a| Curve {
+            label: a.to_string(),
+            colour: a.index(),
+            points: learning_curve(&series(ctx, rows, a), p.curve_window),
+        })
         .collect();
     let (title, fig_name) = match cfg.experiment {
         Kind::Aces => ("ACES navigation (cf. Fig. 9)", "fig9_learning_curves"),

@@ -158,13 +158,21 @@ pub fn report(ctx: &Context, rows: &[ExpRow]) -> Result<(Vec<Written>, String), 
                 title: "Run length".into(),
                 y_label: "steps per run (± 1 s.e.)".into(),
                 categories: categories.clone(),
-                series: agents.iter().map(|(a, l)| BarSeries { label: (*l).into(), values: length(a) }).collect(),
+                series: agents
+                    .iter()
+                    .enumerate()
+                    .map(|(i, (a, l))| BarSeries { label: (*l).into(), colour: i, values: length(a) })
+                    .collect(),
             },
             BarPanel {
                 title: "Mean distance between end points".into(),
                 y_label: "m (± 1 s.e. over points)".into(),
                 categories,
-                series: agents.iter().map(|(a, l)| BarSeries { label: (*l).into(), values: spread(a) }).collect(),
+                series: agents
+                    .iter()
+                    .enumerate()
+                    .map(|(i, (a, l))| BarSeries { label: (*l).into(), colour: i, values: spread(a) })
+                    .collect(),
             },
         ],
     };

@@ -11,6 +11,8 @@ use std::path::Path;
 #[derive(Debug, Clone)]
 pub struct BarSeries {
     pub label: String,
+    /// The colour, an index into [`super::PALETTE`].
+    pub colour: usize,
     pub values: Vec<Option<Summary>>,
 }
 
@@ -107,7 +109,7 @@ where
     // A group fills 80 % of its category's width; its bars share that equally.
     let bar_w = 0.8 / nser as f64;
     for (si, s) in p.series.iter().enumerate() {
-        let col = colour(si);
+        let col = colour(s.colour);
         let left = |ci: usize| ci as f64 + 0.1 + si as f64 * bar_w;
         let bars = s.values.iter().enumerate().filter_map(|(ci, v)| v.map(|v| (ci, v)));
         chart

@@ -12,6 +12,8 @@ use std::path::Path;
 #[derive(Debug, Clone)]
 pub struct Curve {
     pub label: String,
+    /// The colour, an index into [`super::PALETTE`].
+    pub colour: usize,
     pub points: Vec<CurvePoint>,
 }
 
@@ -140,8 +142,8 @@ where
             root.draw(&Text::new(tick(v), (px - base.0 - 8, py - base.1), style.clone()))?;
         }
     }
-    for (i, c) in fig.curves.iter().enumerate() {
-        let col = colour(i);
+    for c in &fig.curves {
+        let col = colour(c.colour);
         let upper = c.points.iter().map(|p| (p.x(), p.summary.band().1.max(y_floor)));
         let lower = c.points.iter().rev().map(|p| (p.x(), p.summary.band().0.max(y_floor)));
         chart.draw_series(std::iter::once(Polygon::new(

@@ -31,8 +31,8 @@ fn curves(log_y: bool) -> LearningCurves {
         y_label: "steps per episode".into(),
         log_y,
         curves: vec![
-            Curve { label: "primitive".into(), points: learning_curve(&a, 10) },
-            Curve { label: "options".into(), points: learning_curve(&b, 10) },
+            Curve { label: "primitive".into(), colour: 0, points: learning_curve(&a, 10) },
+            Curve { label: "options".into(), colour: 2, points: learning_curve(&b, 10) },
         ],
     }
 }
@@ -45,6 +45,19 @@ fn learning_curves_write_svg_and_png() {
         let w = learning_curves(&dir.path().join(format!("curves-{log_y}")), &fig).unwrap();
         check_written(&w, fig.size());
     }
+}
+
+/// A curve is drawn in the colour it names, wherever it stands in the list: an agent keeps its
+/// colour in a figure that lacks the agents before it (Fig. 9 has no macros).
+#[test]
+fn a_curve_takes_the_colour_it_names_not_its_place() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut fig = curves(false);
+    fig.curves.remove(0);
+    let w = learning_curves(&dir.path().join("one"), &fig).unwrap();
+    let svg = std::fs::read_to_string(&w.svg).unwrap();
+    assert!(svg.contains(&hex(PALETTE[2])), "the options curve in the third colour");
+    assert!(!svg.contains(&hex(PALETTE[0])), "not in the first, though it is the first curve");
 }
 
 #[test]
@@ -61,7 +74,7 @@ fn empty_figures_are_refused_before_any_file_is_made() {
             title: "p".into(),
             y_label: "y".into(),
             categories: vec!["a".into(), "b".into()],
-            series: vec![BarSeries { label: "s".into(), values: vec![None] }],
+            series: vec![BarSeries { label: "s".into(), colour: 0, values: vec![None] }],
         }],
     };
     let msg = bar_chart(&stem, &bad).unwrap_err().to_string();
@@ -82,10 +95,12 @@ fn bar_chart_writes_svg_and_png() {
                 series: vec![
                     BarSeries {
                         label: "open-loop macro".into(),
+                        colour: 0,
                         values: vec![s(&[10.0, 14.0]), s(&[12.0, 20.0]), s(&[30.0, 34.0])],
                     },
                     BarSeries {
                         label: "learned option".into(),
+                        colour: 1,
                         values: vec![s(&[40.0, 44.0]), None, s(&[35.0, 39.0])],
                     },
                 ],
@@ -94,7 +109,7 @@ fn bar_chart_writes_svg_and_png() {
                 title: "End-point spread".into(),
                 y_label: "mean distance (m)".into(),
                 categories: vec!["a".into()],
-                series: vec![BarSeries { label: "x".into(), values: vec![s(&[1.0, 1.5, 0.5])] }],
+                series: vec![BarSeries { label: "x".into(), colour: 0, values: vec![s(&[1.0, 1.5, 0.5])] }],
             },
         ],
     };
@@ -308,10 +323,10 @@ fn learning_curves_svg_shows_every_curve_point_with_its_labels_and_ticks() {
         }
         let (xt, yt) = ticks(&els);
         assert!(xt.len() >= 3 && yt.len() >= 2, "log {log_y}: ticks {xt:?} {yt:?}");
-        for (i, c) in fig.curves.iter().enumerate() {
+        for c in &fig.curves {
             assert_eq!(c.points.len(), 20, "200 episodes in bins of 10");
             assert_eq!(count_text(&els, &c.label), 1, "legend label `{}`", c.label);
-            let lines: Vec<&El> = els.iter().filter(|e| e.tag == "polyline" && e.stroked(i, "2")).collect();
+            let lines: Vec<&El> = els.iter().filter(|e| e.tag == "polyline" && e.stroked(c.colour, "2")).collect();
             assert_eq!(lines.len(), 1, "one line for `{}`", c.label);
             let pts = lines[0].points();
             assert_eq!(pts.len(), c.points.len(), "a vertex per point of `{}`", c.label);
@@ -321,10 +336,10 @@ fn learning_curves_svg_shows_every_curve_point_with_its_labels_and_ticks() {
                 assert!((py - want).abs() <= 2.0, "`{}` mean {} at {py} px, not {want:.1}", c.label, p.summary.mean);
             }
             let band: Vec<&El> =
-                els.iter().filter(|e| e.tag == "polygon" && e.filled(&hex(colour(i)), "0.25")).collect();
+                els.iter().filter(|e| e.tag == "polygon" && e.filled(&hex(colour(c.colour)), "0.25")).collect();
             assert_eq!(band.len(), 1);
             assert_eq!(band[0].points().len(), 2 * c.points.len(), "band of `{}`: upper and lower edge", c.label);
-            let swatch = els.iter().filter(|e| e.tag == "polyline" && e.stroked(i, "3")).count();
+            let swatch = els.iter().filter(|e| e.tag == "polyline" && e.stroked(c.colour, "3")).count();
             assert_eq!(swatch, 1, "legend swatch of `{}`", c.label);
         }
     }
@@ -344,16 +359,21 @@ fn bar_chart_svg_shows_one_bar_and_error_bar_per_value() {
                 series: vec![
                     BarSeries {
                         label: "macro".into(),
+                        colour: 0,
                         values: vec![s(&[10.0, 14.0]), s(&[100.0, 120.0]), s(&[30.0, 34.0])],
                     },
-                    BarSeries { label: "learned".into(), values: vec![s(&[40.0, 44.0]), None, s(&[60.0, 64.0])] },
+                    BarSeries {
+                        label: "learned".into(),
+                        colour: 1,
+                        values: vec![s(&[40.0, 44.0]), None, s(&[60.0, 64.0])],
+                    },
                 ],
             },
             BarPanel {
                 title: "Spread".into(),
                 y_label: "m".into(),
                 categories: vec!["only".into()],
-                series: vec![BarSeries { label: "one".into(), values: vec![s(&[1.0, 1.5, 0.5])] }],
+                series: vec![BarSeries { label: "one".into(), colour: 0, values: vec![s(&[1.0, 1.5, 0.5])] }],
             },
         ],
     };
