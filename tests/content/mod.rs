@@ -354,6 +354,12 @@ pub fn assert_at(got: (f64, f64), want: (f64, f64), axes: (Axis, Axis), what: &s
 }
 
 /// `#RRGGBB` of series `i` (the figures' palette).
+/// The palette index of series `i` named `label`: a navigation agent's own (the same in every
+/// figure), else its place.
+pub fn series_colour(label: &str, i: usize) -> usize {
+    label.parse::<soda_shared::NavAgent>().map_or(i, |k| k.index())
+}
+
 pub fn colour(i: usize) -> String {
     let c = soda_launch::plot::colour(i);
     format!("#{:02X}{:02X}{:02X}", c.0, c.1, c.2)
@@ -398,8 +404,9 @@ pub fn check_curves(
             );
         }
     }
-    for (i, c) in curves.iter().enumerate() {
-        let col = colour(i);
+    let used: Vec<usize> = curves.iter().enumerate().map(|(i, c)| series_colour(&c.label, i)).collect();
+    for (c, &ci) in curves.iter().zip(&used) {
+        let col = colour(ci);
         let w = format!("{what}, curve `{}`", c.label);
         assert_eq!(all.count_text(&c.label), 1, "{w}: one legend label");
         let lines: Vec<&El> = all.with_tag("polyline").filter(|e| e.stroked(&col, "2")).collect();
@@ -422,7 +429,10 @@ pub fn check_curves(
         assert_eq!(swatches, 1, "{w}: one legend swatch");
     }
     // Nothing else is drawn in a series colour.
-    let extra = all.with_tag("polyline").filter(|e| (curves.len()..5).any(|i| e.stroked(&colour(i), "2"))).count();
+    let extra = all
+        .with_tag("polyline")
+        .filter(|e| (0..5).filter(|i| !used.contains(i)).any(|i| e.stroked(&colour(i), "2")))
+        .count();
     assert_eq!(extra, 0, "{what}: lines beyond the {} curves", curves.len());
 }
 
@@ -468,7 +478,8 @@ pub fn check_bars(svg: &Svg, title: &str, panels: &[ExpectedPanel], what: &str) 
         let mut whisker = whiskers.iter();
         for (si, (label, values)) in p.series.iter().enumerate() {
             let ws = format!("{w}, series `{label}`");
-            let bars: Vec<&El> = part.with_tag("rect").filter(|e| e.filled(&colour(si), "0.8")).collect();
+            let col = colour(series_colour(label, si));
+            let bars: Vec<&El> = part.with_tag("rect").filter(|e| e.filled(&col, "0.8")).collect();
             let present: Vec<(usize, Stat)> =
                 values.iter().enumerate().filter_map(|(ci, v)| v.map(|v| (ci, v))).collect();
             assert_eq!(bars.len(), present.len(), "{ws}: one bar per value");
