@@ -19,8 +19,9 @@ pub struct Args {
     /// Ticks of the single-slot run.
     #[arg(long, default_value_t = 30_000)]
     pub ticks: u64,
-    /// Ticks of the batched runs.
-    #[arg(long, default_value_t = 2_000)]
+    /// Ticks of the batched runs (runs of 2,000 ticks last about half a second and scatter
+    /// widely on a shared machine).
+    #[arg(long, default_value_t = 10_000)]
     pub batch_ticks: u64,
     /// Round trips of the bare ring.
     #[arg(long, default_value_t = 50_000)]
