@@ -1,5 +1,6 @@
-//! Laser scans (on the T-maze, the hand-drawn ACES floor and the real building's grid `aces3`)
-//! and world steps. `cargo bench -p soda-sim`.
+//! Laser scans (on the T-maze, the hand-drawn ACES floor and the real building's grid `aces3`),
+//! world steps, and one noise stage's 180 normal draws by our batched Box–Muller against
+//! rand_distr's ziggurat (what a cheaper sampler would save). `cargo bench -p soda-sim`.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use soda_shared::config::SimConfig;
@@ -73,5 +74,33 @@ fn step(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, scans, step);
+/// One laser noise stage's draws: [`soda_sim::normal::fill`] (AVX2 where the CPU has it, as the
+/// laser uses it), its portable path, and as many draws from rand_distr's `StandardNormal`.
+fn normals(c: &mut Criterion) {
+    use rand_distr::Distribution;
+    let mut out = [0.0f64; BEAMS];
+    let mut rng = stream(1, 0, Purpose::Experiment);
+    c.bench_function("normal_180/box_muller", |b| {
+        b.iter(|| {
+            soda_sim::normal::fill(&mut rng, &mut out);
+            black_box(&out);
+        })
+    });
+    c.bench_function("normal_180/box_muller_portable", |b| {
+        b.iter(|| {
+            soda_sim::normal::fill_portable(&mut rng, &mut out);
+            black_box(&out);
+        })
+    });
+    c.bench_function("normal_180/ziggurat", |b| {
+        b.iter(|| {
+            for o in out.iter_mut() {
+                *o = rand_distr::StandardNormal.sample(&mut rng);
+            }
+            black_box(&out);
+        })
+    });
+}
+
+criterion_group!(benches, scans, step, normals);
 criterion_main!(benches);
