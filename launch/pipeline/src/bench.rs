@@ -282,16 +282,16 @@ pub fn measure(plan: &Plan, dir: &Path, exe: &Path) -> Result<Figures> {
     let mut repeats = Vec::new();
     let mut times = soda_runner::StageTimes::default();
     let mut batched_steps = None;
+    let n_repeats = plan.repeats.max(1);
     // The same trials each time: any other count is a fault, not noise.
     let mut same = |what: &str, steps: u64| -> Result<()> {
         let want = *batched_steps.get_or_insert(steps);
         anyhow::ensure!(steps == want, "bench: {what} ran {steps} trial-steps, the first batched run {want}");
         Ok(())
     };
-    for r in 1..=plan.repeats.max(1) {
+    for r in 1..=n_repeats {
         eprintln!(
-            "repeat {r}/{}: {} slots x {} pipelines of {}, {} ticks, per core / kernel-placed / in-process ...",
-            plan.repeats.max(1),
+            "repeat {r}/{n_repeats}: {} slots x {} pipelines of {}, {} ticks, per core / kernel-placed / in-process ...",
             plan.slots,
             plan.pipelines,
             names.join(", "),

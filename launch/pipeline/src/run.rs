@@ -314,17 +314,19 @@ fn allowed_cores() -> Vec<usize> {
 
 /// The core set of each pipeline's workers under `placement` (`None`: the launcher's own).
 fn core_sets(placement: Placement, pipelines: usize) -> Vec<Option<libc::cpu_set_t>> {
+    if placement == Placement::Free || pipelines < 2 {
+        return vec![None; pipelines];
+    }
     let cores = allowed_cores();
+    if cores.len() < 2 {
+        return vec![None; pipelines];
+    }
     (0..pipelines)
         .map(|p| {
-            (placement == Placement::CorePerPipeline && pipelines >= 2 && cores.len() >= 2).then(|| {
-                // SAFETY: as above.
-                unsafe {
-                    let mut set: libc::cpu_set_t = std::mem::zeroed();
-                    libc::CPU_SET(cores[p % cores.len()], &mut set);
-                    set
-                }
-            })
+            // SAFETY: as above.
+            let mut set: libc::cpu_set_t = unsafe { std::mem::zeroed() };
+            unsafe { libc::CPU_SET(cores[p % cores.len()], &mut set) };
+            Some(set)
         })
         .collect()
 }
