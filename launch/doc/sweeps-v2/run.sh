@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The deviations table's sweeps (quick scale, seeds 1-3, in-process; the T-maze unless `exp=`
 # says otherwise), one after another at the lowest priority. Each sweep resumes where it stopped; its tables are copied here when it is
-# whole. Run again to continue.
+# whole. Run again to continue. `REDRAW=1` runs every kept sweep again over its finished cells
+# (nothing is simulated), to refresh its tables and figure after a change to how they are drawn.
 set -uo pipefail
 cd "$(dirname "$0")/../../.."
 here=launch/doc/sweeps-v2
@@ -9,7 +10,9 @@ out=${SWEEPS:-/work/sweeps-v2}
 soda=target/release/soda
 sweep() { # name, sweep args...
   local name=$1; shift
-  [ -f "$here/$name/sweep.md" ] && return
+  local redraw=${REDRAW:-}
+  [ -f "$here/$name/sweep.md" ] && [ -z "$redraw" ] && return
+  [ -n "$redraw" ] && [ ! -f "$out/$name/sweep.md" ] && { echo "$name: no finished sweep in $out to redraw" >&2; return; }
   echo "== $name: $*" >&2
   local t0=$(date +%s)
   local resume=; [ -d "$out/$name" ] && resume=--resume
@@ -17,7 +20,7 @@ sweep() { # name, sweep args...
   nice -n 19 $soda sweep $exp --seeds 3 --backend in-process --quiet --out "$out/$name" $resume "$@" > "$out/$name.log" 2>&1 || { echo "$name failed" >&2; return; }
   mkdir -p "$here/$name"
   cp "$out/$name"/sweep.{md,csv,json} "$here/$name/" && cp "$out/$name"/sweep.png "$here/$name/" 2>/dev/null
-  echo "soda sweep $exp --seeds 3 --backend in-process $* ($(( $(date +%s) - t0 )) s this invocation, $resume)" >> "$here/$name/command.txt"
+  [ -z "$redraw" ] && echo "soda sweep $exp --seeds 3 --backend in-process $* ($(( $(date +%s) - t0 )) s this invocation, $resume)" >> "$here/$name/command.txt"
 }
 mkdir -p "$out"
 sweep hc-cap --set 'protocol.agents=["options"]' --vary 'agent.hc.max_steps=none|50|100'

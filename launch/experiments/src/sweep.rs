@@ -324,7 +324,7 @@ fn write_tables(s: &SweepSettings, cells: &[Cell]) -> Result<(PathBuf, PathBuf, 
     let over_seeds = |v: &str, a: &str, f: fn(&SweepRow) -> f64| -> Option<Summary> {
         summarize(&rows.iter().filter(|r| r.variant == v && r.agent == a).map(f).collect::<Vec<_>>())
     };
-    let panel = |title: &str, y: &str, f: fn(&SweepRow) -> f64| BarPanel {
+    let panel = |title: &str, y: &str, bound: Option<f64>, f: fn(&SweepRow) -> f64| BarPanel {
         title: title.into(),
         y_label: y.into(),
         categories: variants.clone(),
@@ -338,13 +338,14 @@ fn write_tables(s: &SweepSettings, cells: &[Cell]) -> Result<(PathBuf, PathBuf, 
                 values: variants.iter().map(|v| over_seeds(v, a, f)).collect(),
             })
             .collect(),
+        bound,
     };
     let sw = &s.sweep;
     let chart = BarChart {
         title: format!("Sweep of {} ({} scale), ± 1 s.e. over {} seeds", sw.experiment, sw.scale.name(), sw.seeds),
         panels: vec![
-            panel("Steps an episode, last 10 %", "steps", |r| r.last10_steps),
-            panel("Goal rate, last 10 %", "fraction of episodes", |r| r.last10_goal_rate),
+            panel("Steps an episode, last 10 %", "steps", None, |r| r.last10_steps),
+            panel("Goal rate, last 10 %", "fraction of episodes", Some(1.0), |r| r.last10_goal_rate),
         ],
     };
     let figure = bar_chart(&s.out.join("sweep"), &chart)?;

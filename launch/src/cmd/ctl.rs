@@ -5,7 +5,7 @@ use anyhow::{Result, anyhow, bail};
 use soda_pipeline::control::{mode_name, send, state};
 use soda_pipeline::progress::{self, human};
 use soda_pipeline::registry;
-use soda_shared::msg::{ClockControl, ClockOp};
+use soda_shared::msg::{ClockControl, ClockOp, ClockState};
 use soda_shared::names::RunId;
 use std::time::Duration;
 
@@ -80,11 +80,10 @@ struct RunRow {
 
 fn row(e: registry::RunEntry, now_ms: u64) -> Result<RunRow> {
     let run_id: RunId = e.run_id.parse().map_err(|e: String| anyhow!(e))?;
-    let (mode, tick) = match state(run_id, 0, Duration::from_millis(200)) {
-        Ok(s) => (mode_name(s.mode), Some(s.tick)),
-        Err(_) => ("starting", None),
-    };
+    let clocks: Vec<ClockState> =
+        (0..e.pipelines).filter_map(|k| state(run_id, k, Duration::from_millis(200)).ok()).collect();
     let p = progress::read(&e.run_id);
+    let (mode, tick) = mode_and_tick(&clocks, p.is_some_and(|p| p.episodes > 0));
     // A paused run makes no progress: no ETA from a rate it does not have now.
     let eta = match (p, mode) {
         (Some(p), "headless" | "paced") => p.eta(now_ms, tick),
@@ -104,6 +103,18 @@ fn row(e: registry::RunEntry, now_ms: u64) -> Result<RunRow> {
         out: e.out,
         run: e.run_id,
     })
+}
+
+/// What a run is doing, from the clocks of its pipelines that answered: the mode they share
+/// (a request goes to every pipeline) and the furthest tick. A pipeline whose trials are all
+/// done has no clock, so the others speak for the run; with none left, a run that has
+/// recorded episodes is finishing (writing its figures, or between stages), else starting.
+fn mode_and_tick(clocks: &[ClockState], any_episodes: bool) -> (&'static str, Option<u64>) {
+    match clocks.iter().max_by_key(|s| s.tick) {
+        Some(s) => (mode_name(s.mode), Some(s.tick)),
+        None if any_episodes => ("finishing", None),
+        None => ("starting", None),
+    }
 }
 
 pub fn runs(a: RunsArgs) -> Result<()> {
@@ -150,9 +161,21 @@ pub fn runs(a: RunsArgs) -> Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use soda_shared::msg::ClockMode;
 
     fn req(s: &str) -> Vec<String> {
         s.split_whitespace().map(String::from).collect()
+    }
+
+    #[test]
+    fn the_furthest_live_pipeline_speaks_for_the_run() {
+        let clock = |mode: ClockMode, tick| ClockState { mode: mode as u8, tick, ..Default::default() };
+        // Pipeline 0 is done (no clock), 1 and 2 still run.
+        let live = [clock(ClockMode::Headless, 900), clock(ClockMode::Headless, 1200)];
+        assert_eq!(mode_and_tick(&live, true), ("headless", Some(1200)));
+        assert_eq!(mode_and_tick(&[clock(ClockMode::Paused, 7)], false), ("paused", Some(7)));
+        assert_eq!(mode_and_tick(&[], true), ("finishing", None), "every pipeline done, episodes recorded");
+        assert_eq!(mode_and_tick(&[], false), ("starting", None));
     }
 
     #[test]

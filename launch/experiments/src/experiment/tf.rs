@@ -163,6 +163,7 @@ pub fn report(ctx: &Context, rows: &[ExpRow]) -> Result<(Vec<Written>, String), 
                     .enumerate()
                     .map(|(i, (a, l))| BarSeries { label: (*l).into(), colour: i, values: length(a) })
                     .collect(),
+                bound: None,
             },
             BarPanel {
                 title: "Mean distance between end points".into(),
@@ -173,6 +174,7 @@ pub fn report(ctx: &Context, rows: &[ExpRow]) -> Result<(Vec<Written>, String), 
                     .enumerate()
                     .map(|(i, (a, l))| BarSeries { label: (*l).into(), colour: i, values: spread(a) })
                     .collect(),
+                bound: None,
             },
         ],
     };

@@ -23,6 +23,9 @@ pub struct BarPanel {
     pub y_label: String,
     pub categories: Vec<String>,
     pub series: Vec<BarSeries>,
+    /// The measure's largest possible value, if it has one (1 for a rate): no tick above it is
+    /// labelled, and a dashed line marks it, so the legend's headroom does not read as values.
+    pub bound: Option<f64>,
 }
 
 /// Panels stacked top to bottom, bars with ±1 s.e. error bars.
@@ -101,10 +104,14 @@ where
         .disable_x_axis()
         .y_desc(&p.y_label)
         .light_line_style(WHITE.mix(0.0))
-        .y_label_formatter(&|v| tick(*v))
+        .y_label_formatter(&|v| if p.bound.is_some_and(|b| *v > b * (1.0 + 1e-9)) { String::new() } else { tick(*v) })
         .label_style((FONT, 15))
         .axis_desc_style((FONT, 17))
         .draw()?;
+    if let Some(b) = p.bound.filter(|&b| b < y1) {
+        let dash = DashedLineSeries::new([(0.0, b), (ncat as f64, b)], 6, 4, BLACK.mix(0.5).stroke_width(1));
+        chart.draw_series(dash)?;
+    }
     let nser = p.series.len();
     // A group fills 80 % of its category's width; its bars share that equally.
     let bar_w = 0.8 / nser as f64;

@@ -75,6 +75,7 @@ fn empty_figures_are_refused_before_any_file_is_made() {
             y_label: "y".into(),
             categories: vec!["a".into(), "b".into()],
             series: vec![BarSeries { label: "s".into(), colour: 0, values: vec![None] }],
+            bound: None,
         }],
     };
     let msg = bar_chart(&stem, &bad).unwrap_err().to_string();
@@ -104,12 +105,14 @@ fn bar_chart_writes_svg_and_png() {
                         values: vec![s(&[40.0, 44.0]), None, s(&[35.0, 39.0])],
                     },
                 ],
+                bound: None,
             },
             BarPanel {
                 title: "End-point spread".into(),
                 y_label: "mean distance (m)".into(),
                 categories: vec!["a".into()],
                 series: vec![BarSeries { label: "x".into(), colour: 0, values: vec![s(&[1.0, 1.5, 0.5])] }],
+                bound: None,
             },
         ],
     };
@@ -368,12 +371,21 @@ fn bar_chart_svg_shows_one_bar_and_error_bar_per_value() {
                         values: vec![s(&[40.0, 44.0]), None, s(&[60.0, 64.0])],
                     },
                 ],
+                bound: None,
             },
             BarPanel {
                 title: "Spread".into(),
                 y_label: "m".into(),
                 categories: vec!["only".into()],
                 series: vec![BarSeries { label: "one".into(), colour: 0, values: vec![s(&[1.0, 1.5, 0.5])] }],
+                bound: None,
+            },
+            BarPanel {
+                title: "Rate".into(),
+                y_label: "fraction".into(),
+                categories: vec!["a".into(), "b".into()],
+                series: vec![BarSeries { label: "r".into(), colour: 0, values: vec![s(&[0.9, 1.0]), s(&[0.4, 0.6])] }],
+                bound: Some(1.0),
             },
         ],
     };
@@ -405,6 +417,12 @@ fn bar_chart_svg_shows_one_bar_and_error_bar_per_value() {
             }
         }
         assert!(whisker.next().is_none(), "no error bar without a bar");
+        // A bounded measure labels no tick beyond its bound, though its axis runs on above.
+        let top_tick = yt.iter().map(|t| t.0).fold(f64::NEG_INFINITY, f64::max);
+        match p.bound {
+            Some(b) => assert_eq!(top_tick, b, "`{}`: ticks up to the bound exactly", p.title),
+            None => assert!(top_tick > 0.0, "`{}`", p.title),
+        }
     }
 }
 
