@@ -75,8 +75,9 @@ pub struct How {
 #[derive(Debug, clap::Subcommand)]
 pub enum Merge {
     /// Merge the shard folders of one experiment (`--shard K/N` runs) into OUT: episodes.csv,
-    /// manifest.json, the figures and summary.md as one whole run writes them. Refuses shards of
-    /// different experiments, a shard missing or given twice, and unfinished shards.
+    /// manifest.json, the figures and summary.md as one whole run writes them. Shards of different
+    /// counts may be mixed (K/N is K, K+N, … of M·N). Refuses shards of different experiments, a
+    /// unit in no shard or in two, and unfinished shards.
     Merge {
         /// The merged experiment folder (must not hold results).
         out: PathBuf,

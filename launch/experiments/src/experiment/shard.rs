@@ -106,9 +106,6 @@ pub fn merge(out: &Path, shards: &[PathBuf], command_line: &[String]) -> Result<
         let differs = |what: &str, a: String, b: String| {
             bad(&p.dir, format!("its {what} ({b}) differs from that of {} ({a})", first_dir.display()))
         };
-        if p.shard.count != count {
-            return Err(differs("shard count", count.to_string(), p.shard.count.to_string()));
-        }
         if p.manifest.config != first.manifest.config {
             let field = super::manifest::first_difference(&first.manifest.config, &p.manifest.config);
             return Err(differs("config", format!("`{field}` as there"), format!("`{field}`")));
@@ -127,29 +124,47 @@ pub fn merge(out: &Path, shards: &[PathBuf], command_line: &[String]) -> Result<
             return Err(differs("--set flags", first.manifest.sets.join(" "), p.manifest.sets.join(" ")));
         }
     }
-    for index in 1..=count {
-        let holders: Vec<&Part> = parts.iter().filter(|p| p.shard.index == index).collect();
+    // Every unit of the plan in exactly one shard. Shards of different counts may be mixed
+    // (shard K/N is shards K, K + N, … of M·N), as long as they neither overlap nor leave a gap.
+    let units = &first.manifest.units;
+    for position in 0..units.len() {
+        let holders: Vec<&Part> = parts.iter().filter(|p| p.shard.holds(position)).collect();
+        let unit = || format!("plan position {position}, unit trial {}", units[position].trial_id);
         match holders.as_slice() {
             [_] => {}
             [] => {
+                let index = position as u32 % count + 1;
                 return Err(bad(
                     first_dir,
                     format!(
-                        "shard {index}/{count} is missing; fix: run it (`--shard {index}/{count}`) and pass its folder"
+                        "shard {index}/{count} is missing ({} is in no shard given); fix: run it \
+                         (`--shard {index}/{count}`) and pass its folder",
+                        unit()
                     ),
+                ));
+            }
+            [a, b, ..] if a.shard == b.shard => {
+                return Err(bad(
+                    &b.dir,
+                    format!("it is shard {}, as {} is; fix: pass each shard once", b.shard, a.dir.display()),
                 ));
             }
             [a, b, ..] => {
                 return Err(bad(
                     &b.dir,
-                    format!("it is shard {index}/{count}, as {} is; fix: pass each shard once", a.dir.display()),
+                    format!(
+                        "shard {} overlaps shard {} of {} (both hold {}); fix: pass each unit's shard once",
+                        b.shard,
+                        a.shard,
+                        a.dir.display(),
+                        unit()
+                    ),
                 ));
             }
         }
     }
 
     // Every shard's units complete, each row of a unit it holds.
-    let units = &first.manifest.units;
     let mut rows: Vec<ExpRow> = Vec::new();
     for p in &parts {
         let held = p.shard.units(units);
@@ -312,13 +327,36 @@ mod tests {
         refused(&["1"], &["shard 2/2 is missing", "fix: run it (`--shard 2/2`)"]);
         refused(&["1", "1"], &["it is shard 1/2, as", "fix: pass each shard once"]);
         refused(&["1", "2-seed4"], &["2-seed4", "config", "`seed`"]);
-        refused(&["1", "2-of-3"], &["2-of-3", "shard count (3) differs", "(2)"]);
+        // Shard 2/3 holds positions 1, 4, …: position 3 is in neither, 4 in both.
+        refused(&["1", "2-of-3"], &["shard 2/2 is missing", "plan position 3", "fix: run it (`--shard 2/2`)"]);
+        refused(&["1", "2", "2-of-3"], &["2-of-3", "shard 2/3 overlaps shard 2/2", "plan position 1"]);
         refused(&["1", "2-cut"], &["2-cut", "shard 2/2 is not finished", "fix: rerun it with --resume there"]);
         refused(&["1", "whole"], &["whole", "an unsharded run, not a shard"]);
         refused(&["1", "nowhere"], &["nowhere", "no manifest.json"]);
         merge(&at("ok"), &[at("1"), at("2")], &[]).unwrap();
         let e = merge(&at("ok"), &[at("1"), at("2")], &[]).unwrap_err().to_string();
         assert!(e.contains("already holds results"), "{e}");
+    }
+
+    /// Shard K/N is shards K, K + N, … of M·N: a run split one way, then the rest another,
+    /// merges to the whole run's bytes.
+    #[test]
+    fn shards_of_different_counts_merge_when_they_cover_the_plan_once() {
+        let dir = tempfile::tempdir().unwrap();
+        let at = |name: &str| dir.path().join(name);
+        run(&settings(Kind::Tf, &at("whole"), None, 3)).unwrap();
+        let pieces = [(1, 2), (2, 4), (4, 4)];
+        for (index, count) in pieces {
+            let o = run(&settings(Kind::Tf, &at(&format!("{index}-of-{count}")), Some(Shard { index, count }), 3));
+            assert!(o.unwrap().rows > 0, "shard {index}/{count} holds some units");
+        }
+        let dirs: Vec<PathBuf> = pieces.iter().map(|(i, c)| at(&format!("{i}-of-{c}"))).collect();
+        merge(&at("merged"), &dirs, &["merge".into()]).unwrap();
+        let (want, got) = (report_files(&at("whole")), report_files(&at("merged")));
+        assert_eq!(want.keys().collect::<Vec<_>>(), got.keys().collect::<Vec<_>>());
+        for (name, bytes) in &want {
+            assert!(got[name] == *bytes, "{name} differs between the whole run and the mixed merge");
+        }
     }
 
     #[test]
