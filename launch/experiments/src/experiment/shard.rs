@@ -127,9 +127,9 @@ pub fn merge(out: &Path, shards: &[PathBuf], command_line: &[String]) -> Result<
     // Every unit of the plan in exactly one shard. Shards of different counts may be mixed
     // (shard K/N is shards K, K + N, … of M·N), as long as they neither overlap nor leave a gap.
     let units = &first.manifest.units;
-    for position in 0..units.len() {
+    for (position, u) in units.iter().enumerate() {
         let holders: Vec<&Part> = parts.iter().filter(|p| p.shard.holds(position)).collect();
-        let unit = || format!("plan position {position}, unit trial {}", units[position].trial_id);
+        let unit = || format!("plan position {position}, unit trial {}", u.trial_id);
         match holders.as_slice() {
             [_] => {}
             [] => {
