@@ -55,6 +55,7 @@ if [ ! -f "$here/merged/summary.md" ]; then
       for j in $k $((k + 10)) $((k + 20)) $((k + 30)) $((k + 40)); do parts+=("$here/shard-$j-of-50"); done
     fi
   done
+  nice -n 19 cargo build --release -p soda-launch --bin soda || exit 1
   target/release/soda experiment merge "$scratch/merged" "${parts[@]}" || exit 1
   mkdir -p "$here/merged"
   cp "$scratch/merged"/{manifest.json,summary.md,invocation.json,fig9_learning_curves.png,fig9_learning_curves.svg} "$here/merged/"
