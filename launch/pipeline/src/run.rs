@@ -383,6 +383,27 @@ fn check_workers(workers: &mut [Worker]) -> Result<bool> {
     Ok(all_done)
 }
 
+/// Writes and hands on every episode record waiting at the pipelines' ends; whether there was any.
+fn drain_episodes(
+    ends: &[PipelineEnd],
+    csv: &mut CsvWriter,
+    on_record: &mut dyn FnMut(&EpisodeRecord),
+    received: &mut u64,
+) -> Result<bool> {
+    let mut got = false;
+    for e in ends {
+        while let Some(s) = e.episodes.try_receive()? {
+            for r in s.payload() {
+                csv.write(r)?;
+                *received += 1;
+                on_record(r);
+            }
+            got = true;
+        }
+    }
+    Ok(got)
+}
+
 fn supervise(
     spec: &RunSpec,
     ends: &[PipelineEnd],
@@ -432,17 +453,7 @@ fn supervise(
     let mut received = 0u64;
     let mut stopping = false;
     loop {
-        let mut got = false;
-        for e in ends {
-            while let Some(s) = e.episodes.try_receive()? {
-                for r in s.payload() {
-                    csv.write(r)?;
-                    received += 1;
-                    on_record(r);
-                }
-                got = true;
-            }
-        }
+        let got = drain_episodes(ends, csv, on_record, &mut received)?;
         progress.update(received);
         if got {
             continue;
@@ -453,6 +464,9 @@ fn supervise(
             Err(e) => return Err(e),
         };
         if done {
+            // A worker may have sent its last episodes between the drain above and its exit.
+            drain_episodes(ends, csv, on_record, &mut received)?;
+            progress.update(received);
             break;
         }
         if quit.load(Ordering::Relaxed) && !stopping {
