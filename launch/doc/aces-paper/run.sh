@@ -37,23 +37,27 @@ shard() { # K N: runs shard K/N unless kept, then keeps it
   local resume=; [ -f "$out/manifest.json" ] && resume=--resume
   echo "== shard $k/$n $resume ($(date -u +%H:%M))" >&2
   nice -n 19 "$bins/soda" experiment aces --scale paper --shard "$k/$n" --backend in-process --quiet \
-    --out "$out" $resume > "$out.log" 2>&1 || { echo "shard $k/$n failed: see $out.log" >&2; return 1; }
+    --out "$out" $resume < /dev/null > "$out.log" 2>&1 || { echo "shard $k/$n failed: see $out.log" >&2; return 1; }
   mkdir -p "$keep"
   cp -r "$out"/{manifest.json,episodes.csv,invocation.json,gng,summary.md} "$keep/"
 }
-for k in $(seq 1 10); do
+# The shards that make tenth K, a line "J N" each: the tenth itself if it was kept or started
+# as one, else its five fiftieths.
+parts_of() {
+  local k=$1
   if [ -f "$here/shard-$k-of-10/manifest.json" ] || [ -f "$scratch/shard-$k/manifest.json" ]; then
-    shard "$k" 10 || exit 1
+    echo "$k 10"
   else
-    for j in $k $((k + 10)) $((k + 20)) $((k + 30)) $((k + 40)); do shard "$j" 50 || exit 1; done
+    for j in $k $((k + 10)) $((k + 20)) $((k + 30)) $((k + 40)); do echo "$j 50"; done
   fi
+}
+for k in $(seq 1 10); do
+  while read -r j n; do shard "$j" "$n" || exit 1; done < <(parts_of "$k")
 done
 if [ ! -f "$here/merged/summary.md" ]; then
   parts=()
   for k in $(seq 1 10); do
-    if [ -f "$here/shard-$k-of-10/manifest.json" ]; then parts+=("$here/shard-$k-of-10"); else
-      for j in $k $((k + 10)) $((k + 20)) $((k + 30)) $((k + 40)); do parts+=("$here/shard-$j-of-50"); done
-    fi
+    while read -r j n; do parts+=("$here/shard-$j-of-$n"); done < <(parts_of "$k")
   done
   nice -n 19 cargo build --release -p soda-launch --bin soda || exit 1
   target/release/soda experiment merge "$scratch/merged" "${parts[@]}" || exit 1
