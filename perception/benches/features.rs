@@ -1,7 +1,7 @@
-//! FeatureMap::compute and one online GNG step, both at the paper's scale: 100 units of
-//! 180 beams.
+//! FeatureMap::compute (one input, and two sharing the network), and one online GNG step, at
+//! the paper's scale: 100 units of 180 beams.
 
-use criterion::{Criterion, criterion_group, criterion_main};
+use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use rand::{RngExt, SeedableRng};
 use soda_perception::{FeatureMap, Gng, PerceptionSlot};
 use soda_shared::config::GngParams;
@@ -45,6 +45,19 @@ fn bench(c: &mut Criterion) {
             black_box(out.winner)
         })
     });
+    let mut two = [FeatureFrame::default(); 2];
+    let mut pair = c.benchmark_group("feature_map_compute_pair_100x180");
+    pair.throughput(Throughput::Elements(2));
+    let mut j = 0;
+    pair.bench_function("two_inputs", |b| {
+        b.iter(|| {
+            j = (j + 2) % inputs.len();
+            let [o0, o1] = &mut two;
+            map.compute_pair(black_box([&inputs[j], &inputs[j + 1]]), [o0, o1]);
+            black_box(two[1].winner)
+        })
+    });
+    pair.finish();
     let mut g = g;
     c.bench_function("gng_train_one_100x180", |b| {
         b.iter(|| {

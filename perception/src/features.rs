@@ -9,7 +9,7 @@
 //! exponential is [`exp_neg`](crate::kernel::exp_neg): portable bits, vectorised.
 
 use crate::gng::Gng;
-use crate::kernel::{exp_neg, sq_dists};
+use crate::kernel::{exp_neg, sq_dists, sq_dists_pair};
 use soda_shared::msg::{FeatureFrame, MAX_TOP_N, MAX_UNITS, NO_UNIT};
 use std::sync::Arc;
 
@@ -82,27 +82,72 @@ impl FeatureMap {
     pub fn compute(&self, y: &[f32], out: &mut FeatureFrame) {
         compute_features(&self.prototypes, self.dim, self.sigma, y, out);
     }
+
+    /// [`FeatureMap::compute`] for two inputs, bit for bit, reading each prototype once for
+    /// both ([`sq_dists_pair`]).
+    ///
+    /// # Panics
+    /// If either input's length is not `self.dim()`.
+    pub fn compute_pair(&self, ys: [&[f32]; 2], outs: [&mut FeatureFrame; 2]) {
+        compute_features_pair(&self.prototypes, self.dim, self.sigma, ys, outs);
+    }
+
+    /// Whether `other` is a clone of this map (shares its prototypes).
+    pub fn shares_prototypes(&self, other: &FeatureMap) -> bool {
+        Arc::ptr_eq(&self.prototypes, &other.prototypes)
+    }
 }
 
 /// The features of `y` against row-major `prototypes` (at most [`MAX_UNITS`] of them).
 pub(crate) fn compute_features(prototypes: &[f32], dim: usize, sigma: f32, y: &[f32], out: &mut FeatureFrame) {
+    let units = begin(prototypes, dim, y, out);
+    if units > 0 {
+        sq_dists(prototypes, dim, y, &mut out.activations[..units]);
+        rank_and_activate(units, sigma, out);
+    }
+}
+
+/// [`compute_features`] of two inputs, the distances of both in one pass over the prototypes.
+fn compute_features_pair(
+    prototypes: &[f32],
+    dim: usize,
+    sigma: f32,
+    [y0, y1]: [&[f32]; 2],
+    [out0, out1]: [&mut FeatureFrame; 2],
+) {
+    let units = begin(prototypes, dim, y0, out0);
+    begin(prototypes, dim, y1, out1);
+    if units > 0 {
+        sq_dists_pair(prototypes, dim, [y0, y1], [&mut out0.activations[..units], &mut out1.activations[..units]]);
+        rank_and_activate(units, sigma, out0);
+        rank_and_activate(units, sigma, out1);
+    }
+}
+
+/// Checks `y`, fills `out`'s counts and clears what the features will not write; the number
+/// of units.
+fn begin(prototypes: &[f32], dim: usize, y: &[f32], out: &mut FeatureFrame) -> usize {
     assert_eq!(y.len(), dim, "feature input of {} numbers, prototypes of dimension {dim}", y.len());
     let units = prototypes.len() / dim;
     debug_assert!(units <= MAX_UNITS);
     out.units = units as u16;
-    let n = units.min(MAX_TOP_N);
-    out.top_n_len = n as u8;
+    out.top_n_len = units.min(MAX_TOP_N) as u8;
     out.top_n = [NO_UNIT; MAX_TOP_N];
     out.activations[units..].fill(0.0);
     if units == 0 {
         out.winner = NO_UNIT;
-        return;
     }
+    units
+}
+
+/// From the squared distances in `out.activations[..units]`: the winner, Top-N and the
+/// features in their place.
+fn rank_and_activate(units: usize, sigma: f32, out: &mut FeatureFrame) {
+    let n = units.min(MAX_TOP_N);
     // The n nearest so far, nearest first: a sorted insertion into a tiny array.
     let mut best_d = [f32::INFINITY; MAX_TOP_N];
     let mut best_i = [NO_UNIT; MAX_TOP_N];
     let d2 = &mut out.activations[..units];
-    sq_dists(prototypes, dim, y, d2);
     for (i, &d) in d2.iter().enumerate() {
         if d < best_d[n - 1] || best_i[n - 1] == NO_UNIT {
             // Strict `<` against kept entries: an equal distance ranks after the lower index.
@@ -180,6 +225,35 @@ mod tests {
                 if !out.top_n().contains(&(i as u16)) {
                     assert!(a <= last, "unit {i} with {a} left out of {:?}", out.top_n());
                 }
+            }
+        }
+    }
+
+    /// A pair gives each input what it gets alone, whatever the frames held before, for
+    /// networks around the kernels' block sizes and with tied units.
+    #[test]
+    fn a_pair_computes_what_each_input_computes_alone() {
+        for units in [1, 2, 5, 8, 13, 100] {
+            let dim = 180;
+            let mut protos: Vec<f32> = (0..units * dim).map(|k| ((k * 7919) % 997) as f32 / 125.0).collect();
+            if units > 3 {
+                let (a, b) = protos.split_at_mut(3 * dim);
+                b[..dim].copy_from_slice(&a[dim..2 * dim]);
+            }
+            let map = FeatureMap::new(protos, dim, 2.5).unwrap();
+            let inputs: Vec<Vec<f32>> =
+                (0..4).map(|i| (0..dim).map(|k| ((k * 31 + i * 17) % 89) as f32 / 11.0).collect()).collect();
+            for (y0, y1) in [(&inputs[0], &inputs[1]), (&inputs[2], &inputs[2]), (&inputs[3], &inputs[0])] {
+                let (mut a0, mut a1) = (frame(), frame());
+                map.compute(y0, &mut a0);
+                map.compute(y1, &mut a1);
+                let (mut p0, mut p1) = (frame(), frame());
+                p0.activations.fill(7.0);
+                p1.top_n = [3; MAX_TOP_N];
+                map.compute_pair([y0, y1], [&mut p0, &mut p1]);
+                let bits = |f: &FeatureFrame| f.activations.map(f32::to_bits);
+                assert_eq!((bits(&p0), bits(&p1)), (bits(&a0), bits(&a1)), "{units} units");
+                assert_eq!((p0, p1), (a0, a1), "{units} units");
             }
         }
     }

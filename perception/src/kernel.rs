@@ -37,9 +37,10 @@ const BLOCK: usize = 4;
 
 /// `out[i] = sq_dist(y, w_i)` for every row `w_i` of the row-major `prototypes`, bit for bit:
 /// each row keeps its own eight lane sums over the same chunks in the same order, and the
-/// same final sum. On x86-64, rows go four at a time so each chunk of `y` is loaded once
-/// for them, in SSE2 (two 4-wide registers a row) or, on CPUs with AVX (chosen at run time),
-/// one 8-wide register a row: the same lanes, the same order, so the same bits.
+/// same final sum. On x86-64, rows go several at a time so each chunk of `y` is loaded once
+/// for them: in SSE2, four rows of two 4-wide registers; on CPUs with AVX (chosen at run
+/// time), eight rows of one 8-wide register, whose last sums are done across the eight rows at
+/// once (lane `k` of every row in one register, so each row's sums keep their order).
 ///
 /// # Panics
 /// If `y.len() != dim`, `dim == 0` or `out` is shorter than the number of rows.
@@ -50,6 +51,23 @@ pub fn sq_dists(prototypes: &[f32], dim: usize, y: &[f32], out: &mut [f32]) {
         return unsafe { x86::sq_dists_avx(prototypes, dim, y, out) };
     }
     sq_dists_portable(prototypes, dim, y, out)
+}
+
+/// [`sq_dists`] of two inputs against the same prototypes, bit for bit: `out0` for `y0`,
+/// `out1` for `y1`. With AVX, each chunk of a prototype is loaded once for both inputs (four
+/// rows × two inputs a pass), which halves the bytes read per input: the prototypes of
+/// several networks do not stay in a core's L2 cache together.
+///
+/// # Panics
+/// As [`sq_dists`], for either input.
+pub fn sq_dists_pair(prototypes: &[f32], dim: usize, [y0, y1]: [&[f32]; 2], [out0, out1]: [&mut [f32]; 2]) {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx") {
+        // SAFETY: the CPU has AVX, checked just above.
+        return unsafe { x86::sq_dists_pair_avx(prototypes, dim, [y0, y1], [out0, out1]) };
+    }
+    sq_dists_portable(prototypes, dim, y0, out0);
+    sq_dists_portable(prototypes, dim, y1, out1);
 }
 
 /// [`sq_dists`] on the baseline instruction set (SSE2 on x86-64; elsewhere row by row).
@@ -134,29 +152,112 @@ mod x86 {
     #[target_feature(enable = "avx")]
     pub(super) unsafe fn sq_dists_avx(prototypes: &[f32], dim: usize, y: &[f32], out: &mut [f32]) {
         let units = check(prototypes, dim, y, out);
+        // SAFETY: the caller has AVX; the checks are done.
+        let done = unsafe { avx_blocks::<8, 1>(prototypes, dim, [y], [out]) };
+        sq_dists_rows(prototypes, dim, y, out, done.min(units));
+    }
+
+    /// # Safety
+    /// The CPU must have AVX.
+    #[target_feature(enable = "avx")]
+    pub(super) unsafe fn sq_dists_pair_avx(
+        prototypes: &[f32],
+        dim: usize,
+        [y0, y1]: [&[f32]; 2],
+        [out0, out1]: [&mut [f32]; 2],
+    ) {
+        let units = check(prototypes, dim, y0, out0);
+        check(prototypes, dim, y1, out1);
+        // SAFETY: the caller has AVX; the checks are done.
+        let done = unsafe { avx_blocks::<4, 2>(prototypes, dim, [y0, y1], [&mut *out0, &mut *out1]) };
+        sq_dists_rows(prototypes, dim, y0, out0, done.min(units));
+        sq_dists_rows(prototypes, dim, y1, out1, done.min(units));
+    }
+
+    /// Blocks of `R` rows against `Y` inputs (`R · Y` = 8): one 8-lane accumulator per row and
+    /// input, register `u + R·j` for row `u` and input `j`. At a block's end the eight
+    /// accumulators are transposed, so register `k` holds lane `k` of every (row, input), and
+    /// the lane sums run `((a₀ + a₁) + a₂) + … + a₇` across all eight at once: `sq_dist`'s
+    /// order (its `sum` starts from −0, and −0 + a₀ = a₀). The tail past the last whole chunk
+    /// comes from each row's last eight numbers, transposed the same way, summed from +0 in
+    /// index order as `sq_dist` does. Returns the rows done: the whole blocks (none if
+    /// `dim < 8`, where the last eight numbers are not a row's own).
+    ///
+    /// # Safety
+    /// The CPU must have AVX; [`check`] has passed for every input and output.
+    #[target_feature(enable = "avx")]
+    unsafe fn avx_blocks<const R: usize, const Y: usize>(
+        prototypes: &[f32],
+        dim: usize,
+        ys: [&[f32]; Y],
+        mut outs: [&mut [f32]; Y],
+    ) -> usize {
+        const { assert!(R * Y == LANES) };
+        if dim < LANES {
+            return 0;
+        }
+        let units = prototypes.len() / dim;
         let chunks = dim / LANES;
-        let blocks = units / BLOCK;
+        let rem = dim - chunks * LANES;
+        let blocks = units / R;
         for b in 0..blocks {
-            let rows = &prototypes[b * BLOCK * dim..(b + 1) * BLOCK * dim];
-            let mut acc8 = [_mm256_setzero_ps(); BLOCK];
-            for c in 0..chunks {
-                // SAFETY: `c·8 + 8 ≤ dim` = `y.len()`, and row `u` of `rows` holds `dim` numbers.
-                unsafe {
-                    let yv = _mm256_loadu_ps(y.as_ptr().add(c * LANES));
-                    for (u, a) in acc8.iter_mut().enumerate() {
-                        let e = _mm256_sub_ps(yv, _mm256_loadu_ps(rows.as_ptr().add(u * dim + c * LANES)));
-                        *a = _mm256_add_ps(*a, _mm256_mul_ps(e, e));
+            let rows = &prototypes[b * R * dim..(b + 1) * R * dim];
+            let mut acc = [_mm256_setzero_ps(); LANES];
+            // SAFETY: `c·8 + 8 ≤ dim` = every input's length, each of the `R` rows of `rows`
+            // holds `dim ≥ 8` numbers, and each output holds the block's `R` rows.
+            unsafe {
+                for c in 0..chunks {
+                    let yv: [__m256; Y] = std::array::from_fn(|j| _mm256_loadu_ps(ys[j].as_ptr().add(c * LANES)));
+                    for u in 0..R {
+                        let w = _mm256_loadu_ps(rows.as_ptr().add(u * dim + c * LANES));
+                        for j in 0..Y {
+                            let e = _mm256_sub_ps(yv[j], w);
+                            acc[u + R * j] = _mm256_add_ps(acc[u + R * j], _mm256_mul_ps(e, e));
+                        }
                     }
                 }
-            }
-            for (u, a) in acc8.iter().enumerate() {
-                let mut acc = [0.0f32; LANES];
-                // SAFETY: `acc` holds 8 numbers.
-                unsafe { _mm256_storeu_ps(acc.as_mut_ptr(), *a) };
-                out[b * BLOCK + u] = finish(acc, y, &rows[u * dim..(u + 1) * dim], chunks);
+                let t = transpose(acc);
+                let mut sum = t[0];
+                for tk in &t[1..] {
+                    sum = _mm256_add_ps(sum, *tk);
+                }
+                let mut tail = _mm256_setzero_ps();
+                if rem > 0 {
+                    let last = dim - LANES;
+                    let w =
+                        transpose(std::array::from_fn(|r| _mm256_loadu_ps(rows.as_ptr().add((r % R) * dim + last))));
+                    for (k, wk) in w.iter().enumerate().skip(LANES - rem) {
+                        let yk: [f32; LANES] = std::array::from_fn(|r| ys[r / R][last + k]);
+                        let e = _mm256_sub_ps(_mm256_loadu_ps(yk.as_ptr()), *wk);
+                        tail = _mm256_add_ps(tail, _mm256_mul_ps(e, e));
+                    }
+                }
+                let mut d = [0.0f32; LANES];
+                _mm256_storeu_ps(d.as_mut_ptr(), _mm256_add_ps(sum, tail));
+                for (j, out) in outs.iter_mut().enumerate() {
+                    out[b * R..(b + 1) * R].copy_from_slice(&d[R * j..R * (j + 1)]);
+                }
             }
         }
-        sq_dists_rows(prototypes, dim, y, out, blocks * BLOCK);
+        blocks * R
+    }
+
+    /// The 8 × 8 transpose: lane `r` of result `k` is lane `k` of `a[r]`.
+    #[inline(always)]
+    fn transpose(a: [__m256; LANES]) -> [__m256; LANES] {
+        // SAFETY: only called from AVX functions (inlined into them).
+        unsafe {
+            let lo = |x, y| _mm256_unpacklo_ps(x, y);
+            let hi = |x, y| _mm256_unpackhi_ps(x, y);
+            let (t0, t1, t2, t3) = (lo(a[0], a[1]), hi(a[0], a[1]), lo(a[2], a[3]), hi(a[2], a[3]));
+            let (t4, t5, t6, t7) = (lo(a[4], a[5]), hi(a[4], a[5]), lo(a[6], a[7]), hi(a[6], a[7]));
+            let (s0, s1) = (_mm256_shuffle_ps::<0x44>(t0, t2), _mm256_shuffle_ps::<0xEE>(t0, t2));
+            let (s2, s3) = (_mm256_shuffle_ps::<0x44>(t1, t3), _mm256_shuffle_ps::<0xEE>(t1, t3));
+            let (s4, s5) = (_mm256_shuffle_ps::<0x44>(t4, t6), _mm256_shuffle_ps::<0xEE>(t4, t6));
+            let (s6, s7) = (_mm256_shuffle_ps::<0x44>(t5, t7), _mm256_shuffle_ps::<0xEE>(t5, t7));
+            let (p, q) = (_mm256_permute2f128_ps::<0x20>, _mm256_permute2f128_ps::<0x31>);
+            [p(s0, s4), p(s1, s5), p(s2, s6), p(s3, s7), q(s0, s4), q(s1, s5), q(s2, s6), q(s3, s7)]
+        }
     }
 }
 
@@ -242,8 +343,8 @@ mod tests {
                 _ => ((s >> 11) as f64 / (1u64 << 53) as f64 * 16.0 - 4.0) as f32,
             }
         };
-        for dim in [1, 3, 7, 8, 9, 16, 17, 180] {
-            for units in [0, 1, 3, 4, 5, 8, 11, 100] {
+        for dim in [1, 3, 7, 8, 9, 15, 16, 17, 180] {
+            for units in [0, 1, 3, 4, 5, 7, 8, 9, 11, 12, 16, 17, 100] {
                 let protos: Vec<f32> = (0..units * dim).map(|_| next()).collect();
                 let y: Vec<f32> = (0..dim).map(|_| next()).collect();
                 let want: Vec<u32> = protos.chunks_exact(dim).map(|w| sq_dist(&y, w).to_bits()).collect();
@@ -255,12 +356,23 @@ mod tests {
                 assert_eq!(bits(&got), want, "dispatched path, {units} × {dim}");
                 assert_eq!(bits(&portable), want, "portable path, {units} × {dim}");
                 assert!(got[units..].iter().all(|d| d.is_nan()), "wrote past the rows");
+                // A pair: `y` and a second input, against the same rows.
+                let y1: Vec<f32> = (0..dim).map(|_| next()).collect();
+                let want1: Vec<u32> = protos.chunks_exact(dim).map(|w| sq_dist(&y1, w).to_bits()).collect();
+                let (mut p0, mut p1) = (vec![f32::NAN; units + 2], vec![f32::NAN; units + 2]);
+                sq_dists_pair(&protos, dim, [&y, &y1], [&mut p0, &mut p1]);
+                assert_eq!((bits(&p0), bits(&p1)), (want.clone(), want1.clone()), "pair, {units} × {dim}");
+                assert!(p0[units..].iter().chain(&p1[units..]).all(|d| d.is_nan()), "pair wrote past the rows");
                 #[cfg(target_arch = "x86_64")]
                 if std::arch::is_x86_feature_detected!("avx") {
                     let mut avx = vec![f32::NAN; units];
                     // SAFETY: AVX checked just above.
                     unsafe { x86::sq_dists_avx(&protos, dim, &y, &mut avx) };
                     assert_eq!(bits(&avx), want, "AVX path, {units} × {dim}");
+                    let (mut a0, mut a1) = (vec![f32::NAN; units], vec![f32::NAN; units]);
+                    // SAFETY: AVX checked just above.
+                    unsafe { x86::sq_dists_pair_avx(&protos, dim, [&y, &y1], [&mut a0, &mut a1]) };
+                    assert_eq!((bits(&a0), bits(&a1)), (want, want1), "AVX pair path, {units} × {dim}");
                 }
             }
         }

@@ -4,7 +4,8 @@
 //!   disputed implementation choice a field of [`GngParams`](soda_shared::config::GngParams).
 //! - [`FeatureMap`]: a frozen network giving Gaussian features `f_i(y)`, the winner and
 //!   Top-N into a [`FeatureFrame`](soda_shared::msg::FeatureFrame), without allocating.
-//! - [`PerceptionSlot`]: one pipeline slot, training or serving.
+//! - [`PerceptionSlot`]: one pipeline slot, training or serving; [`PerceptionStage`]: a
+//!   pipeline's slots answering a tick together.
 //! - [`save_model`] / [`load_model`]: a network as a checksummed, versioned file.
 //! - [`read_csv`]: vectors from a CSV file, for training on standard data.
 //!
@@ -23,4 +24,4 @@ pub use gng::{Counters, Gng, MAX_DIM, epoch_order};
 pub use model::{
     FORMAT_VERSION, MAGIC, ModelError, fnv1a64, from_bytes, load_model, load_model_expecting, save_model, to_bytes,
 };
-pub use slot::PerceptionSlot;
+pub use slot::{PerceptionSlot, PerceptionStage};

@@ -46,14 +46,7 @@ impl PerceptionSlot {
     /// # Panics
     /// In `Serve`, if the map's dimension is not [`BEAMS`].
     pub fn process(&mut self, scan: &ScanFrame, out: &mut FeatureFrame) {
-        out.run_id = scan.run_id;
-        out.tick = scan.tick;
-        out.slot = scan.slot;
-        out.episode = scan.episode;
-        out.stall = scan.stall;
-        out.compass = scan.compass;
-        out.in_goal = scan.in_goal;
-        out.tile = scan.tile;
+        copy_header(scan, out);
         if scan.halted != 0 {
             // A halted slot (its agent is done): no training, no features; `out` keeps the last.
             return;
@@ -101,6 +94,96 @@ impl PerceptionSlot {
     }
 }
 
+/// The scan's fields a feature frame repeats.
+fn copy_header(scan: &ScanFrame, out: &mut FeatureFrame) {
+    out.run_id = scan.run_id;
+    out.tick = scan.tick;
+    out.slot = scan.slot;
+    out.episode = scan.episode;
+    out.stall = scan.stall;
+    out.compass = scan.compass;
+    out.in_goal = scan.in_goal;
+    out.tile = scan.tile;
+}
+
+/// The perception slots of one pipeline, answering a tick's scans together: each slot's frame
+/// is what [`PerceptionSlot::process`] gives it, bit for bit, but the serving slots of one
+/// network go two at a time through [`FeatureMap::compute_pair`], which reads each prototype
+/// once for both. Which slots pair up changes nothing but the speed.
+#[derive(Debug, Clone)]
+pub struct PerceptionStage {
+    slots: Vec<PerceptionSlot>,
+    /// The order slots are answered in: those serving one network side by side (networks in
+    /// the order of their first slot, slots in index order within one).
+    order: Vec<usize>,
+}
+
+impl PerceptionStage {
+    pub fn new(slots: Vec<PerceptionSlot>) -> Self {
+        let network_of = |k: usize| match &slots[k] {
+            PerceptionSlot::Serve(m) => {
+                (0..k).find(|&j| slots[j].map().is_some_and(|o| o.shares_prototypes(m))).unwrap_or(k)
+            }
+            PerceptionSlot::Train { .. } => k,
+        };
+        let mut order: Vec<usize> = (0..slots.len()).collect();
+        order.sort_by_cached_key(|&k| (network_of(k), k));
+        Self { slots, order }
+    }
+
+    /// Answers `scans[k]` into `out[k]` for every slot `k`. Allocation-free.
+    ///
+    /// # Panics
+    /// If `scans` or `out` do not hold one frame per slot; as [`PerceptionSlot::process`].
+    pub fn process(&mut self, scans: &[ScanFrame], out: &mut [FeatureFrame]) {
+        assert!(
+            scans.len() == self.slots.len() && out.len() == self.slots.len(),
+            "{} slots, {} scans, {} feature frames",
+            self.slots.len(),
+            scans.len(),
+            out.len()
+        );
+        // A serving slot waiting for a partner of its network, the next slot in `order`.
+        let mut waiting: Option<usize> = None;
+        for &k in &self.order {
+            let serving = scans[k].halted == 0 && matches!(self.slots[k], PerceptionSlot::Serve(_));
+            if !serving {
+                self.slots[k].process(&scans[k], &mut out[k]);
+                continue;
+            }
+            match waiting.take() {
+                Some(j)
+                    if self.slots[j].map().zip(self.slots[k].map()).is_some_and(|(a, b)| a.shares_prototypes(b)) =>
+                {
+                    let Ok([oj, ok]) = out.get_disjoint_mut([j, k]) else { unreachable!("slots {j} and {k} differ") };
+                    copy_header(&scans[j], oj);
+                    copy_header(&scans[k], ok);
+                    if let PerceptionSlot::Serve(map) = &self.slots[j] {
+                        map.compute_pair([&scans[j].ranges, &scans[k].ranges], [oj, ok]);
+                    }
+                }
+                Some(j) => {
+                    self.slots[j].process(&scans[j], &mut out[j]);
+                    waiting = Some(k);
+                }
+                None => waiting = Some(k),
+            }
+        }
+        if let Some(j) = waiting {
+            self.slots[j].process(&scans[j], &mut out[j]);
+        }
+    }
+
+    /// The slots, in index order.
+    pub fn slots(&self) -> &[PerceptionSlot] {
+        &self.slots
+    }
+
+    pub fn into_slots(self) -> Vec<PerceptionSlot> {
+        self.slots
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -137,6 +220,49 @@ mod tests {
             assert_eq!((out.stall, out.compass, out.in_goal), (1, 5, 1));
             assert_eq!(out.tile, s.tile);
         }
+    }
+
+    /// Two networks interleaved, a training slot among them and slots halting on and off: the
+    /// stage answers every slot as its own `process` does, whichever partner it gets.
+    #[test]
+    fn the_stage_answers_each_slot_as_the_slot_alone() {
+        let net = |v: f32| {
+            let protos: Vec<f32> = (0..9 * BEAMS).map(|k| v + ((k * 7919) % 113) as f32 / 40.0).collect();
+            FeatureMap::new(protos, BEAMS, 1.5).unwrap()
+        };
+        let (a, b) = (net(0.5), net(1.0));
+        let slots = vec![
+            PerceptionSlot::serve(a.clone()),
+            PerceptionSlot::serve(b.clone()),
+            PerceptionSlot::train(GngParams::soda_laser()),
+            PerceptionSlot::serve(a.clone()),
+            PerceptionSlot::serve(b),
+            PerceptionSlot::serve(a),
+        ];
+        let mut alone = slots.clone();
+        let mut stage = PerceptionStage::new(slots);
+        assert_eq!(stage.order, [0, 3, 5, 1, 4, 2], "one network's slots side by side");
+        let (mut want, mut got) = (vec![FeatureFrame::default(); 6], vec![FeatureFrame::default(); 6]);
+        for t in 0..40u64 {
+            let scans: Vec<ScanFrame> = (0..6)
+                .map(|k| {
+                    let mut s = scan(t, 1.0 + 0.3 * k as f32);
+                    s.slot = k as u32;
+                    s.halted = u8::from((t + k) % 5 == 0 || (k == 3 && t > 30));
+                    s
+                })
+                .collect();
+            for ((slot, s), w) in alone.iter_mut().zip(&scans).zip(&mut want) {
+                slot.process(s, w);
+            }
+            stage.process(&scans, &mut got);
+            for k in 0..6 {
+                let bits = |f: &FeatureFrame| f.activations.map(f32::to_bits);
+                assert_eq!(bits(&got[k]), bits(&want[k]), "tick {t}, slot {k}");
+                assert_eq!(got[k], want[k], "tick {t}, slot {k}");
+            }
+        }
+        assert_eq!(stage.slots()[2].gng().unwrap().prototypes(), alone[2].gng().unwrap().prototypes());
     }
 
     #[test]

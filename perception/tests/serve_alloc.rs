@@ -1,8 +1,9 @@
-//! The Serve path allocates nothing: a counting global allocator watches `process`.
+//! The Serve path allocates nothing: a counting global allocator watches `process`, one slot's
+//! and a whole stage's.
 //!
 //! This test binary holds only this one test, so no other thread allocates meanwhile.
 
-use soda_perception::{FeatureMap, Gng, PerceptionSlot};
+use soda_perception::{FeatureMap, Gng, PerceptionSlot, PerceptionStage};
 use soda_shared::config::GngParams;
 use soda_shared::msg::{BEAMS, FeatureFrame, ScanFrame};
 use std::alloc::{GlobalAlloc, Layout, System};
@@ -53,6 +54,19 @@ fn serve_and_train_steps_do_not_allocate() {
     let after = ALLOCS.load(Ordering::SeqCst);
     assert_eq!(after - before, 0, "Serve allocated {} times in 200 scans", after - before);
     assert!(out.units > 50 && out.top_n_len == 8);
+
+    // A stage of five slots serving one network (two pairs and a single) and one training.
+    let map = FeatureMap::from_gng(&g);
+    let mut slots = vec![PerceptionSlot::serve(map); 5];
+    slots.push(PerceptionSlot::Train { gng: g.clone() });
+    let mut stage = PerceptionStage::new(slots);
+    let mut frames = vec![FeatureFrame::default(); 6];
+    let before = ALLOCS.load(Ordering::SeqCst);
+    for w in scans.windows(6) {
+        stage.process(w, &mut frames);
+    }
+    assert_eq!(ALLOCS.load(Ordering::SeqCst) - before, 0, "the stage allocated");
+    assert!(frames.iter().all(|f| f.units > 50));
 
     // The training step allocates nothing either (storage is sized for max_units up front).
     let mut train = PerceptionSlot::Train { gng: g };

@@ -6,7 +6,7 @@
 //! ```text
 //! world.observe(scans); world.write_poses(poses)                       (tick 0)
 //! loop {
-//!     for each slot k: perception[k].process(scan[k]) → feat[k]
+//!     for each slot k: perception[k].process(scan[k]) → feat[k]     (PerceptionStage::process)
 //!     for each slot k: agent[k].act(feat[k], pose[k]) → cmd[k] (+ record)
 //!     watch the tick
 //!     if every agent is done: break
@@ -19,7 +19,7 @@
 //! bench) goes through [`Slots::run`]; what differs is only what watches it ([`Watch`]).
 
 use soda_agent::{AgentError, AgentKind, BabbleKind, SlotAgent};
-use soda_perception::{Gng, PerceptionSlot};
+use soda_perception::{Gng, PerceptionSlot, PerceptionStage};
 use soda_shared::config::{AgentConfig, GngParams, SimConfig};
 use soda_shared::msg::{EpisodeRecord, FeatureFrame, MotorCommand, PoseFrame, ScanFrame};
 use soda_sim::{Map, SimError, World};
@@ -87,7 +87,7 @@ impl<F: FnMut(&EpisodeRecord)> Watch for Records<F> {
 /// A world and its slots, with the buffers of one tick: everything [`Slots::run`] steps.
 pub struct Slots {
     world: World,
-    perception: Vec<PerceptionSlot>,
+    perception: PerceptionStage,
     agents: Vec<SlotAgent>,
     scans: Vec<ScanFrame>,
     features: Vec<FeatureFrame>,
@@ -120,7 +120,7 @@ impl Slots {
         let n = agents.len();
         Ok(Self {
             world,
-            perception,
+            perception: PerceptionStage::new(perception),
             agents,
             scans: vec![ScanFrame::default(); n],
             features: vec![FeatureFrame::default(); n],
@@ -157,9 +157,7 @@ impl Slots {
         world.write_poses(poses);
         lap(&mut clock, &mut times.sim);
         loop {
-            for (p, (s, f)) in perception.iter_mut().zip(scans.iter().zip(features.iter_mut())) {
-                p.process(s, f);
-            }
+            perception.process(scans, features);
             lap(&mut clock, &mut times.perception);
             for k in 0..agents.len() {
                 if let Some(rec) = agents[k].act(&features[k], &poses[k], &mut commands[k]) {
@@ -180,7 +178,7 @@ impl Slots {
 
     /// The perception slots (a training slot holds its network).
     pub fn perception(&self) -> &[PerceptionSlot] {
-        &self.perception
+        self.perception.slots()
     }
 
     /// The agents (their learned tables, their episode counters).
@@ -233,7 +231,7 @@ pub fn run(
 ) -> Result<RunEnd, RunError> {
     let mut s = Slots::new(map, sim, agent, run_id, run_seed, slots, episodes)?;
     let ticks = s.run(&mut Records(on_record));
-    Ok(RunEnd { perception: s.perception, ticks })
+    Ok(RunEnd { perception: s.perception.into_slots(), ticks })
 }
 
 /// Babbles one robot for `steps` primitive steps (`steps + 1` scans, the first at the start

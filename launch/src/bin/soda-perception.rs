@@ -8,7 +8,7 @@ use anyhow::{Context as _, Result, bail};
 use soda_launch::ipc::{self, Received, Receiver, Sender, event, signals};
 use soda_launch::spec::PerceptionSpec;
 use soda_launch::worker::{self, Context};
-use soda_perception::{FeatureMap, PerceptionSlot, save_model};
+use soda_perception::{FeatureMap, PerceptionSlot, PerceptionStage, save_model};
 use soda_shared::msg::{BEAMS, FeatureFrame, ScanFrame};
 use std::collections::BTreeMap;
 use std::path::PathBuf;
@@ -42,6 +42,8 @@ fn run(cx: &Context) -> Result<()> {
         });
     }
 
+    let mut stage = PerceptionStage::new(slots);
+
     // The ports: scans in, features out.
     let node = ipc::node(&cx.names, "soda-perception")?;
     let mut scan_in = Receiver::<ScanFrame>::batch(&node, &cx.names.scan(), 2)?;
@@ -55,18 +57,13 @@ fn run(cx: &Context) -> Result<()> {
             Received::Stop { complete } => break complete,
         };
         cx.check("perception", scans.user_header(), scans.payload(), tick, |s| (s.run_id, s.tick, s.slot))?;
-        info_span!("process").in_scope(|| {
-            feature_out.send_with(cx.header(tick), n, |out| {
-                for ((slot, scan), f) in slots.iter_mut().zip(scans.payload()).zip(out.iter_mut()) {
-                    slot.process(scan, f);
-                }
-            })
-        })?;
+        info_span!("process")
+            .in_scope(|| feature_out.send_with(cx.header(tick), n, |out| stage.process(scans.payload(), out)))?;
         tick += 1;
     };
 
     if complete {
-        for (s, slot) in spec.pipelines[cx.pipeline as usize].iter().zip(&slots) {
+        for (s, slot) in spec.pipelines[cx.pipeline as usize].iter().zip(stage.slots()) {
             if let PerceptionSpec::Train { save_to } = &s.perception {
                 let Some(g) = slot.gng() else { bail!("trial {}: a training slot has no network", s.trial) };
                 save_model(save_to, g).with_context(|| format!("trial {}", s.trial))?;
