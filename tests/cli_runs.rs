@@ -347,6 +347,22 @@ fn results_lists_a_finished_experiment_with_rows_wall_time_and_the_command_to_re
     );
     assert_eq!(text, expected);
 
+    // Cut off after running 12 s: `soda results` says so (a killed run's `invocation.json`).
+    let mut cut: Value = serde_json::from_str(&std::fs::read_to_string(exp.join("invocation.json")).unwrap()).unwrap();
+    cut["invocations"][0]["wall_seconds"] = Value::Null;
+    cut["invocations"][0]["seen_seconds"] = 12.4.into();
+    std::fs::write(part.join("invocation.json"), cut.to_string()).unwrap();
+    let out = soda_cli().arg("results").arg(&part).assert().success();
+    let text = String::from_utf8(out.get_output().stdout.clone()).unwrap();
+    assert!(
+        text.contains(&format!(
+            "{} of {rows} rows, unfinished (its last invocation had run 12 s at its latest row)\n",
+            rows / 2
+        )),
+        "{text}"
+    );
+    std::fs::remove_file(part.join("invocation.json")).unwrap();
+
     let json = soda_cli().args(["results", "--json"]).arg(&root).output().unwrap();
     assert!(json.status.success());
     let all: Vec<Value> = serde_json::from_slice(&json.stdout).unwrap();

@@ -86,6 +86,9 @@ fn a_shard_killed_mid_run_and_resumed_merges_to_the_whole_runs_bytes() {
     let runs = inv["invocations"].as_array().unwrap();
     assert_eq!((runs.len(), runs[1]["resumed"].as_bool()), (2, Some(true)), "the kill and the resume are recorded");
     assert!(runs[0]["wall_seconds"].is_null() && runs[1]["wall_seconds"].is_f64());
+    // The killed invocation still says how long it ran: it wrote rows, so it was seen.
+    assert!(runs[0]["seen_seconds"].as_f64().is_some_and(|s| s > 0.0), "{runs:?}");
+    assert!(runs[1].get("seen_seconds").is_none(), "a finished invocation keeps its wall time only");
 }
 
 /// A one-node Slurm cluster in a folder of its own: munged, slurmctld and slurmd, stopped (by

@@ -49,6 +49,8 @@ pub struct Listed {
     pub wall_seconds: Option<f64>,
     /// The finishing invocation resumed an earlier one (its wall time is its own only).
     pub resumed: bool,
+    /// Unfinished: how long its last invocation had run at its latest row (`invocation.json`).
+    pub seen_seconds: Option<f64>,
     /// The command that repeats it (the summary's "Repeat with"), or, unfinished, the one that
     /// continues it.
     pub command: Option<String>,
@@ -106,6 +108,7 @@ pub fn read_folder(dir: &Path) -> Listed {
         finished: false,
         wall_seconds: None,
         resumed: false,
+        seen_seconds: None,
         command: None,
         problem: None,
     };
@@ -176,6 +179,7 @@ pub fn read_folder(dir: &Path) -> Listed {
     {
         l.wall_seconds = if l.finished { last["wall_seconds"].as_f64() } else { None };
         l.resumed = last["resumed"].as_bool().unwrap_or(false);
+        l.seen_seconds = if l.finished { None } else { last["seen_seconds"].as_f64() };
     }
     if !problems.is_empty() {
         l.problem = Some(problems.join("; "));

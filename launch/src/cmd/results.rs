@@ -49,7 +49,11 @@ fn block(l: &Listed) -> String {
             None => "finished".into(),
         }
     } else {
-        "unfinished".into()
+        match l.seen_seconds {
+            // Running still, or cut off: the file cannot tell which.
+            Some(s) => format!("unfinished (its last invocation had run {s:.0} s at its latest row)"),
+            None => "unfinished".into(),
+        }
     };
     let mut s = format!(
         "{}\n  {} scale {} seed {}: {rows}, {state}\n",

@@ -21,6 +21,11 @@ pub struct Invocation {
     pub started_unix_s: u64,
     /// Its wall time, once it finished (`None`: it did not finish, or is running).
     pub wall_seconds: Option<f64>,
+    /// While it runs: seconds from its start to its latest episode row, written with the first
+    /// row and then at most once every [`SEEN_EVERY_S`], so an invocation that was cut off
+    /// still tells how long it ran. Cleared when it finishes.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub seen_seconds: Option<f64>,
     /// It continued an earlier invocation's run (`--resume`).
     pub resumed: bool,
     /// `soda --version`'s line: the version and commit of the binary.
@@ -46,6 +51,7 @@ impl Invocation {
                 .duration_since(std::time::UNIX_EPOCH)
                 .map_or(0, |d| d.as_secs()),
             wall_seconds: None,
+            seen_seconds: None,
             resumed,
             version: crate::VERSION_LINE.unwrap_or(env!("CARGO_PKG_VERSION")).to_owned(),
             merged_from: Vec::new(),
@@ -76,6 +82,19 @@ pub fn finish(out: &Path, wall_seconds: f64) -> Result<(), ExperimentError> {
     let mut all = read(out)?;
     if let Some(last) = all.invocations.last_mut() {
         last.wall_seconds = Some(wall_seconds);
+        last.seen_seconds = None;
+    }
+    write(out, &all)
+}
+
+/// The longest an invocation's [`Invocation::seen_seconds`] lags behind its rows, s.
+pub const SEEN_EVERY_S: f64 = 60.0;
+
+/// Records, in the folder's last invocation, that it was still running `seconds` after its start.
+pub fn seen(out: &Path, seconds: f64) -> Result<(), ExperimentError> {
+    let mut all = read(out)?;
+    if let Some(last) = all.invocations.last_mut() {
+        last.seen_seconds = Some(seconds);
     }
     write(out, &all)
 }
@@ -108,11 +127,17 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         assert!(read(dir.path()).unwrap().invocations.is_empty());
         append(dir.path(), Invocation::now(&["soda".into(), "a".into()], false), false).unwrap();
+        seen(dir.path(), 3.0).unwrap();
+        assert_eq!(read(dir.path()).unwrap().invocations[0].seen_seconds, Some(3.0));
         finish(dir.path(), 12.5).unwrap();
         append(dir.path(), Invocation::now(&["soda".into(), "b".into()], true), false).unwrap();
+        seen(dir.path(), 4.5).unwrap();
         let all = read(dir.path()).unwrap().invocations;
         assert_eq!(all.len(), 2);
         assert_eq!((all[0].wall_seconds, all[1].wall_seconds, all[1].resumed), (Some(12.5), None, true));
+        assert_eq!((all[0].seen_seconds, all[1].seen_seconds), (None, Some(4.5)), "finishing clears it");
+        let text = std::fs::read_to_string(dir.path().join(INVOCATION)).unwrap();
+        assert_eq!(text.matches("seen_seconds").count(), 1, "no field for a finished invocation: {text}");
         assert!(!all[0].host.is_empty() && all[0].version.contains(env!("CARGO_PKG_VERSION")));
         append(dir.path(), Invocation::now(&["merge".into()], false), true).unwrap();
         assert_eq!(read(dir.path()).unwrap().invocations.len(), 1, "a merge writes its record afresh");

@@ -519,7 +519,7 @@ pub fn run_config(settings: &Settings, config: RunConfig) -> Result<Outcome, Exp
     write_manifest(&manifest_path, &manifest)?;
 
     let Some(shard) = settings.shard else {
-        run_units(&staged, settings, &units, &csv)?;
+        run_units(&staged, settings, &units, &csv, started)?;
         let mut outcome = finish(&config, &staged, out, &manifest)?;
         outcome.wall_seconds = started.elapsed().as_secs_f64();
         invocation::finish(out, outcome.wall_seconds)?;
@@ -530,7 +530,7 @@ pub fn run_config(settings: &Settings, config: RunConfig) -> Result<Outcome, Exp
     used.sort_unstable();
     used.dedup();
     babble(&staged, settings, &used)?;
-    run_units(&staged, settings, &held, &csv)?;
+    run_units(&staged, settings, &held, &csv, started)?;
     let rows = canonicalise(&csv, &held)?;
     let summary = format!(
         "# Shard {shard} of `soda experiment {} {}`\n\nThis folder holds {} of the plan's {} units ({} rows in \

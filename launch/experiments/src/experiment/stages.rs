@@ -2,13 +2,14 @@
 //! appending rows as episodes finish), and putting the rows in plan order.
 
 use super::rows::ExpRow;
-use super::{Backend, ExperimentError, RunConfig, Settings, Unit, io_err};
+use super::{Backend, ExperimentError, RunConfig, Settings, Unit, invocation, io_err};
 use soda_runner::results::{CsvWriter, read_rows};
 use soda_runner::spec::{AgentSpec, ClockStart, PerceptionSpec, RunSpec, SlotSpec};
 use soda_shared::config::AgentConfig;
 use soda_shared::msg::EpisodeRecord;
 use std::collections::{BTreeMap, HashMap};
 use std::path::{Path, PathBuf};
+use std::time::Instant;
 
 /// The path of network `g`.
 pub fn network_path(out: &Path, g: u32) -> PathBuf {
@@ -144,11 +145,14 @@ pub(super) fn rewrite(path: &Path, rows: &[ExpRow]) -> Result<(), ExperimentErro
 }
 
 /// Stage 2: runs every unit without a complete set of rows, appending rows as episodes finish.
+///
+/// `started` is when this invocation began: its `seen_seconds` in `invocation.json` follow the rows.
 pub(super) fn run_units(
     config: &RunConfig,
     settings: &Settings,
     units: &[Unit],
     csv: &Path,
+    started: Instant,
 ) -> Result<(), ExperimentError> {
     let existing = if csv.exists() { read_rows::<ExpRow>(csv)? } else { Vec::new() };
     let had = existing.len();
@@ -169,6 +173,7 @@ pub(super) fn run_units(
     }
     let index: HashMap<u64, usize> = units.iter().enumerate().map(|(i, u)| (u.trial_id, i)).collect();
     let mut done_units = units.len() - pending.len();
+    let mut seen_at: Option<Instant> = None;
     for (episodes, members) in groups {
         let slots: Vec<SlotSpec> = members
             .iter()
@@ -199,6 +204,13 @@ pub(super) fn run_units(
             if let Err(e) = writer.write(&row) {
                 failure = Some(e.into());
                 return;
+            }
+            if seen_at.is_none_or(|t| t.elapsed().as_secs_f64() >= invocation::SEEN_EVERY_S) {
+                seen_at = Some(Instant::now());
+                if let Err(e) = invocation::seen(&settings.out, started.elapsed().as_secs_f64()) {
+                    failure = Some(e);
+                    return;
+                }
             }
             bar.inc(1);
             if rec.episode + 1 == u.episodes {
