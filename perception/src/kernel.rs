@@ -190,9 +190,9 @@ mod x86 {
         prototypes: &[f32],
         dim: usize,
         ys: [&[f32]; Y],
-        mut outs: [&mut [f32]; Y],
+        outs: [&mut [f32]; Y],
     ) -> usize {
-        const { assert!(R * Y == LANES) };
+        const { assert!(R * Y == LANES && Y <= 2) };
         if dim < LANES {
             return 0;
         }
@@ -227,19 +227,37 @@ mod x86 {
                     let w =
                         transpose(std::array::from_fn(|r| _mm256_loadu_ps(rows.as_ptr().add((r % R) * dim + last))));
                     for (k, wk) in w.iter().enumerate().skip(LANES - rem) {
-                        let yk: [f32; LANES] = std::array::from_fn(|r| ys[r / R][last + k]);
-                        let e = _mm256_sub_ps(_mm256_loadu_ps(yk.as_ptr()), *wk);
+                        let e = _mm256_sub_ps(spread(&ys, last + k), *wk);
                         tail = _mm256_add_ps(tail, _mm256_mul_ps(e, e));
                     }
                 }
-                let mut d = [0.0f32; LANES];
-                _mm256_storeu_ps(d.as_mut_ptr(), _mm256_add_ps(sum, tail));
-                for (j, out) in outs.iter_mut().enumerate() {
-                    out[b * R..(b + 1) * R].copy_from_slice(&d[R * j..R * (j + 1)]);
+                let d = _mm256_add_ps(sum, tail);
+                // Lanes `R·j ..` are input `j`'s rows of this block.
+                match Y {
+                    1 => _mm256_storeu_ps(outs[0][b * R..(b + 1) * R].as_mut_ptr(), d),
+                    _ => {
+                        _mm_storeu_ps(outs[0][b * R..(b + 1) * R].as_mut_ptr(), _mm256_castps256_ps128(d));
+                        _mm_storeu_ps(outs[Y - 1][b * R..(b + 1) * R].as_mut_ptr(), _mm256_extractf128_ps::<1>(d));
+                    }
                 }
             }
         }
         blocks * R
+    }
+
+    /// Number `i` of each input over its lanes: lane `r` is `ys[r / R][i]` (`Y` is 1 or 2).
+    #[inline(always)]
+    fn spread<const Y: usize>(ys: &[&[f32]; Y], i: usize) -> __m256 {
+        // SAFETY: only called from AVX functions (inlined into them).
+        unsafe {
+            match Y {
+                1 => _mm256_broadcast_ss(&ys[0][i]),
+                _ => _mm256_insertf128_ps::<1>(
+                    _mm256_castps128_ps256(_mm_broadcast_ss(&ys[0][i])),
+                    _mm_broadcast_ss(&ys[Y - 1][i]),
+                ),
+            }
+        }
     }
 
     /// The 8 × 8 transpose: lane `r` of result `k` is lane `k` of `a[r]`.
