@@ -119,6 +119,8 @@ pub struct PerceptionStage {
 }
 
 impl PerceptionStage {
+    /// The stage of `slots` (slot `k` answers scan `k`); slots share a network when their maps
+    /// are clones ([`FeatureMap::shares_prototypes`]).
     pub fn new(slots: Vec<PerceptionSlot>) -> Self {
         let network_of = |k: usize| match &slots[k] {
             PerceptionSlot::Serve(m) => {
@@ -179,6 +181,7 @@ impl PerceptionStage {
         &self.slots
     }
 
+    /// The slots, in index order (a training slot holds its network).
     pub fn into_slots(self) -> Vec<PerceptionSlot> {
         self.slots
     }
