@@ -151,10 +151,10 @@ mod x86 {
     /// The CPU must have AVX.
     #[target_feature(enable = "avx")]
     pub(super) unsafe fn sq_dists_avx(prototypes: &[f32], dim: usize, y: &[f32], out: &mut [f32]) {
-        let units = check(prototypes, dim, y, out);
+        check(prototypes, dim, y, out);
         // SAFETY: the caller has AVX; the checks are done.
         let done = unsafe { avx_blocks::<8, 1>(prototypes, dim, [y], [out]) };
-        sq_dists_rows(prototypes, dim, y, out, done.min(units));
+        sq_dists_rows(prototypes, dim, y, out, done);
     }
 
     /// # Safety
@@ -166,12 +166,12 @@ mod x86 {
         [y0, y1]: [&[f32]; 2],
         [out0, out1]: [&mut [f32]; 2],
     ) {
-        let units = check(prototypes, dim, y0, out0);
+        check(prototypes, dim, y0, out0);
         check(prototypes, dim, y1, out1);
         // SAFETY: the caller has AVX; the checks are done.
         let done = unsafe { avx_blocks::<4, 2>(prototypes, dim, [y0, y1], [&mut *out0, &mut *out1]) };
-        sq_dists_rows(prototypes, dim, y0, out0, done.min(units));
-        sq_dists_rows(prototypes, dim, y1, out1, done.min(units));
+        sq_dists_rows(prototypes, dim, y0, out0, done);
+        sq_dists_rows(prototypes, dim, y1, out1, done);
     }
 
     /// Blocks of `R` rows against `Y` inputs (`R · Y` = 8): one 8-lane accumulator per row and

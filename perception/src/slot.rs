@@ -153,22 +153,21 @@ impl PerceptionStage {
                 self.slots[k].process(&scans[k], &mut out[k]);
                 continue;
             }
-            match waiting.take() {
-                Some(j)
-                    if self.slots[j].map().zip(self.slots[k].map()).is_some_and(|(a, b)| a.shares_prototypes(b)) =>
-                {
+            let Some(j) = waiting.take() else {
+                waiting = Some(k);
+                continue;
+            };
+            match (&self.slots[j], &self.slots[k]) {
+                (PerceptionSlot::Serve(map), PerceptionSlot::Serve(other)) if map.shares_prototypes(other) => {
                     let Ok([oj, ok]) = out.get_disjoint_mut([j, k]) else { unreachable!("slots {j} and {k} differ") };
                     copy_header(&scans[j], oj);
                     copy_header(&scans[k], ok);
-                    if let PerceptionSlot::Serve(map) = &self.slots[j] {
-                        map.compute_pair([&scans[j].ranges, &scans[k].ranges], [oj, ok]);
-                    }
+                    map.compute_pair([&scans[j].ranges, &scans[k].ranges], [oj, ok]);
                 }
-                Some(j) => {
+                _ => {
                     self.slots[j].process(&scans[j], &mut out[j]);
                     waiting = Some(k);
                 }
-                None => waiting = Some(k),
             }
         }
         if let Some(j) = waiting {

@@ -79,12 +79,10 @@ pub fn append(out: &Path, inv: Invocation, fresh: bool) -> Result<(), Experiment
 
 /// Sets the wall time of the folder's last invocation.
 pub fn finish(out: &Path, wall_seconds: f64) -> Result<(), ExperimentError> {
-    let mut all = read(out)?;
-    if let Some(last) = all.invocations.last_mut() {
+    update_last(out, |last| {
         last.wall_seconds = Some(wall_seconds);
         last.seen_seconds = None;
-    }
-    write(out, &all)
+    })
 }
 
 /// The longest an invocation's [`Invocation::seen_seconds`] lags behind its rows, s.
@@ -92,9 +90,14 @@ pub const SEEN_EVERY_S: f64 = 60.0;
 
 /// Records, in the folder's last invocation, that it was still running `seconds` after its start.
 pub fn seen(out: &Path, seconds: f64) -> Result<(), ExperimentError> {
+    update_last(out, |last| last.seen_seconds = Some(seconds))
+}
+
+/// Rewrites the folder's last invocation with `change` (nothing if it has none).
+fn update_last(out: &Path, change: impl FnOnce(&mut Invocation)) -> Result<(), ExperimentError> {
     let mut all = read(out)?;
     if let Some(last) = all.invocations.last_mut() {
-        last.seen_seconds = Some(seconds);
+        change(last);
     }
     write(out, &all)
 }
