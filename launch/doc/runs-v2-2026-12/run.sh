@@ -37,12 +37,8 @@ step trial_step sh -c "$(bin trial_step) --bench > $here/trial_step.txt"
 step scan sh -c "$(bin sim) --bench scan > $here/scan.txt"
 # The paper's scale (issue: speed), ~45 minutes of the whole machine.
 step tmaze-paper $soda experiment tmaze --scale paper --out "$scratch/tmaze-paper"; keep tmaze-paper
-# The deviations table's rows that matter most (issue: fidelity II), at the paper's scale, in
-# process (the same bits as through the pipeline), ~1 h each.
-for v in hc-cap-50 tf-stall-ends; do
-  step tmaze-paper-$v $soda experiment tmaze --scale paper --variant $v --backend in-process --out "$scratch/tmaze-paper-$v"
-  keep tmaze-paper-$v
-done
+# The deviations table's rows that matter most (issue: fidelity II), at the paper's scale, run
+# in kept shards across sessions: paper-variants.sh.
 # The paper's scale again through the pipeline, each pipeline on its own core (issue: speed),
 # then the bench three times right after; on a quiet machine.
 step tmaze-paper-placed $soda experiment tmaze --scale paper --out "$scratch/tmaze-paper-placed"; keep tmaze-paper-placed
