@@ -1,5 +1,5 @@
-//! Laser scans (on the T-maze, the hand-drawn ACES floor and the real building's grid `aces3`),
-//! world steps, and one noise stage's 180 normal draws by our batched Box–Muller against
+//! Laser scans (on the T-maze, the hand-drawn ACES floor and the real building's grid `aces3`,
+//! also with its walls simplified within a cell), world steps, and one noise stage's 180 normal draws by our batched Box–Muller against
 //! rand_distr's ziggurat (what a cheaper sampler would save). `cargo bench -p soda-sim`.
 
 use criterion::{Criterion, criterion_group, criterion_main};
@@ -17,13 +17,27 @@ fn poses(map: &Map) -> Vec<Pose2> {
     (0..64).map(|_| map.random_free_pose(&mut rng, 0.2)).collect()
 }
 
+/// The real building with its walls simplified within a cell (`wall_tolerance = 0.1`, see
+/// `maps/README.md`): the same grid, a third as many walls.
+fn aces3_simplified() -> Map {
+    let dir = tempfile::tempdir().unwrap();
+    for (name, bytes) in soda_sim::map::builtin_files("aces3").unwrap() {
+        std::fs::write(dir.path().join(name), bytes).unwrap();
+    }
+    let toml = dir.path().join("aces3.toml");
+    let text = std::fs::read_to_string(&toml).unwrap();
+    std::fs::write(&toml, text.replace("grid = \"aces3.yaml\"", "grid = \"aces3.yaml\"\nwall_tolerance = 0.1"))
+        .unwrap();
+    Map::load(&toml).unwrap()
+}
+
 fn scans(c: &mut Criterion) {
     let cfg = SimConfig::default();
     let laser = Laser::new(&cfg.laser);
     // The T-maze and the hand-drawn floor (tens of walls), and the real building's SLAM grid
-    // (thousands of short walls).
-    for name in ["tmaze", "aces", "aces3"] {
-        let map = Map::builtin(name).unwrap();
+    // (thousands of short walls, or a third as many simplified).
+    let maps = ["tmaze", "aces", "aces3"].map(|n| (n, Map::builtin(n).unwrap()));
+    for (name, map) in maps.into_iter().chain([("aces3-simplified", aces3_simplified())]) {
         let ps = poses(&map);
         let mut scratch = LaserScratch::new(&map);
         let mut out = [0.0; BEAMS];

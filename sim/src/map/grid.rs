@@ -11,7 +11,8 @@
 //! not free matters to a wall.
 //!
 //! Walls are the boundary edges between free and non-free cells (the image's outside counts
-//! as non-free, so the map is closed), merged into maximal straight runs.
+//! as non-free, so the map is closed), merged into maximal straight runs, or, with a
+//! tolerance ([`OccupancyGrid::simplify`]), traced as polylines and simplified.
 
 use crate::error::{At, MapError};
 use crate::geom::P2;
@@ -52,6 +53,24 @@ impl OccupancyGrid {
     /// The boundary segments (computed once at construction).
     pub fn walls(&self) -> &[(P2, P2)] {
         &self.walls
+    }
+
+    /// The largest `tolerance` of [`OccupancyGrid::simplify`], in cells: beyond it the
+    /// simplification smooths away what a robot meets, such as door frames.
+    pub const MAX_TOLERANCE_CELLS: f64 = 2.0;
+
+    /// Replaces the walls by the free cells' boundary traced as polylines and simplified
+    /// within `tolerance` metres (Douglas–Peucker, `map::outline`): fewer, longer walls, each
+    /// within `tolerance` of the cell edges it stands for. `0` keeps the cell edges' maximal
+    /// runs.
+    pub fn simplify(&mut self, tolerance: f64) {
+        self.walls = if tolerance > 0.0 {
+            super::outline::simplified_walls(self.origin, self.h, self.nx, self.ny, tolerance, |i, j| {
+                self.free_cell(i, j)
+            })
+        } else {
+            self.extract_walls()
+        };
     }
 
     fn free_cell(&self, ix: i64, iy: i64) -> bool {

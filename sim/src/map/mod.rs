@@ -15,6 +15,7 @@
 mod builtin;
 pub mod grid;
 pub mod native;
+mod outline;
 mod place;
 
 pub use builtin::{BUILTIN_NAMES, builtin_files};

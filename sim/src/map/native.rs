@@ -7,6 +7,7 @@
 //! tile_size = 10.0                          # optional: position tiles for the agent, m
 //! grid = "floor.yaml"                       # optional: walls from a map_server grid (relative path)
 //! unknown_cells = "obstacle"                # optional, with grid: or "free"
+//! wall_tolerance = 0.1                      # optional, with grid: simplify its walls, m
 //!
 //! [[walls]]
 //! polygon = [[0, 0], [10, 0], [10, 6], [0, 6]]   # closed
@@ -45,6 +46,7 @@ struct File {
     tile_size: Option<Spanned<f64>>,
     grid: Option<Spanned<String>>,
     unknown_cells: Option<UnknownCells>,
+    wall_tolerance: Option<Spanned<f64>>,
     #[serde(default)]
     walls: Vec<Spanned<WallSpec>>,
     #[serde(default)]
@@ -109,7 +111,7 @@ pub enum GridFiles<'a> {
 pub fn parse(text: &str, path: &Path, files: GridFiles<'_>) -> Result<Map, MapError> {
     let f: File = toml::from_str(text).map_err(|e| MapError::Syntax {
         at: At::new(path, e.span().map(|s| line_of(text, s.start))),
-        message: format!("{}; fix: see the native map format (keys: name, description, start, tile_size, grid, unknown_cells, walls, goals, places)", e.message().trim_end()),
+        message: format!("{}; fix: see the native map format (keys: name, description, start, tile_size, grid, unknown_cells, wall_tolerance, walls, goals, places)", e.message().trim_end()),
     })?;
     let at = |span: std::ops::Range<usize>| At::new(path, Some(line_of(text, span.start)));
 
@@ -266,7 +268,7 @@ pub fn parse(text: &str, path: &Path, files: GridFiles<'_>) -> Result<Map, MapEr
     let grid = match &f.grid {
         Some(g) => {
             let unknown = f.unknown_cells.unwrap_or_default();
-            match files {
+            let mut cells = match files {
                 GridFiles::None => {
                     return Err(MapError::invalid(
                         at(g.span()),
@@ -275,21 +277,42 @@ pub fn parse(text: &str, path: &Path, files: GridFiles<'_>) -> Result<Map, MapEr
                         "load the map from a file",
                     ));
                 }
-                GridFiles::Dir(dir) => Some(grid::load_yaml(&dir.join(g.get_ref()), unknown)?),
+                GridFiles::Dir(dir) => grid::load_yaml(&dir.join(g.get_ref()), unknown)?,
                 GridFiles::Embedded { yaml, image } => {
                     let at_yaml = path.with_file_name(g.get_ref());
-                    Some(grid::parse_yaml_with(yaml, &at_yaml, unknown, Some(image))?)
+                    grid::parse_yaml_with(yaml, &at_yaml, unknown, Some(image))?
                 }
+            };
+            if let Some(t) = &f.wall_tolerance {
+                let (tol, most) = (*t.get_ref(), grid::OccupancyGrid::MAX_TOLERANCE_CELLS * cells.h);
+                if !(tol.is_finite() && (0.0..=most).contains(&tol)) {
+                    return Err(MapError::invalid(
+                        at(t.span()),
+                        "wall_tolerance",
+                        format!("is {tol}"),
+                        format!(
+                            "use metres from 0 (the cell edges themselves) to {most} ({} cells of {} m), or remove the key",
+                            grid::OccupancyGrid::MAX_TOLERANCE_CELLS,
+                            cells.h
+                        ),
+                    ));
+                }
+                cells.simplify(tol);
             }
+            Some(cells)
         }
         None => {
-            if f.unknown_cells.is_some() {
-                return Err(MapError::invalid(
-                    At::new(path, None),
-                    "unknown_cells",
-                    "is set without a grid",
-                    "remove it or add `grid = \"file.yaml\"`",
-                ));
+            for (key, set) in
+                [("unknown_cells", f.unknown_cells.is_some()), ("wall_tolerance", f.wall_tolerance.is_some())]
+            {
+                if set {
+                    return Err(MapError::invalid(
+                        At::new(path, None),
+                        key,
+                        "is set without a grid",
+                        "remove it or add `grid = \"file.yaml\"`",
+                    ));
+                }
             }
             None
         }

@@ -204,6 +204,57 @@ fn unknown_cells_can_be_free_through_a_native_wrapper() {
 }
 
 #[test]
+fn a_wall_tolerance_simplifies_a_grids_walls_and_bad_ones_are_named() {
+    let dir = tempfile::tempdir().unwrap();
+    write_room(dir.path(), YAML);
+    let p = dir.path().join("wrapped.toml");
+    let head = "grid = \"room.yaml\"\nstart = { x = -0.5, y = -1.5, theta_deg = 0 }\n";
+    std::fs::write(&p, format!("{head}wall_tolerance = 0.05\n")).unwrap();
+    let m = Map::load(&p).unwrap();
+    assert_eq!(m.walls().len(), 8, "rectangles stay four walls each: {:?}", m.walls());
+    assert!(m.is_free(-0.5, -1.5, 0.3) && !m.is_free(0.25, -0.25, 0.0));
+    for (value, problem) in [("-0.1", "is -0.1"), ("0.3", "is 0.3"), ("nan", "is NaN")] {
+        std::fs::write(&p, format!("{head}wall_tolerance = {value}\n")).unwrap();
+        let e = Map::load(&p).unwrap_err().to_string();
+        assert!(
+            e.contains("wrapped.toml:3")
+                && e.contains("wall_tolerance")
+                && e.contains(problem)
+                && e.contains("to 0.2 (2 cells of 0.1 m)"),
+            "{e}"
+        );
+    }
+    let e = err_of(&format!("wall_tolerance = 0.1\n{SQUARE}"));
+    assert!(e.contains("wall_tolerance") && e.contains("without a grid") && e.contains("fix"), "{e}");
+}
+
+#[test]
+fn the_real_building_with_a_wall_tolerance_keeps_its_rooms_shut() {
+    let maps = Path::new(env!("CARGO_MANIFEST_DIR")).join("../maps");
+    let exact = Map::builtin("aces3").unwrap();
+    let text = std::fs::read_to_string(maps.join("aces3.toml")).unwrap();
+    let text = text.replace("grid = \"aces3.yaml\"", "grid = \"aces3.yaml\"\nwall_tolerance = 0.1");
+    let m = native::parse(&text, &maps.join("aces3-simplified.toml"), native::GridFiles::Dir(&maps)).unwrap();
+    assert!(
+        m.walls().len() * 2 < exact.walls().len(),
+        "{} walls within a cell against {} cell-edge runs",
+        m.walls().len(),
+        exact.walls().len()
+    );
+    // The same free space to within the tolerance: a disc that clears the exact walls by
+    // more than 0.1 m clears the simplified ones, and the flood from the start (which refuses
+    // a map whose walls let it out) reached as much floor.
+    let mut rng = stream(1, 0, Purpose::Reset);
+    for _ in 0..2000 {
+        let p = exact.random_free_pose(&mut rng, 0.3);
+        assert!(m.is_free(p.x, p.y, 0.2), "{p:?} is free of the exact walls by 0.3 m");
+    }
+    let (a, b) = (exact.free_area(0.2), m.free_area(0.2));
+    assert!((a - b).abs() < 0.02 * a, "free floor {a} m² exact, {b} m² simplified");
+    assert!(m.is_free(m.start.x, m.start.y, 0.2) && m.in_goal(-20.6, -37.6));
+}
+
+#[test]
 fn a_start_outside_the_walls_is_refused() {
     let e = err_of(
         "start = { x = 2, y = 2 }\n[[walls]]\npolygon = [[0, 6], [10, 6], [10, 4], [6, 4], [6, 0], [4, 0], [4, 4], [0, 4]]\n",
