@@ -39,13 +39,14 @@ pub struct OccupancyGrid {
     pub ny: usize,
     pub free: Vec<bool>,
     walls: Vec<(P2, P2)>,
+    tolerance: f64,
 }
 
 impl OccupancyGrid {
     /// Builds a grid from per-cell freedom (row 0 at the bottom) and extracts its walls.
     pub fn new(origin: P2, h: f64, nx: usize, ny: usize, free: Vec<bool>) -> Self {
         assert_eq!(free.len(), nx * ny, "one flag per cell");
-        let mut g = Self { origin, h, nx, ny, free, walls: Vec::new() };
+        let mut g = Self { origin, h, nx, ny, free, walls: Vec::new(), tolerance: 0.0 };
         g.walls = g.extract_walls();
         g
     }
@@ -53,6 +54,12 @@ impl OccupancyGrid {
     /// The boundary segments (computed once at construction).
     pub fn walls(&self) -> &[(P2, P2)] {
         &self.walls
+    }
+
+    /// How far the walls may lie from the cell edges they stand for, m: 0 unless
+    /// [`OccupancyGrid::simplify`]d.
+    pub fn tolerance(&self) -> f64 {
+        self.tolerance
     }
 
     /// The largest `tolerance` of [`OccupancyGrid::simplify`], in cells: beyond it the
@@ -64,6 +71,7 @@ impl OccupancyGrid {
     /// within `tolerance` of the cell edges it stands for. `0` keeps the cell edges' maximal
     /// runs.
     pub fn simplify(&mut self, tolerance: f64) {
+        self.tolerance = tolerance;
         self.walls = if tolerance > 0.0 {
             super::outline::simplified_walls(self.origin, self.h, self.nx, self.ny, tolerance, |i, j| {
                 self.free_cell(i, j)

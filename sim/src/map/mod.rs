@@ -234,7 +234,7 @@ impl Map {
             map.start = s;
         }
         let start_line = p.start.and_then(|s| s.1);
-        map.raster = match map.flood(native_walls > 0 || map.grid.is_none()) {
+        map.raster = match map.flood(map.walls_cross_cells()) {
             Ok(r) if !r.cells.is_empty() => r,
             Ok(_) => {
                 return Err(MapError::invalid(
@@ -299,7 +299,7 @@ impl Map {
         let saved = (self.start, self.start_given);
         self.start = start;
         self.start_given = true;
-        match self.flood(self.native_walls > 0 || self.grid.is_none()) {
+        match self.flood(self.walls_cross_cells()) {
             Ok(r) if !r.cells.is_empty() => self.raster = r,
             _ => {
                 (self.start, self.start_given) = saved;
@@ -472,10 +472,16 @@ impl Map {
         false
     }
 
+    /// Whether a wall may cross a raster cell's neighbours (so the flood must test the walls):
+    /// yes unless every wall is a grid's cell edge (a grid alone, not simplified).
+    fn walls_cross_cells(&self) -> bool {
+        self.native_walls > 0 || self.grid.as_ref().is_none_or(|g| g.tolerance() > 0.0)
+    }
+
     /// Floods free space over the raster from the start (or marks every free grid cell).
     /// `test_walls`: whether a step between neighbouring cells must be tested against the
-    /// walls (not needed between free cells of a grid with no other walls: its walls lie
-    /// between free and blocked cells only). The raster has a ring of cells outside the
+    /// walls ([`Map::walls_cross_cells`]; not between free cells of a grid with no other walls
+    /// and no simplification: its walls lie between free and blocked cells only). The raster has a ring of cells outside the
     /// bounds; if the flood reaches it the walls do not enclose the start (`Err`).
     fn flood(&self, test_walls: bool) -> Result<Raster, ()> {
         let (x0, y0, x1, y1) = self.bounds;
