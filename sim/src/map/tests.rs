@@ -251,6 +251,10 @@ fn the_real_building_with_a_wall_tolerance_keeps_its_rooms_shut() {
     }
     let (a, b) = (exact.free_area(0.2), m.free_area(0.2));
     assert!((a - b).abs() < 0.02 * a, "free floor {a} m² exact, {b} m² simplified");
+    // Free cells that a simplified wall cuts off from the start are not free space: the flood
+    // tests the walls (cells of the grid alone it takes as they are).
+    let (a, b) = (exact.free_area(0.0), m.free_area(0.0));
+    assert!(b < a - 1.0, "free space {a} m² exact, {b} m² simplified");
     assert!(m.is_free(m.start.x, m.start.y, 0.2) && m.in_goal(-20.6, -37.6));
 }
 
