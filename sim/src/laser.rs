@@ -11,7 +11,9 @@
 //! in two if it crosses the robot's back), and only those beams, the interval widened by
 //! the error bound of [`fast_atan2`], are intersected with it. Each wall costs two
 //! approximate `atan2` and one ray–segment solve per beam it subtends, so a scan costs about
-//! `walls nearby + beams × walls per beam`, all on fixed-size arrays.
+//! `walls nearby + beams × walls per beam`, all on fixed-size arrays. With a field of view
+//! of at most 180° no beam points behind the robot, so a wall (or a cell of the grid) wholly
+//! behind it is passed over before any `atan2`.
 //!
 //! **Noise** (§4.1, "alternately adding Gaussian error and rounding"): for each stage in
 //! order, `r ← round(r + σ·z, q)` with `z ~ N(0, 1)` and `round(x, q) = q·⌊x·(1/q)⌉` (nearest,
@@ -39,6 +41,9 @@ pub struct Laser {
     first: f64,
     step: f64,
     max_range: f64,
+    /// Whether every beam points ahead (`cos β_k ≥ 0`, a field of view of at most 180°): then
+    /// nothing wholly behind the robot can meet a beam, and [`Self::cast`] passes it over.
+    ahead_only: bool,
     /// `(σ, q, 1/q)` of each noise stage (`1/q` = 0 when `q` = 0: no rounding).
     noise: Vec<(f64, f64, f64)>,
 }
@@ -81,7 +86,8 @@ impl Laser {
             .iter()
             .map(|s: &NoiseStage| (s.sigma, s.round_to, if s.round_to > 0.0 { 1.0 / s.round_to } else { 0.0 }))
             .collect();
-        Self { dirs, first, step, max_range: cfg.max_range, noise }
+        let ahead_only = dirs.iter().all(|d| d.x >= 0.0);
+        Self { dirs, first, step, max_range: cfg.max_range, ahead_only, noise }
     }
 
     /// Angle of beam `k` from the heading, radians.
@@ -125,7 +131,10 @@ impl Laser {
         scratch.stamp[w] = scratch.generation;
         let (a, b) = map.walls()[w];
         if point_segment_dist_sq(p, a, b) < self.max_range * self.max_range {
-            self.sweep_wall(p, sc, a, b, out);
+            let (la, lb) = (to_local(p, sc, a), to_local(p, sc, b));
+            if !(self.ahead_only && la.x.max(lb.x) < -BEHIND) {
+                self.sweep_local(la, lb, out);
+            }
         }
     }
 
@@ -139,12 +148,22 @@ impl Laser {
         scratch.next_generation();
         let (p, sc) = (pose.position(), pose.theta.sin_cos());
         let mut ring = f64::NEG_INFINITY;
+        // A beam that reached beyond the last ring: while it still reaches beyond the next,
+        // the scan goes on without looking at the others.
+        let mut long = 0;
         map.wall_grid().cells_nearest_first(p, self.max_range, |cell| {
             if cell.bound > ring {
                 ring = cell.bound;
-                if reach(out) < below(cell.bound) {
-                    return ControlFlow::Break(());
+                let limit = below(cell.bound);
+                if out[long] < limit {
+                    match out.iter().position(|&r| r >= limit) {
+                        Some(k) => long = k,
+                        None => return ControlFlow::Break(()),
+                    }
                 }
+            }
+            if self.ahead_only && behind(p, sc, cell.min, cell.max) {
+                return ControlFlow::Continue(());
             }
             if cell.walls.len() >= CULL_WALLS && !self.may_lower(p, sc, cell.min, cell.max, out) {
                 return ControlFlow::Continue(());
@@ -198,9 +217,14 @@ impl Laser {
     }
 
     /// Lowers `out`'s ranges where the wall `a b` is nearer (`sc` = sin, cos of the heading).
-    #[inline(always)]
+    #[cfg(test)]
     fn sweep_wall(&self, p: P2, sc: (f64, f64), a: P2, b: P2, out: &mut [f64; BEAMS]) {
-        let (la, lb) = (to_local(p, sc, a), to_local(p, sc, b));
+        self.sweep_local(to_local(p, sc, a), to_local(p, sc, b), out);
+    }
+
+    /// Lowers `out`'s ranges where the wall from `la` to `lb` (in the robot's frame) is nearer.
+    #[inline(always)]
+    fn sweep_local(&self, la: V2, lb: V2, out: &mut [f64; BEAMS]) {
         let wall = RayWall::new(la, lb - la);
         let [first, second] = self.arc_beams(la, lb);
         // The two parts by hand: a loop over the array's options costs a scan a sixth more.
@@ -269,24 +293,26 @@ fn noise_stage_avx2(r: &mut [f64; BEAMS], z: &[f64; BEAMS], stage: (f64, f64, f6
 /// swept whole: there, ordering and culling cost more than they save.
 const CULL_WALLS: usize = 3;
 
+/// How far behind the robot (local `x`, m) a wall or a cell must lie for [`Laser::cast`] to pass
+/// it over when every beam points ahead: far above the rounding of the ray solve, so a beam
+/// at ±90° (`cos β` ≈ 6·10⁻¹⁷, not 0) cannot meet it in floating point either.
+const BEHIND: f64 = 1e-6;
+
+/// Whether the box `min..max` lies wholly behind a robot at `p` with heading sine and cosine
+/// `(s, c)`, by more than [`BEHIND`]: the box's greatest local `x`,
+/// `max_x (x − p.x)·c + max_y (y − p.y)·s`, each term at one of the box's two edges.
+#[inline(always)]
+fn behind(p: P2, (s, c): (f64, f64), min: P2, max: P2) -> bool {
+    let fx = ((min.x - p.x) * c).max((max.x - p.x) * c);
+    let fy = ((min.y - p.y) * s).max((max.y - p.y) * s);
+    fx + fy < -BEHIND
+}
+
 /// `q` in the frame of a robot at `p` with heading sine and cosine `(s, c)`: rotated by −θ.
 #[inline(always)]
 fn to_local(p: P2, (s, c): (f64, f64), q: P2) -> V2 {
     let d = q - p;
     V2::new(c * d.x + s * d.y, -s * d.x + c * d.y)
-}
-
-/// The longest range of a scan so far, in four lanes of selects so it vectorises (ranges are
-/// never NaN).
-#[inline(always)]
-fn reach(out: &[f64; BEAMS]) -> f64 {
-    let mut lanes = [0.0f64; 4];
-    for chunk in out.chunks_exact(4) {
-        for (m, &r) in lanes.iter_mut().zip(chunk) {
-            *m = if r > *m { r } else { *m };
-        }
-    }
-    lanes.into_iter().fold(0.0, f64::max)
 }
 
 /// A distance `d` less a margin far above the rounding of ranges and distances, so a range

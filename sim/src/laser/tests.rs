@@ -260,30 +260,42 @@ fn cast_every_wall(laser: &Laser, map: &Map, pose: Pose2) -> [f64; BEAMS] {
     out
 }
 
-/// Both casts, the culled one passing cells over and stopping early, give the bits of
-/// sweeping every wall, and [`Laser::cast`] takes the culled one on the SLAM grid only: on
-/// the hand-drawn maps and the SLAM grid, from random free poses and from poses hard against
-/// a wall, looking every way.
+/// Both casts, the culled one passing cells over and stopping early, and both passing over
+/// what lies behind the robot, give the bits of sweeping every wall, and [`Laser::cast`] takes
+/// the culled one on the SLAM grid only: on the hand-drawn maps, the SLAM grid and that grid
+/// with its walls simplified (long walls that cross many cells), from random free poses and
+/// from poses hard against a wall, looking every way; with the paper's 180° and with 270°,
+/// where beams point behind and nothing is passed over for lying there.
 #[test]
 fn both_casts_give_the_bits_of_sweeping_every_wall() {
-    let laser = Laser::new(&LaserConfig::default());
-    for name in ["tmaze", "aces", "aces3"] {
-        let m = Map::builtin(name).unwrap();
-        let mut scratch = LaserScratch::new(&m);
+    let maps_dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../maps");
+    let aces3 = std::fs::read_to_string(maps_dir.join("aces3.toml")).unwrap();
+    let simplified = aces3.replace("grid = \"aces3.yaml\"", "grid = \"aces3.yaml\"\nwall_tolerance = 0.1");
+    let maps = ["tmaze", "aces", "aces3", "aces3 within 0.1 m"].map(|name| {
+        let m = match name {
+            "aces3 within 0.1 m" => Map::from_toml_str(&simplified, &maps_dir.join("aces3-s.toml"), Some(&maps_dir)),
+            _ => Ok(Map::builtin(name).unwrap()),
+        };
+        (name, m.unwrap())
+    });
+    for (fov_deg, (name, m)) in [180.0, 270.0].into_iter().flat_map(|f| maps.iter().map(move |m| (f, m))) {
+        let laser = Laser::new(&LaserConfig { fov_deg, ..LaserConfig::default() });
+        assert_eq!(laser.ahead_only, fov_deg <= 180.0);
+        let mut scratch = LaserScratch::new(m);
         let mut rng = stream(21, 0, Purpose::Reset);
         let mut out = [0.0; BEAMS];
         let mut hits = 0usize;
         for i in 0..2000 {
             let mut pose = m.random_free_pose(&mut rng, if i % 2 == 0 { 0.2 } else { 0.01 });
             pose.theta = (i as f64 * 0.61).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI;
-            let want = cast_every_wall(&laser, &m, pose);
-            laser.cast_culled(&m, pose, &mut scratch, &mut out);
-            assert_eq!(out.map(f64::to_bits), want.map(f64::to_bits), "culled, {name} pose {pose:?}");
-            laser.cast_swept(&m, pose, &mut scratch, &mut out);
-            assert_eq!(out.map(f64::to_bits), want.map(f64::to_bits), "swept, {name} pose {pose:?}");
+            let want = cast_every_wall(&laser, m, pose);
+            laser.cast_culled(m, pose, &mut scratch, &mut out);
+            assert_eq!(out.map(f64::to_bits), want.map(f64::to_bits), "culled, {fov_deg}°, {name} pose {pose:?}");
+            laser.cast_swept(m, pose, &mut scratch, &mut out);
+            assert_eq!(out.map(f64::to_bits), want.map(f64::to_bits), "swept, {fov_deg}°, {name} pose {pose:?}");
             hits += out.iter().filter(|&&r| r < laser.max_range()).count();
         }
         assert!(hits > 2000 * 60, "{name}: most beams hit something ({hits})");
-        assert_eq!(m.wall_grid().mean_walls() >= super::CULL_WALLS as f64, name == "aces3", "{name}");
+        assert_eq!(m.wall_grid().mean_walls() >= super::CULL_WALLS as f64, name.starts_with("aces3"), "{name}");
     }
 }
