@@ -89,21 +89,26 @@ impl Figure for LearningCurves {
 }
 
 /// The 1-2-5 values of each decade within `[lo, hi]`: log-axis labels even when the range
-/// spans less than a decade (plotters labels only the powers of ten).
+/// spans less than a decade (plotters labels only the powers of ten). Where fewer than three
+/// of those fall within it (a flat curve, every episode at the timeout), every 1…9 value.
 pub fn log_ticks(lo: f64, hi: f64) -> Vec<f64> {
-    let mut out = Vec::new();
     if !(lo > 0.0 && hi > lo) {
-        return out;
+        return Vec::new();
     }
-    for k in lo.log10().floor() as i32..=hi.log10().ceil() as i32 {
-        for m in [1.0, 2.0, 5.0] {
-            let v = m * 10f64.powi(k);
-            if v >= lo && v <= hi {
-                out.push(v);
+    let within = |mantissas: &[f64]| {
+        let mut out = Vec::new();
+        for k in lo.log10().floor() as i32..=hi.log10().ceil() as i32 {
+            for &m in mantissas {
+                let v = m * 10f64.powi(k);
+                if v >= lo && v <= hi {
+                    out.push(v);
+                }
             }
         }
-    }
-    out
+        out
+    };
+    let ticks = within(&[1.0, 2.0, 5.0]);
+    if ticks.len() >= 3 { ticks } else { within(&[1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0]) }
 }
 
 /// Draws the curves; `ticks`, if any, replace the y axis's own labels (log axes).

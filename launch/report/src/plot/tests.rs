@@ -152,10 +152,12 @@ fn map_overlay_writes_svg_and_png() {
 }
 
 #[test]
-fn log_ticks_are_one_two_five_within_range() {
+fn log_ticks_are_one_two_five_within_range_or_every_digit_where_few() {
     assert_eq!(log_ticks(1500.0, 12_000.0), vec![2000.0, 5000.0, 10_000.0]);
     assert_eq!(log_ticks(0.9, 25.0), vec![1.0, 2.0, 5.0, 10.0, 20.0]);
     assert!(log_ticks(0.0, 10.0).is_empty());
+    // A flat curve at ACES's 30,000-step timeout: its axis (24,000 to 96,000) still labels it.
+    assert_eq!(log_ticks(24_000.0, 96_000.0), (3..=9).map(|m| m as f64 * 10_000.0).collect::<Vec<_>>());
 }
 
 #[test]
