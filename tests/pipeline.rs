@@ -103,20 +103,22 @@ fn each_pipeline_keeps_to_its_own_core_and_placement_changes_no_bit() {
     assert_eq!(canonical(&pinned), canonical(&in_process(&free)));
 }
 
-/// `soda bench`, small: every repeat of the batched runs (a core per pipeline, placed by the
-/// kernel, in-process) ran the same trial-steps (the bench refuses otherwise), and the figures
-/// it reports are the medians of the repeats it lists.
+/// `soda bench`, small, on a map other than the default: every repeat of the batched runs (a
+/// core per pipeline, placed by the kernel, in-process) ran the same trial-steps (the bench
+/// refuses otherwise), and the figures it reports are the medians of the repeats it lists.
 #[test]
 fn bench_repeats_the_same_trials_and_reports_their_medians() {
     let dir = tempfile::tempdir().unwrap();
     let out = Command::new(soda())
-        .args(["bench", "--json", "--slots", "3", "--pipelines", "2", "--ticks", "200", "--batch-ticks", "150"])
+        .args(["bench", "--json", "--map", "aces", "--slots", "3", "--pipelines", "2", "--ticks", "200"])
+        .args(["--batch-ticks", "150"])
         .args(["--rounds", "200", "--repeats", "3", "--dir"])
         .arg(dir.path())
         .output()
         .unwrap();
     assert!(out.status.success(), "soda bench: {}", String::from_utf8_lossy(&out.stderr));
     let f: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(f["map"], "aces");
     let steps = f["batched_trial_steps"].as_u64().unwrap();
     assert!(steps > 0 && steps <= 6 * 150, "{steps} trial-steps of 6 trials of at most 150");
     let repeats = f["repeats"].as_array().unwrap();

@@ -1,5 +1,7 @@
 //! Throughput of the pipeline, measured in one run (`soda bench`):
 //!
+//! All on one map (the T-maze unless `--map` names another), with the T-maze's set-up:
+//!
 //! 1. single-slot lockstep ticks/s through the three worker processes (a primitive agent);
 //! 2. trial-steps/s with S slots × P pipelines of a mix of agent kinds (primitive, macros and
 //!    options in turn over the trials), with each pipeline on its own core (the default
@@ -30,6 +32,8 @@ use std::time::{Duration, Instant};
 /// What `soda bench` measured.
 #[derive(Debug, serde::Serialize)]
 pub struct Figures {
+    /// The map every run drove on: a built-in name or a map file.
+    pub map: String,
     pub single_slot_ticks_per_s: f64,
     /// The agent kinds of the batched runs, in turn over the trials.
     pub batched_agents: Vec<&'static str>,
@@ -88,10 +92,11 @@ pub struct StageUs {
     pub agent: f64,
 }
 
-/// A run of `trials` trials of `ticks` steps each (one episode) on the T-maze, the agents'
-/// kinds taken in turn from `agents`, laid out over `pipelines`.
+/// A run of `trials` trials of `ticks` steps each (one episode) on `map` (a built-in name or
+/// a map file), the agents' kinds taken in turn from `agents`, laid out over `pipelines`.
 pub fn spec(
     dir: &Path,
+    map: &str,
     model: &Path,
     trials: u64,
     pipelines: usize,
@@ -111,7 +116,7 @@ pub fn spec(
     Ok(RunSpec {
         run_id: 0,
         seed: 1,
-        map: "tmaze".into(),
+        map: map.into(),
         sim: SimConfig::default(),
         agent,
         gng: GngParams::soda_laser(),
@@ -234,9 +239,11 @@ pub fn bare_ring(exe: &Path, rounds: u64) -> Result<f64> {
 /// The agent kinds of the batched runs, in turn over the trials.
 pub const MIX: [NavAgent; 3] = NavAgent::ALL;
 
-/// The sizes of the bench's runs.
-#[derive(Debug, Clone, Copy)]
+/// The map and sizes of the bench's runs.
+#[derive(Debug, Clone)]
 pub struct Plan {
+    /// The map: a built-in name or a map file.
+    pub map: String,
     /// Slots per pipeline of the batched run.
     pub slots: usize,
     /// Pipelines of the batched run.
@@ -254,7 +261,7 @@ pub struct Plan {
 /// Runs the four measurements in `dir` (scratch); `exe` is the `soda` binary (for the ring).
 pub fn measure(plan: &Plan, dir: &Path, exe: &Path) -> Result<Figures> {
     eprintln!("babbling a network in-process (20,000 steps) ...");
-    let map = Arc::new(soda_sim::Map::open("tmaze")?);
+    let map = Arc::new(soda_sim::Map::open(&plan.map)?);
     let g = soda_runner::babble(
         map,
         &SimConfig::default(),
@@ -271,14 +278,15 @@ pub fn measure(plan: &Plan, dir: &Path, exe: &Path) -> Result<Figures> {
     eprintln!("network: {} units", g.units());
 
     eprintln!("single slot, {} ticks ...", plan.ticks);
-    let single_spec = spec(&dir.join("single"), &model, 1, 1, plan.ticks, &[NavAgent::Primitive])?;
+    let single_spec = spec(&dir.join("single"), &plan.map, &model, 1, 1, plan.ticks, &[NavAgent::Primitive])?;
     let (steps, t) = through_pipeline(&single_spec, Placement::default())?;
     let single = steps as f64 / t.as_secs_f64();
 
     let trials = (plan.slots * plan.pipelines) as u64;
     let names: Vec<&'static str> = MIX.iter().map(|k| k.name()).collect();
     // Each run in its own folder: a pipeline run appends to its folder's episodes.csv.
-    let batched_spec = |name: String| spec(&dir.join(name), &model, trials, plan.pipelines, plan.batch_ticks, &MIX);
+    let batched_spec =
+        |name: String| spec(&dir.join(name), &plan.map, &model, trials, plan.pipelines, plan.batch_ticks, &MIX);
     let mut repeats = Vec::new();
     let mut times = soda_runner::StageTimes::default();
     let mut batched_steps = None;
@@ -329,6 +337,7 @@ pub fn measure(plan: &Plan, dir: &Path, exe: &Path) -> Result<Figures> {
     let ring = bare_ring(exe, plan.rounds)?;
 
     let f = Figures {
+        map: plan.map.clone(),
         single_slot_ticks_per_s: single,
         batched_agents: names,
         batched_trial_steps_per_s: batched,

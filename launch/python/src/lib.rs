@@ -62,8 +62,8 @@ fn clap_err(e: clap::Error) -> PyErr {
 #[pyfunction]
 fn bench_in_process(py: Python<'_>, slots: u64, ticks: u64, model: &str, dir: &str) -> PyResult<(u64, f64)> {
     let primitive = [soda_shared::NavAgent::Primitive];
-    let spec =
-        soda_pipeline::bench::spec(Path::new(dir), Path::new(model), slots, 1, ticks, &primitive).map_err(soda_err)?;
+    let spec = soda_pipeline::bench::spec(Path::new(dir), "tmaze", Path::new(model), slots, 1, ticks, &primitive)
+        .map_err(soda_err)?;
     let (steps, t, _) = py.detach(|| soda_pipeline::bench::in_process(&spec)).map_err(soda_err)?;
     Ok((steps, t.as_secs_f64()))
 }

@@ -7,6 +7,10 @@ use std::path::PathBuf;
 
 #[derive(Debug, clap::Args)]
 pub struct Args {
+    /// The map of every run: a built-in name (tmaze, aces, aces3) or the path of a .toml or
+    /// map_server .yaml file; the T-maze's set-up (speed, laser) whatever the map.
+    #[arg(long, default_value = "tmaze")]
+    pub map: String,
     /// Print the figures as JSON.
     #[arg(long)]
     pub json: bool,
@@ -57,6 +61,7 @@ pub fn run(a: Args) -> Result<()> {
     };
     std::fs::create_dir_all(&dir)?;
     let plan = Plan {
+        map: a.map.clone(),
         slots: a.slots,
         pipelines: a.pipelines,
         ticks: a.ticks,
@@ -68,6 +73,7 @@ pub fn run(a: Args) -> Result<()> {
     if a.json {
         println!("{}", serde_json::to_string_pretty(&f)?);
     } else {
+        println!("map: {}", f.map);
         println!("single-slot lockstep through the pipeline: {:>10.0} ticks/s", f.single_slot_ticks_per_s);
         println!("batched runs: {} slots x {} pipelines, agents {}", a.slots, a.pipelines, f.batched_agents.join(", "));
         println!("  medians of {} repeats ({} trial-steps a run):", f.repeats.len(), f.batched_trial_steps);
