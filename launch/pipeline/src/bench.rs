@@ -260,8 +260,8 @@ pub struct Plan {
 
 /// Runs the four measurements in `dir` (scratch); `exe` is the `soda` binary (for the ring).
 pub fn measure(plan: &Plan, dir: &Path, exe: &Path) -> Result<Figures> {
-    eprintln!("babbling a network in-process (20,000 steps) ...");
     let map = Arc::new(soda_sim::Map::open(&plan.map)?);
+    eprintln!("babbling a network in-process on {} (20,000 steps) ...", plan.map);
     let g = soda_runner::babble(
         map,
         &SimConfig::default(),
