@@ -216,12 +216,6 @@ impl Laser {
         if hi - lo <= PI { [self.beams(lo, hi), None] } else { [self.beams(hi, PI), self.beams(-PI, lo)] }
     }
 
-    /// Lowers `out`'s ranges where the wall `a b` is nearer (`sc` = sin, cos of the heading).
-    #[cfg(test)]
-    fn sweep_wall(&self, p: P2, sc: (f64, f64), a: P2, b: P2, out: &mut [f64; BEAMS]) {
-        self.sweep_local(to_local(p, sc, a), to_local(p, sc, b), out);
-    }
-
     /// Lowers `out`'s ranges where the wall from `la` to `lb` (in the robot's frame) is nearer.
     #[inline(always)]
     fn sweep_local(&self, la: V2, lb: V2, out: &mut [f64; BEAMS]) {

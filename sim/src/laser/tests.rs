@@ -250,12 +250,17 @@ fn each_stage_takes_one_batch_and_beam_k_its_kth_draw() {
     }
 }
 
-/// Every wall swept over its beams, in index order: what [`Laser::cast`] must equal.
+/// Every wall met by every beam, in index order (no arcs, no culling): what [`Laser::cast`]
+/// must equal bit for bit.
 fn cast_every_wall(laser: &Laser, map: &Map, pose: Pose2) -> [f64; BEAMS] {
     let mut out = [laser.max_range(); BEAMS];
     let sc = pose.theta.sin_cos();
     for &(a, b) in map.walls() {
-        laser.sweep_wall(pose.position(), sc, a, b, &mut out);
+        let (la, lb) = (to_local(pose.position(), sc, a), to_local(pose.position(), sc, b));
+        let wall = RayWall::new(la, lb - la);
+        for (d, o) in laser.dirs.iter().zip(&mut out) {
+            *o = wall.lower(*d, *o);
+        }
     }
     out
 }
