@@ -380,7 +380,7 @@ pub struct ExpectedCurve {
 /// A learning-curves figure: the title and axis labels; per curve, in order, a 2-px line in
 /// its colour through every point at its value, its band (a polygon of twice the points, upper
 /// edge then lower), its legend entry (label and a 3-px swatch); numeric tick labels on both
-/// axes (those of the log axis 1-2-5 values).
+/// axes (those of the log axis 1-2-5 values, or every digit's where fewer than three of those fit).
 pub fn check_curves(
     svg: &Svg,
     title: &str,
@@ -396,11 +396,14 @@ pub fn check_curves(
     }
     let axes = all.axes(log_y, what);
     if log_y {
-        for (v, _) in all.ticks().1 {
-            let m = v / 10f64.powf(v.log10().floor());
+        // 1-2-5 values, or, where fewer than three of those fall on the axis, every digit's.
+        let mantissas: Vec<f64> = all.ticks().1.iter().map(|(v, _)| v / 10f64.powf(v.log10().floor())).collect();
+        let is = |m: f64, ks: &[f64]| ks.iter().any(|k| (m - k).abs() < 1e-9);
+        let one_two_five = mantissas.iter().filter(|&&m| is(m, &[1.0, 2.0, 5.0])).count();
+        for (&m, (v, _)) in mantissas.iter().zip(all.ticks().1) {
             assert!(
-                [1.0, 2.0, 5.0].iter().any(|k| (m - k).abs() < 1e-9),
-                "{what}: log tick {v} is not 1, 2 or 5 × 10^k"
+                is(m, &[1.0, 2.0, 5.0]) || (one_two_five < 3 && is(m, &[3.0, 4.0, 6.0, 7.0, 8.0, 9.0])),
+                "{what}: log tick {v} is not 1, 2 or 5 × 10^k, nor a digit's on an axis with fewer than three of those"
             );
         }
     }
