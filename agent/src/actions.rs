@@ -36,6 +36,12 @@ impl Action {
 /// Primitive actions `A⁰` (m = 2, so 2m = 4).
 pub const A0: [Action; 4] =
     [Action::new(1.0, 0.0), Action::new(-1.0, 0.0), Action::new(0.0, 1.0), Action::new(0.0, -1.0)];
+/// The HC options' and the HC macro's `A⁰`: a¹ multiplied by `forward_factor`
+/// (`HcConfig::forward_factor`; `None`, the paper, is `A⁰` itself).
+pub fn hc_actions(forward_factor: Option<f64>) -> [Action; 4] {
+    let k = forward_factor.unwrap_or(1.0);
+    A0.map(|a| Action::new(a.forward * k, a.turn))
+}
 /// Names of the members of `A⁰`, by index.
 pub const A0_NAMES: [&str; 4] = ["forward", "backward", "left", "right"];
 /// Indices into `A⁰`.
@@ -101,6 +107,12 @@ mod tests {
         );
         assert_eq!(tf_actions(LEFT, 0.1), [Action::new(0.0, 1.0), Action::new(1.0 * 0.1, 1.0), Action::new(-0.1, 1.0)]);
         assert_eq!(tf_actions(RIGHT, 0.5), [Action::new(0.0, -1.0), Action::new(0.5, -1.0), Action::new(-0.5, -1.0)]);
+    }
+
+    #[test]
+    fn hc_actions_scale_only_the_forward_part() {
+        assert_eq!(hc_actions(None), A0);
+        assert_eq!(hc_actions(Some(0.5)), [Action::new(0.5, 0.0), Action::new(-0.5, 0.0), A0[LEFT], A0[RIGHT]]);
     }
 
     #[test]

@@ -3,7 +3,7 @@
 //! All of them read only the [`FeatureFrame`]: the winner, the Top-N tuple, the feature
 //! values `f_i(y)` and the stall bit.
 
-use crate::actions::{A0, Action, TF_ACTIONS, inverse, tf_actions};
+use crate::actions::{A0, Action, TF_ACTIONS, hc_actions, inverse, tf_actions};
 use crate::sarsa::{End, Sarsa};
 use crate::skill::Skill;
 use soda_shared::config::{HcConfig, TfConfig};
@@ -162,6 +162,8 @@ pub struct HcOption {
     last: usize,
     /// Steps since `start` (for `HcConfig::max_steps`).
     steps: u32,
+    /// `A⁰` as this option drives it ([`hc_actions`]).
+    actions: [Action; 4],
 }
 
 impl HcOption {
@@ -175,6 +177,7 @@ impl HcOption {
             max_feature: 0.0,
             last: 0,
             steps: 0,
+            actions: hc_actions(cfg.forward_factor),
         }
     }
     pub fn learner(&self) -> &Sarsa<TopKey> {
@@ -196,7 +199,7 @@ impl Skill<FeatureFrame> for HcOption {
         self.prev = feature(f, self.feature);
         self.max_feature = self.prev;
         self.last = self.learner.begin(top_key(f, self.cfg.top_n), rng);
-        A0[self.last]
+        self.actions[self.last]
     }
     fn step(&mut self, f: &FeatureFrame, rng: &mut SodaRng) -> Option<Action> {
         let now = feature(f, self.feature);
@@ -217,7 +220,7 @@ impl Skill<FeatureFrame> for HcOption {
             return None;
         }
         self.last = self.learner.update(r, 1, top_key(f, self.cfg.top_n), rng);
-        Some(A0[self.last])
+        Some(self.actions[self.last])
     }
     fn interrupt(&mut self, f: &FeatureFrame, rng: &mut SodaRng) {
         let now = feature(f, self.feature);
@@ -276,11 +279,21 @@ pub struct HcMacro {
     phase: Probe,
     /// The largest `f_i` seen since `start`.
     pub max_feature: f64,
+    /// `A⁰` as the macro drives it ([`hc_actions`]).
+    actions: [Action; 4],
 }
 
 impl HcMacro {
     pub fn new(feature: u16, cfg: &HcConfig) -> Self {
-        Self { feature, min_gain: cfg.macro_min_gain, f0: 0.0, probes: [0.0; 4], phase: Probe::Moved, max_feature: 0.0 }
+        Self {
+            feature,
+            min_gain: cfg.macro_min_gain,
+            f0: 0.0,
+            probes: [0.0; 4],
+            phase: Probe::Moved,
+            max_feature: 0.0,
+            actions: hc_actions(cfg.forward_factor),
+        }
     }
 }
 
@@ -292,7 +305,7 @@ impl Skill<FeatureFrame> for HcMacro {
         self.f0 = feature(f, self.feature);
         self.max_feature = self.f0;
         self.phase = Probe::Out(0);
-        A0[0]
+        self.actions[0]
     }
     fn step(&mut self, f: &FeatureFrame, _: &mut SodaRng) -> Option<Action> {
         let now = feature(f, self.feature);
@@ -301,11 +314,11 @@ impl Skill<FeatureFrame> for HcMacro {
             Probe::Out(k) => {
                 self.probes[k] = now;
                 self.phase = Probe::Back(k);
-                Some(A0[inverse(k)])
+                Some(self.actions[inverse(k)])
             }
             Probe::Back(k) if k + 1 < A0.len() => {
                 self.phase = Probe::Out(k + 1);
-                Some(A0[k + 1])
+                Some(self.actions[k + 1])
             }
             Probe::Back(_) => {
                 let mut best = 0;
@@ -316,7 +329,7 @@ impl Skill<FeatureFrame> for HcMacro {
                 }
                 if self.probes[best] - self.f0 > self.min_gain {
                     self.phase = Probe::Moved;
-                    Some(A0[best])
+                    Some(self.actions[best])
                 } else {
                     None
                 }
@@ -324,7 +337,7 @@ impl Skill<FeatureFrame> for HcMacro {
             Probe::Moved => {
                 self.f0 = now;
                 self.phase = Probe::Out(0);
-                Some(A0[0])
+                Some(self.actions[0])
             }
         }
     }
@@ -509,6 +522,32 @@ mod tests {
             assert!(m.step(&f(v), &mut rng).is_some());
         }
         assert_eq!(m.step(&f(0.6), &mut rng), Some(A0[LEFT]));
+    }
+
+    #[test]
+    fn forward_factor_slows_only_the_forward_part_of_hc_actions() {
+        let slow = HcConfig { forward_factor: Some(0.5), ..HcConfig::default() };
+        let want = hc_actions(Some(0.5));
+        let mut rng = stream(7, 0, Purpose::Agent);
+        let mut m = HcMacro::new(0, &slow);
+        let f = |v: f32| frame(&[v, 0.1], false);
+        let mut seq = vec![m.start(&f(0.5), &mut rng)];
+        for v in [0.52, 0.5, 0.48, 0.5, 0.60, 0.5, 0.45, 0.5] {
+            seq.push(m.step(&f(v), &mut rng).unwrap());
+        }
+        assert_eq!(
+            seq,
+            [want[FORWARD], want[BACKWARD], want[BACKWARD], want[FORWARD], want[LEFT], want[RIGHT], want[RIGHT], want[LEFT], want[LEFT]],
+            "the same probes as at full speed, with a¹ halved"
+        );
+        let mut hc = HcOption::new(0, &slow);
+        let a = hc.start(&f(0.5), &mut rng);
+        assert_eq!(a, want[hc.last_action()]);
+        for v in [0.55, 0.61, 0.58] {
+            if let Some(a) = hc.step(&f(v), &mut rng) {
+                assert_eq!(a, want[hc.last_action()]);
+            }
+        }
     }
 
     #[test]

@@ -148,6 +148,12 @@ pub struct HcConfig {
     /// about 0.02 a step (4 × c_stop) on the T-maze, so an untrained HC that spins in place
     /// never meets Eq. 4 and can run for a thousand steps inside one navigation decision.
     pub max_steps: Option<u32>,
+    /// Multiplies a¹ (the forward part) of every action the HC options and the HC macro take,
+    /// no unit. Not in the paper, whose one motor interface (§4.4: 500 mm/s in ACES) serves
+    /// every option: `None` (the default) is the paper's rule. 0.5 in ACES climbs at the
+    /// T-maze's 250 mm/s while TF keeps 500 mm/s: a diagnostic of whether Eq. 4 can end an HC
+    /// option there.
+    pub forward_factor: Option<f64>,
 }
 
 impl Default for HcConfig {
@@ -161,6 +167,7 @@ impl Default for HcConfig {
             c_r2: 0.001,
             macro_min_gain: 0.0,
             max_steps: None,
+            forward_factor: None,
         }
     }
 }
@@ -259,6 +266,9 @@ impl Validate for AgentConfig {
         positive("hc.c_stop", self.hc.c_stop)?;
         if self.hc.max_steps == Some(0) {
             return Err(Invalid::new("hc.max_steps", "is 0", "leave it out (no limit, the paper) or use ≥ 1"));
+        }
+        if let Some(k) = self.hc.forward_factor {
+            positive("hc.forward_factor", k)?;
         }
         non_negative("hc.c_r1", self.hc.c_r1)?;
         non_negative("hc.c_r2", self.hc.c_r2)?;

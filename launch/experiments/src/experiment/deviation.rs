@@ -87,6 +87,20 @@ pub fn in_force(c: &RunConfig) -> Vec<Deviation> {
             Stance::Contradicts,
         ));
     }
+    // HC options and the HC macro run in the HC experiment and in the options and macros agents.
+    let hc_runs = c.experiment == Kind::Hc || options || has(NavAgent::Macros);
+    if let (Some(k), true) = (c.agent.hc.forward_factor, hc_runs) {
+        out.push(dev(
+            "hc_forward_factor",
+            "agent.hc.forward_factor",
+            "§4.1, §4.4: one motor interface, its forward speed doubled in ACES, serves every option",
+            format!(
+                "the HC options and the HC macro drive forward at {k} × sim.forward_speed ({} m/s)",
+                k * c.sim.forward_speed
+            ),
+            Stance::Contradicts,
+        ));
+    }
     // TF options and macros run in the TF experiment, in babbling over options, and in the
     // macros and options agents.
     let tf_runs = c.experiment == Kind::Tf || c.protocol.babble_options || has(NavAgent::Macros) || options;
@@ -342,6 +356,18 @@ mod tests {
         // The cap is of no consequence where no learned HC runs.
         let tf = RunConfig::new(Kind::Tf, Scale::Paper, 1).with_variants(&[Variant::HcCap50]).unwrap();
         assert!(in_force(&tf).iter().all(|d| d.id != "hc_max_steps"));
+    }
+
+    #[test]
+    fn a_slower_hc_is_named_where_an_hc_runs() {
+        let mut c = RunConfig::new(Kind::Aces, Scale::Quick, 1);
+        c.agent.hc.forward_factor = Some(0.5);
+        let d = in_force(&c).into_iter().find(|d| d.id == "hc_forward_factor").expect("listed");
+        assert_eq!(d.stance, Stance::Contradicts);
+        assert!(d.ours.contains("0.5 × sim.forward_speed (0.25 m/s)"), "{d:?}");
+        let mut tf = RunConfig::new(Kind::Tf, Scale::Quick, 1);
+        tf.agent.hc.forward_factor = Some(0.5);
+        assert!(in_force(&tf).iter().all(|d| d.id != "hc_forward_factor"));
     }
 
     #[test]

@@ -171,7 +171,8 @@ mod tests {
     /// print the new ones with `SODA_PRINT_CONFIG_HASHES=1` and say why in the commit. (ACES moved
     /// to the real building, `aces3`, on purpose; every scale dropped the HC step cap and the TF
     /// stall rule, which the paper's Eqs. 1 and 4 do not have, on purpose: they are variants; the
-    /// quick navigation runs keep the stall rule as their default variant.)
+    /// quick navigation runs keep the stall rule as their default variant. A field added unset,
+    /// as `agent.hc.forward_factor` was, changes the JSON and so the hashes, not the results.)
     #[test]
     fn each_scale_resolves_to_the_configs_it_always_had() {
         let want: [(Kind, Scale, u64); 12] = PINNED;
@@ -209,17 +210,17 @@ mod tests {
     }
 
     const PINNED: [(Kind, Scale, u64); 12] = [
-        (Kind::Tf, Scale::Test, 0x1ef9_e6d1_f81e_d910),
-        (Kind::Tf, Scale::Quick, 0x1ef9_e6d1_f81e_d910),
-        (Kind::Tf, Scale::Paper, 0x1ef9_e6d1_f81e_d910),
-        (Kind::Hc, Scale::Test, 0x1ef9_e6d1_f81e_d910),
-        (Kind::Hc, Scale::Quick, 0x1ef9_e6d1_f81e_d910),
-        (Kind::Hc, Scale::Paper, 0x1ef9_e6d1_f81e_d910),
-        (Kind::Tmaze, Scale::Test, 0x31e5_40c8_6cf5_a365),
-        (Kind::Tmaze, Scale::Quick, 0xb5b0_460c_a3d1_cc3c),
-        (Kind::Tmaze, Scale::Paper, 0x1ef9_e6d1_f81e_d910),
-        (Kind::Aces, Scale::Test, 0xa0d7_c717_5845_9f88),
-        (Kind::Aces, Scale::Quick, 0x7f92_bb8d_c7dd_39c4),
-        (Kind::Aces, Scale::Paper, 0x3605_32d8_1d15_f9f9),
+        (Kind::Tf, Scale::Test, 0xfd5a_8eeb_cbcb_f052),
+        (Kind::Tf, Scale::Quick, 0xfd5a_8eeb_cbcb_f052),
+        (Kind::Tf, Scale::Paper, 0xfd5a_8eeb_cbcb_f052),
+        (Kind::Hc, Scale::Test, 0xfd5a_8eeb_cbcb_f052),
+        (Kind::Hc, Scale::Quick, 0xfd5a_8eeb_cbcb_f052),
+        (Kind::Hc, Scale::Paper, 0xfd5a_8eeb_cbcb_f052),
+        (Kind::Tmaze, Scale::Test, 0x23a9_9aa5_1825_7e3f),
+        (Kind::Tmaze, Scale::Quick, 0xd563_ad1e_e760_1c96),
+        (Kind::Tmaze, Scale::Paper, 0xfd5a_8eeb_cbcb_f052),
+        (Kind::Aces, Scale::Test, 0x213b_3850_fe51_36aa),
+        (Kind::Aces, Scale::Quick, 0x0119_cff7_0100_332e),
+        (Kind::Aces, Scale::Paper, 0x57dc_79f8_3daf_b56b),
     ];
 }
