@@ -537,7 +537,17 @@ mod tests {
         }
         assert_eq!(
             seq,
-            [want[FORWARD], want[BACKWARD], want[BACKWARD], want[FORWARD], want[LEFT], want[RIGHT], want[RIGHT], want[LEFT], want[LEFT]],
+            [
+                want[FORWARD],
+                want[BACKWARD],
+                want[BACKWARD],
+                want[FORWARD],
+                want[LEFT],
+                want[RIGHT],
+                want[RIGHT],
+                want[LEFT],
+                want[LEFT]
+            ],
             "the same probes as at full speed, with a¹ halved"
         );
         let mut hc = HcOption::new(0, &slow);
