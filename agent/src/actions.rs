@@ -36,11 +36,11 @@ impl Action {
 /// Primitive actions `A⁰` (m = 2, so 2m = 4).
 pub const A0: [Action; 4] =
     [Action::new(1.0, 0.0), Action::new(-1.0, 0.0), Action::new(0.0, 1.0), Action::new(0.0, -1.0)];
-/// The HC options' and the HC macro's `A⁰`: a¹ multiplied by `forward_factor`
-/// (`HcConfig::forward_factor`; `None`, the paper, is `A⁰` itself).
-pub fn hc_actions(forward_factor: Option<f64>) -> [Action; 4] {
-    let k = forward_factor.unwrap_or(1.0);
-    A0.map(|a| Action::new(a.forward * k, a.turn))
+/// `A⁰[k]` as the HC options and the HC macro take it: a¹ multiplied by `forward_factor`
+/// (`HcConfig::forward_factor`; `None`, the paper, is `A⁰[k]` itself).
+pub fn hc_action(k: usize, forward_factor: Option<f64>) -> Action {
+    let a = A0[k];
+    Action::new(a.forward * forward_factor.unwrap_or(1.0), a.turn)
 }
 /// Names of the members of `A⁰`, by index.
 pub const A0_NAMES: [&str; 4] = ["forward", "backward", "left", "right"];
@@ -111,8 +111,9 @@ mod tests {
 
     #[test]
     fn hc_actions_scale_only_the_forward_part() {
-        assert_eq!(hc_actions(None), A0);
-        assert_eq!(hc_actions(Some(0.5)), [Action::new(0.5, 0.0), Action::new(-0.5, 0.0), A0[LEFT], A0[RIGHT]]);
+        assert_eq!([0, 1, 2, 3].map(|k| hc_action(k, None)), A0);
+        let slow = [0, 1, 2, 3].map(|k| hc_action(k, Some(0.5)));
+        assert_eq!(slow, [Action::new(0.5, 0.0), Action::new(-0.5, 0.0), A0[LEFT], A0[RIGHT]]);
     }
 
     #[test]

@@ -3,7 +3,7 @@
 //! All of them read only the [`FeatureFrame`]: the winner, the Top-N tuple, the feature
 //! values `f_i(y)` and the stall bit.
 
-use crate::actions::{A0, Action, TF_ACTIONS, hc_actions, inverse, tf_actions};
+use crate::actions::{A0, Action, TF_ACTIONS, hc_action, inverse, tf_actions};
 use crate::sarsa::{End, Sarsa};
 use crate::skill::Skill;
 use soda_shared::config::{HcConfig, TfConfig};
@@ -162,8 +162,6 @@ pub struct HcOption {
     last: usize,
     /// Steps since `start` (for `HcConfig::max_steps`).
     steps: u32,
-    /// `A⁰` as this option drives it ([`hc_actions`]).
-    actions: [Action; 4],
 }
 
 impl HcOption {
@@ -177,7 +175,6 @@ impl HcOption {
             max_feature: 0.0,
             last: 0,
             steps: 0,
-            actions: hc_actions(cfg.forward_factor),
         }
     }
     pub fn learner(&self) -> &Sarsa<TopKey> {
@@ -199,7 +196,7 @@ impl Skill<FeatureFrame> for HcOption {
         self.prev = feature(f, self.feature);
         self.max_feature = self.prev;
         self.last = self.learner.begin(top_key(f, self.cfg.top_n), rng);
-        self.actions[self.last]
+        hc_action(self.last, self.cfg.forward_factor)
     }
     fn step(&mut self, f: &FeatureFrame, rng: &mut SodaRng) -> Option<Action> {
         let now = feature(f, self.feature);
@@ -220,7 +217,7 @@ impl Skill<FeatureFrame> for HcOption {
             return None;
         }
         self.last = self.learner.update(r, 1, top_key(f, self.cfg.top_n), rng);
-        Some(self.actions[self.last])
+        Some(hc_action(self.last, self.cfg.forward_factor))
     }
     fn interrupt(&mut self, f: &FeatureFrame, rng: &mut SodaRng) {
         let now = feature(f, self.feature);
@@ -279,8 +276,8 @@ pub struct HcMacro {
     phase: Probe,
     /// The largest `f_i` seen since `start`.
     pub max_feature: f64,
-    /// `A⁰` as the macro drives it ([`hc_actions`]).
-    actions: [Action; 4],
+    /// `HcConfig::forward_factor` ([`hc_action`]).
+    forward_factor: Option<f64>,
 }
 
 impl HcMacro {
@@ -292,7 +289,7 @@ impl HcMacro {
             probes: [0.0; 4],
             phase: Probe::Moved,
             max_feature: 0.0,
-            actions: hc_actions(cfg.forward_factor),
+            forward_factor: cfg.forward_factor,
         }
     }
 }
@@ -305,7 +302,7 @@ impl Skill<FeatureFrame> for HcMacro {
         self.f0 = feature(f, self.feature);
         self.max_feature = self.f0;
         self.phase = Probe::Out(0);
-        self.actions[0]
+        hc_action(0, self.forward_factor)
     }
     fn step(&mut self, f: &FeatureFrame, _: &mut SodaRng) -> Option<Action> {
         let now = feature(f, self.feature);
@@ -314,11 +311,11 @@ impl Skill<FeatureFrame> for HcMacro {
             Probe::Out(k) => {
                 self.probes[k] = now;
                 self.phase = Probe::Back(k);
-                Some(self.actions[inverse(k)])
+                Some(hc_action(inverse(k), self.forward_factor))
             }
             Probe::Back(k) if k + 1 < A0.len() => {
                 self.phase = Probe::Out(k + 1);
-                Some(self.actions[k + 1])
+                Some(hc_action(k + 1, self.forward_factor))
             }
             Probe::Back(_) => {
                 let mut best = 0;
@@ -329,7 +326,7 @@ impl Skill<FeatureFrame> for HcMacro {
                 }
                 if self.probes[best] - self.f0 > self.min_gain {
                     self.phase = Probe::Moved;
-                    Some(self.actions[best])
+                    Some(hc_action(best, self.forward_factor))
                 } else {
                     None
                 }
@@ -337,7 +334,7 @@ impl Skill<FeatureFrame> for HcMacro {
             Probe::Moved => {
                 self.f0 = now;
                 self.phase = Probe::Out(0);
-                Some(self.actions[0])
+                Some(hc_action(0, self.forward_factor))
             }
         }
     }
@@ -527,7 +524,7 @@ mod tests {
     #[test]
     fn forward_factor_slows_only_the_forward_part_of_hc_actions() {
         let slow = HcConfig { forward_factor: Some(0.5), ..HcConfig::default() };
-        let want = hc_actions(Some(0.5));
+        let want = [0, 1, 2, 3].map(|k| hc_action(k, Some(0.5)));
         let mut rng = stream(7, 0, Purpose::Agent);
         let mut m = HcMacro::new(0, &slow);
         let f = |v: f32| frame(&[v, 0.1], false);
