@@ -137,6 +137,16 @@ impl RayWall {
         // `&`, not `&&`: every test evaluated, so the choice is a select.
         if (self.n > 0.0) & (den > 0.0) & (sn >= 0.0) & (sn <= den) & (t < best) { t } else { best }
     }
+
+    /// [`Self::lower`] of every beam `k` with direction `(cos[k], sin[k])`, into `out[k]`.
+    /// Lane-wise IEEE operations and selects, so the loop vectorises to any width with the
+    /// same bits.
+    #[inline(always)]
+    pub fn lower_each(&self, cos: &[f64], sin: &[f64], out: &mut [f64]) {
+        for ((&c, &s), o) in cos.iter().zip(sin).zip(out) {
+            *o = self.lower(V2::new(c, s), *o);
+        }
+    }
 }
 
 /// `atan2(y, x)` to within 0.0016 rad, in `[−π, π]`, on the same side of the branch cut as

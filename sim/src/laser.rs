@@ -36,8 +36,11 @@ const ATAN_ERR: f64 = 0.0025;
 /// A laser with its beam directions precomputed in the robot's frame.
 #[derive(Debug, Clone)]
 pub struct Laser {
-    /// `(cos β_k, sin β_k)`.
-    dirs: [V2; BEAMS],
+    /// `cos β_k` and `sin β_k`, apart, so a wall's beams are swept in vector lanes.
+    cos: [f64; BEAMS],
+    sin: [f64; BEAMS],
+    /// Whether the CPU has AVX (found once): the sweep then runs four beams a lane.
+    avx: bool,
     first: f64,
     step: f64,
     max_range: f64,
@@ -76,18 +79,19 @@ impl Laser {
         let fov = cfg.fov_deg.to_radians();
         let first = -fov / 2.0;
         let step = fov / (BEAMS as f64 - 1.0);
-        let mut dirs = [V2::zeros(); BEAMS];
-        for (k, d) in dirs.iter_mut().enumerate() {
-            let b = first + k as f64 * step;
-            *d = V2::new(b.cos(), b.sin());
-        }
+        let beam = |k: usize| first + k as f64 * step;
+        let (cos, sin) = (std::array::from_fn(|k| beam(k).cos()), std::array::from_fn(|k| beam(k).sin()));
         let noise = cfg
             .noise
             .iter()
             .map(|s: &NoiseStage| (s.sigma, s.round_to, if s.round_to > 0.0 { 1.0 / s.round_to } else { 0.0 }))
             .collect();
-        let ahead_only = dirs.iter().all(|d| d.x >= 0.0);
-        Self { dirs, first, step, max_range: cfg.max_range, ahead_only, noise }
+        let ahead_only = cos.iter().all(|&c| c >= 0.0);
+        #[cfg(target_arch = "x86_64")]
+        let avx = std::arch::is_x86_feature_detected!("avx");
+        #[cfg(not(target_arch = "x86_64"))]
+        let avx = false;
+        Self { cos, sin, avx, first, step, max_range: cfg.max_range, ahead_only, noise }
     }
 
     /// Angle of beam `k` from the heading, radians.
@@ -223,19 +227,28 @@ impl Laser {
         let [first, second] = self.arc_beams(la, lb);
         // The two parts by hand: a loop over the array's options costs a scan a sixth more.
         if let Some((k0, k1)) = first {
-            Self::sweep_beams(&wall, &self.dirs[k0..=k1], &mut out[k0..=k1]);
+            self.sweep_beams(&wall, k0..=k1, out);
         }
         if let Some((k0, k1)) = second {
-            Self::sweep_beams(&wall, &self.dirs[k0..=k1], &mut out[k0..=k1]);
+            self.sweep_beams(&wall, k0..=k1, out);
         }
     }
 
-    /// Lowers the ranges `out` of the beams `dirs` where `wall` is nearer.
+    /// Lowers the ranges of beams `ks` where `wall` is nearer.
     #[inline(always)]
-    fn sweep_beams(wall: &RayWall, dirs: &[V2], out: &mut [f64]) {
-        for (d, o) in dirs.iter().zip(out) {
-            *o = wall.lower(*d, *o);
+    fn sweep_beams(&self, wall: &RayWall, ks: std::ops::RangeInclusive<usize>, out: &mut [f64; BEAMS]) {
+        let (cos, sin, out) = (&self.cos[ks.clone()], &self.sin[ks.clone()], &mut out[ks]);
+        #[cfg(target_arch = "x86_64")]
+        if self.avx {
+            // SAFETY: `avx` is set only where the CPU has AVX.
+            return unsafe { lower_each_avx(wall, cos, sin, out) };
         }
+        wall.lower_each(cos, sin, out);
+    }
+
+    /// The direction of beam `k`, a unit vector in the robot's frame.
+    pub fn dir(&self, k: usize) -> V2 {
+        V2::new(self.cos[k], self.sin[k])
     }
 
     /// Applies the noise stages to the hits of `ranges` and writes them as `f32`.
@@ -280,6 +293,13 @@ fn noise_stage(r: &mut [f64; BEAMS], z: &[f64; BEAMS], (sigma, q, inv_q): (f64, 
 #[target_feature(enable = "avx2")]
 fn noise_stage_avx2(r: &mut [f64; BEAMS], z: &[f64; BEAMS], stage: (f64, f64, f64)) {
     noise_stage(r, z, stage);
+}
+
+/// [`RayWall::lower_each`] compiled for AVX: four beams a lane-wise operation.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx")]
+fn lower_each_avx(wall: &RayWall, cos: &[f64], sin: &[f64], out: &mut [f64]) {
+    wall.lower_each(cos, sin, out);
 }
 
 /// Cells with fewer walls are swept without asking [`Laser::may_lower`] first: sweeping a

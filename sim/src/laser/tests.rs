@@ -258,8 +258,8 @@ fn cast_every_wall(laser: &Laser, map: &Map, pose: Pose2) -> [f64; BEAMS] {
     for &(a, b) in map.walls() {
         let (la, lb) = (to_local(pose.position(), sc, a), to_local(pose.position(), sc, b));
         let wall = RayWall::new(la, lb - la);
-        for (d, o) in laser.dirs.iter().zip(&mut out) {
-            *o = wall.lower(*d, *o);
+        for (k, o) in out.iter_mut().enumerate() {
+            *o = wall.lower(laser.dir(k), *o);
         }
     }
     out
