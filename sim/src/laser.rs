@@ -21,6 +21,8 @@
 //! draws one batch of 180 `z` ([`normal::fill`]), beam `k` taking the batch's `k`-th, so a
 //! scan always takes the same share of its stream and the arithmetic runs over all beams at
 //! once. Misses are exact: a miss reads `max_range`, as Stage's does, and its draws go unused.
+//! A stage that rounds takes its draws from [`normal::approx`] and only the beams whose
+//! rounding that leaves in doubt from the exact formula: the same bits, a third of the work.
 use crate::geom::{P2, Pose2, RayWall, V2, fast_atan2, point_segment_dist_sq};
 use crate::map::Map;
 use crate::normal;
@@ -253,23 +255,85 @@ impl Laser {
 
     /// Applies the noise stages to the hits of `ranges` and writes them as `f32`.
     pub fn add_noise(&self, ranges: &[f64; BEAMS], rng: &mut impl Rng, out: &mut [f32; BEAMS]) {
-        let mut r = *ranges;
-        let mut z = [0.0; BEAMS];
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU has AVX2, checked just above.
+            return unsafe { self.add_noise_avx2(ranges, rng, out) };
+        }
+        self.add_noise_lanes(ranges, rng, out);
+    }
+
+    /// [`Self::add_noise`] compiled for AVX2: every loop four beams (or eight draws) a lane.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn add_noise_avx2(&self, ranges: &[f64; BEAMS], rng: &mut impl Rng, out: &mut [f32; BEAMS]) {
+        self.add_noise_lanes(ranges, rng, out);
+    }
+
+    #[inline(always)]
+    fn add_noise_lanes(&self, ranges: &[f64; BEAMS], rng: &mut impl Rng, out: &mut [f32; BEAMS]) {
+        let (mut a, mut b) = (*ranges, [0.0; BEAMS]);
+        // The stage's input and output, swapped after each stage (the references, not the beams).
+        let (mut r, mut next) = (&mut a, &mut b);
         for &stage in &self.noise {
-            normal::fill(rng, &mut z);
-            #[cfg(target_arch = "x86_64")]
-            if std::arch::is_x86_feature_detected!("avx2") {
-                // SAFETY: the CPU has AVX2, checked just above.
-                unsafe { noise_stage_avx2(&mut r, &z, stage) };
-                continue;
+            let words = normal::draw_words(rng);
+            if stage.1 > 0.0 && stage.0 * stage.2 * normal::APPROX_ERR <= MAX_SLACK {
+                rounding_stage(r, &words, stage, next);
+                std::mem::swap(&mut r, &mut next);
+            } else {
+                let mut z = [0.0; BEAMS];
+                normal::transform_words(&words, &mut z);
+                noise_stage(r, &z, stage);
             }
-            noise_stage(&mut r, &z, stage);
         }
         let max = self.max_range;
-        for ((o, &exact), &r) in out.iter_mut().zip(ranges).zip(&r) {
-            *o = if exact >= max { max as f32 } else { r.max(0.0).min(max) as f32 };
+        for k in 0..BEAMS {
+            out[k] = if ranges[k] >= max { max as f32 } else { r[k].max(0.0).min(max) as f32 };
         }
     }
+}
+
+/// The largest `σ/q · APPROX_ERR` for which [`rounding_stage`] uses the approximate draws:
+/// beyond it most roundings would be in doubt and redone.
+const MAX_SLACK: f64 = 0.01;
+
+/// A stage that rounds (`q > 0`), with [`noise_stage`]'s bits: `x = (r + σz)/q` from the
+/// approximate draw `z` of each beam ([`normal::approx`]); where every `x` within the draw's
+/// error of it rounds to the same integer `n` (`x` is monotone in `z`, so it suffices that
+/// `|x − n| < ½ − slack`, the slack covering `σ/q · APPROX_ERR` and the f64 roundings), `n`
+/// is the exact stage's integer and `out ← n·q`. Elsewhere the beam is redone with its exact
+/// draw ([`normal::pair`]). Returns the number redone.
+#[inline(always)]
+fn rounding_stage(
+    r: &[f64; BEAMS],
+    words: &[u64; normal::WORDS],
+    stage: (f64, f64, f64),
+    out: &mut [f64; BEAMS],
+) -> usize {
+    let mut z = [0.0f32; BEAMS];
+    normal::approx_lanes(words, &mut z);
+    let (sigma, q, inv_q) = stage;
+    let sure = 0.5 - sigma * inv_q * normal::APPROX_ERR;
+    let mut doubt = [0u64; BEAMS];
+    let mut any = 0;
+    for k in 0..BEAMS {
+        let x = (r[k] + sigma * z[k] as f64) * inv_q;
+        let n = round_half_even(x);
+        doubt[k] = ((x - n).abs() + x.abs() * 1e-15 >= sure) as u64;
+        any |= doubt[k];
+        out[k] = n * q;
+    }
+    if any == 0 {
+        return 0;
+    }
+    let mut redone = 0;
+    for (k, _) in doubt.iter().enumerate().filter(|(_, d)| **d != 0) {
+        let (c, s) = normal::pair(words[k % normal::WORDS]);
+        let z = if k < normal::WORDS { c } else { s };
+        out[k] = round_half_even((r[k] + sigma * z) * inv_q) * q;
+        redone += 1;
+    }
+    redone
 }
 
 /// One noise stage `(σ, q, 1/q)` over every beam: `r ← round(r + σ·z, q)`, or `r + σ·z` if
@@ -286,13 +350,6 @@ fn noise_stage(r: &mut [f64; BEAMS], z: &[f64; BEAMS], (sigma, q, inv_q): (f64, 
             *r += sigma * z;
         }
     }
-}
-
-/// [`noise_stage`] compiled for AVX2: four beams a lane-wise operation instead of SSE2's two.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-fn noise_stage_avx2(r: &mut [f64; BEAMS], z: &[f64; BEAMS], stage: (f64, f64, f64)) {
-    noise_stage(r, z, stage);
 }
 
 /// [`RayWall::lower_each`] compiled for AVX: four beams a lane-wise operation.

@@ -13,24 +13,25 @@
 //! bits, and the loop over a batch vectorises with no branch. On x86-64 CPUs with AVX2 (found
 //! at run time) the same loop is compiled four lanes wide: the same operations, the same bits
 //! ([`fill_portable`] is the baseline, and a test compares them).
+//!
+//! **Approximate draws, exact results.** [`approx`] computes the same formulas in f32 with
+//! short Taylor polynomials, eight lanes wide on AVX2, within [`APPROX_ERR`] of the exact
+//! draw. A consumer that only rounds (the laser's noise stages: `round(r + σz, q)`) uses the
+//! approximate draw where the rounding is decided by it whatever the exact draw is within
+//! that bound, and asks [`pair`] for the exact one elsewhere; its results are the exact bits.
 
 use rand::Rng;
 
 /// The number of draws in a batch (two per word of the stream).
 pub const BATCH: usize = soda_shared::msg::BEAMS;
-const WORDS: usize = BATCH / 2;
+/// The number of stream words a batch takes.
+pub const WORDS: usize = BATCH / 2;
 const _: () = assert!(BATCH.is_multiple_of(2), "draws come in pairs");
 
 /// Fills `out` with standard normal draws from `WORDS` words of `rng`: word `i` gives
 /// `out[i]` (its `ρ cos θ`) and `out[WORDS + i]` (its `ρ sin θ`).
 pub fn fill(rng: &mut impl Rng, out: &mut [f64; BATCH]) {
-    let words = draw_words(rng);
-    #[cfg(target_arch = "x86_64")]
-    if std::arch::is_x86_feature_detected!("avx2") {
-        // SAFETY: the CPU has AVX2, checked just above.
-        return unsafe { transform_avx2(&words, out) };
-    }
-    transform(&words, out);
+    transform_words(&draw_words(rng), out);
 }
 
 /// [`fill`] on the baseline instruction set.
@@ -38,9 +39,105 @@ pub fn fill_portable(rng: &mut impl Rng, out: &mut [f64; BATCH]) {
     transform(&draw_words(rng), out);
 }
 
+/// The words of one batch, in the order [`fill`] takes them.
 #[inline(always)]
-fn draw_words(rng: &mut impl Rng) -> [u64; WORDS] {
+pub fn draw_words(rng: &mut impl Rng) -> [u64; WORDS] {
     std::array::from_fn(|_| rng.next_u64())
+}
+
+/// The exact draws of `words` ([`fill`]'s, without drawing the words).
+pub fn transform_words(words: &[u64; WORDS], out: &mut [f64; BATCH]) {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU has AVX2, checked just above.
+        return unsafe { transform_avx2(words, out) };
+    }
+    transform(words, out);
+}
+
+/// A bound on `|approx − exact|` for every word, with a margin of thirty or more: the tests
+/// bound the error from the worst radius and the worst angle, over all 2³² of each in
+/// `approx_exhaustive` and a sample of them in `approx_is_within_its_bound`.
+pub const APPROX_ERR: f64 = 1e-4;
+
+/// Draws within [`APPROX_ERR`] of [`fill`]'s from the same `words`, in the same places:
+/// the module's formulas in f32 (see [`approx_pair`]).
+pub fn approx(words: &[u64; WORDS], out: &mut [f32; BATCH]) {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU has AVX2, checked just above.
+        return unsafe { approx_avx2(words, out) };
+    }
+    approx_lanes(words, out);
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn approx_avx2(words: &[u64; WORDS], out: &mut [f32; BATCH]) {
+    approx_lanes(words, out);
+}
+
+/// [`approx`] compiled for the caller's instruction set.
+///
+/// Each word's halves apart first, so the arithmetic runs on 32-bit lanes only (eight to a
+/// register on AVX2; mixed with the 64-bit words it does not vectorise).
+#[inline(always)]
+pub fn approx_lanes(words: &[u64; WORDS], out: &mut [f32; BATCH]) {
+    let mut h = [0u32; WORDS];
+    let mut l = [0u32; WORDS];
+    for i in 0..WORDS {
+        h[i] = (words[i] >> 32) as u32;
+        l[i] = words[i] as u32;
+    }
+    let (cos_half, sin_half) = out.split_at_mut(WORDS);
+    for i in 0..WORDS {
+        (cos_half[i], sin_half[i]) = approx_halves(h[i], l[i]);
+    }
+}
+
+/// [`pair`] in f32, branch-free: `−ln u` as `−(k ln 2 + ln(1 + f))` with
+/// `ln(1 + f) = 2 atanh(f / (2 + f))` to its `s¹¹` term, where `f = −h·2⁻³²` near `u = 1`
+/// (`h < 2²⁸`, so `u`'s rounding to f32 does not swamp a small `ln u`) and `u = 2ᵏ(1 + f)`,
+/// `1 + f ∈ [√½, √2)`, elsewhere; `sin` and `cos` by Taylor to `φ⁹` and `φ¹⁰` on
+/// `|φ| ≤ π/4`. Every step is within a few f32 ulps, so the draws are within about 10⁻⁶.
+#[inline(always)]
+pub fn approx_pair(x: u64) -> (f32, f32) {
+    approx_halves((x >> 32) as u32, x as u32)
+}
+
+/// [`approx_pair`] of the word whose high half is `h` and low half `l`.
+#[inline(always)]
+fn approx_halves(h: u32, l: u32) -> (f32, f32) {
+    const TWO_M32: f32 = 1.0 / 4_294_967_296.0;
+    // Near 1 (ε = h·2⁻³² < 2⁻⁴), f = −ε; elsewhere u = (2³² − h)·2⁻³², its exponent and mantissa.
+    let near = h < 1 << 28;
+    let f_near = -(h as f32 * TWO_M32);
+    let u = h.wrapping_neg() as f32 * TWO_M32;
+    let bits = u.to_bits();
+    let m = f32::from_bits((bits & 0x007F_FFFF) | 0x3F80_0000);
+    let e = ((bits >> 23) as i32 - 127) as f32;
+    let big = m > std::f32::consts::SQRT_2;
+    let (m, e) = if big { (m * 0.5, e + 1.0) } else { (m, e) };
+    let (f, k) = if near { (f_near, 0.0) } else { (m - 1.0, e) };
+    let s = f / (2.0 + f);
+    let z = s * s;
+    let series = 1.0 + z * (1.0 / 3.0 + z * (1.0 / 5.0 + z * (1.0 / 7.0 + z * (1.0 / 9.0 + z * (1.0 / 11.0)))));
+    let ln_u = k * std::f32::consts::LN_2 + 2.0 * s * series;
+    // `ln u ≤ 0`; `0 −` keeps ρ = +0 at u = 1 on every path (a `max` picks ±0 by width).
+    let rho = (0.0 - 2.0 * ln_u).sqrt();
+    // θ = j·π/2 + φ, φ = (t + ½ − 2²⁹)·(π/2)·2⁻³⁰ with t − 2²⁹ an exact i32.
+    let j = l >> 30;
+    let t = (l & 0x3FFF_FFFF) as i32 - (1 << 29);
+    let phi = (t as f32 + 0.5) * (std::f32::consts::FRAC_PI_2 / 1_073_741_824.0);
+    let q = phi * phi;
+    let sin = phi * (1.0 + q * (-1.0 / 6.0 + q * (1.0 / 120.0 + q * (-1.0 / 5040.0 + q * (1.0 / 362_880.0)))));
+    let cos =
+        1.0 + q * (-0.5 + q * (1.0 / 24.0 + q * (-1.0 / 720.0 + q * (1.0 / 40_320.0 + q * (-1.0 / 3_628_800.0)))));
+    let swap = j & 1 == 1;
+    let (a, b) = if swap { (sin, cos) } else { (cos, sin) };
+    let neg_a = ((j ^ (j >> 1)) & 1) << 31;
+    let neg_b = (j >> 1) << 31;
+    (rho * f32::from_bits(a.to_bits() ^ neg_a), rho * f32::from_bits(b.to_bits() ^ neg_b))
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -62,9 +159,9 @@ fn transform(words: &[u64; WORDS], out: &mut [f64; BATCH]) {
 const TWO_52: f64 = 4_503_599_627_370_496.0;
 const TWO_52_BITS: u64 = 0x4330_0000_0000_0000;
 
-/// The two draws of word `x` (the module's formulas).
+/// The two draws of word `x` (the module's formulas), exactly.
 #[inline(always)]
-fn pair(x: u64) -> (f64, f64) {
+pub fn pair(x: u64) -> (f64, f64) {
     // 1 + h·2⁻³² is exact in [1, 2); 2 minus it is exact too (Sterbenz).
     let u = 2.0 - f64::from_bits(0x3FF0_0000_0000_0000 | ((x >> 32) << 20));
     let rho = (-2.0 * ln(u)).sqrt();

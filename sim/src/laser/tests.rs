@@ -304,3 +304,30 @@ fn both_casts_give_the_bits_of_sweeping_every_wall() {
         assert_eq!(m.wall_grid().mean_walls() >= super::CULL_WALLS as f64, name.starts_with("aces3"), "{name}");
     }
 }
+
+/// A rounding stage from the approximate draws gives the exact stage's bits, over scans whose
+/// ranges fall anywhere between the rounding steps, and it does redo some beams exactly.
+#[test]
+fn rounding_stages_from_approximate_draws_give_the_exact_bits() {
+    let mut rng = stream(11, 0, Purpose::Experiment);
+    for (sigma, q) in [(0.005, 0.001), (0.01, 0.01), (0.05, 0.001), (0.003, 0.002), (0.0, 0.001)] {
+        let stage = (sigma, q, 1.0 / q);
+        let mut redone = 0;
+        for _ in 0..3000 {
+            let words: [u64; crate::normal::WORDS] = std::array::from_fn(|_| rng.random::<u64>());
+            let start: [f64; BEAMS] = std::array::from_fn(|_| rng.random::<f64>() * 8.0);
+            let (mut exact, mut z) = (start, [0.0; BEAMS]);
+            crate::normal::transform_words(&words, &mut z);
+            noise_stage(&mut exact, &z, stage);
+            let mut fast = [f64::NAN; BEAMS];
+            redone += rounding_stage(&start, &words, stage, &mut fast);
+            assert_eq!(fast.map(f64::to_bits), exact.map(f64::to_bits), "σ {sigma}, q {q}");
+        }
+        // About 2·(σ/q)·APPROX_ERR of the beams are in doubt.
+        let want = 2.0 * sigma / q * crate::normal::APPROX_ERR * 3000.0 * BEAMS as f64;
+        assert!(
+            (redone as f64) >= want * 0.5 && (redone as f64) <= want * 2.0 + 1.0,
+            "σ {sigma}, q {q}: {redone} redone, ~{want:.0} expected"
+        );
+    }
+}

@@ -123,3 +123,73 @@ fn the_draws_are_standard_normal() {
     let critical = 1.95 * (2.0 / n).sqrt();
     assert!(d < critical, "KS distance {d} ≥ {critical}");
 }
+
+/// The largest `|approx − exact|` of ρ (over `h`, at the angle φ ≈ 7·10⁻¹⁰ whose cosine is 1 in
+/// both) and of the draws at the largest ρ (over the low word), each `step`-th value and the
+/// ends of every range where a formula changes.
+fn approx_worst(step: usize) -> (f64, f64) {
+    let around = |c: u64| c.saturating_sub(4096)..=(c + 4096).min(u32::MAX as u64);
+    let values = |step: usize| {
+        (0..=u32::MAX as u64)
+            .step_by(step)
+            .chain(around(0))
+            .chain(around(1 << 28))
+            .chain(around(1 << 30))
+            .chain(around(1 << 31))
+            .chain(around(3 << 30))
+            .chain(around(u32::MAX as u64))
+    };
+    let zero_angle = 1u64 << 29;
+    let mut rho = 0.0f64;
+    for h in values(step) {
+        let x = (h << 32) | zero_angle;
+        let (a, _) = approx_pair(x);
+        rho = rho.max((a as f64 - pair(x).0).abs());
+    }
+    let mut draw = 0.0f64;
+    for l in values(step) {
+        let x = 0xFFFF_FFFF_0000_0000 | l;
+        let ((a, b), (c, s)) = (approx_pair(x), pair(x));
+        draw = draw.max((a as f64 - c).abs()).max((b as f64 - s).abs());
+    }
+    (rho, draw)
+}
+
+/// `|ρ_a T_a − ρ T| ≤ |ρ_a − ρ|·|T_a| + ρ|T_a − T|` plus the f32 product's rounding: the worst
+/// radius error, plus the worst draw at the largest radius (which holds the largest trig
+/// error times ρ), plus a rounding of the largest draw, bounds every word's error.
+fn approx_bound((rho, draw): (f64, f64)) -> f64 {
+    rho * (1.0 + 1e-6) + draw + 6.7 * f64::from(f32::EPSILON)
+}
+
+#[test]
+fn approx_is_within_its_bound() {
+    let worst = approx_worst(1021);
+    let bound = approx_bound(worst);
+    assert!(bound * 30.0 <= APPROX_ERR, "worst (ρ, draw) {worst:?}: bound {bound:e}");
+    assert!(worst.0 > 0.0 && worst.1 > 0.0, "f32 arithmetic cannot be exact everywhere: {worst:?}");
+    // Where both are exact by construction.
+    assert_eq!(approx_pair(0), (0.0, 0.0));
+    // A batch puts each word's draws where `fill` does.
+    let words: [u64; WORDS] = std::array::from_fn(|i| (i as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15));
+    let (mut fast, mut exact) = ([0.0f32; BATCH], [0.0f64; BATCH]);
+    approx(&words, &mut fast);
+    transform_words(&words, &mut exact);
+    for (k, (&a, &e)) in fast.iter().zip(&exact).enumerate() {
+        assert!((a as f64 - e).abs() <= APPROX_ERR / 30.0, "draw {k}: {a} vs {e}");
+    }
+    let mut lanes = [0.0f32; BATCH];
+    approx_lanes(&words, &mut lanes);
+    assert_eq!(fast.map(f32::to_bits), lanes.map(f32::to_bits), "the AVX2 and baseline paths agree");
+}
+
+/// Every one of the 2³² radii and 2³² angles (about a minute in release):
+/// `cargo test --release -p soda-sim approx_exhaustive -- --ignored`.
+#[test]
+#[ignore]
+fn approx_exhaustive() {
+    let worst = approx_worst(1);
+    let bound = approx_bound(worst);
+    println!("worst (ρ, draw) {worst:?}: bound {bound:e}, {:.0}× under APPROX_ERR", APPROX_ERR / bound);
+    assert!(bound * 30.0 <= APPROX_ERR);
+}
