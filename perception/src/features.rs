@@ -269,6 +269,34 @@ mod tests {
         assert_eq!(out.winner, 1);
     }
 
+    /// Top-N from distances with many ties: the first n of the indices sorted by distance,
+    /// ties by index.
+    #[test]
+    fn top_n_is_the_stable_order_of_the_distances() {
+        let mut s = 0x2545_f491_4f6c_dd1du64;
+        for units in [1, 7, 8, 9, 15, 16, 17, 23, 40, 100, MAX_UNITS] {
+            for round in 0..200 {
+                let mut out = frame();
+                out.units = units as u16;
+                for d in &mut out.activations[..units] {
+                    s ^= s << 13;
+                    s ^= s >> 7;
+                    s ^= s << 17;
+                    // Few distinct values (many ties), falling on average so late blocks enter.
+                    *d = ((s >> 40) % 6) as f32 + if round % 2 == 0 { 0.0 } else { (units as f32) / 8.0 };
+                }
+                let d2: Vec<f32> = out.activations[..units].to_vec();
+                rank_and_activate(units, 1.0, &mut out);
+                let mut order: Vec<usize> = (0..units).collect();
+                order.sort_by(|&a, &b| d2[a].total_cmp(&d2[b]));
+                let n = units.min(MAX_TOP_N);
+                let want: Vec<u16> = order[..n].iter().map(|&i| i as u16).collect();
+                assert_eq!(&out.top_n[..n], &want[..], "{units} units, round {round}: {d2:?}");
+                assert_eq!(out.winner, want[0]);
+            }
+        }
+    }
+
     #[test]
     fn top_n_is_as_long_as_the_network_when_small() {
         let map = FeatureMap::new(vec![0.0, 1.0, 2.0], 1, 1.0).unwrap();
