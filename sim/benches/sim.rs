@@ -88,12 +88,20 @@ fn step(c: &mut Criterion) {
     });
 }
 
-/// One laser noise stage's draws: [`soda_sim::normal::fill`] (AVX2 where the CPU has it, as the
-/// laser uses it), its portable path, and as many draws from rand_distr's `StandardNormal`.
+/// One laser noise stage's draws: [`soda_sim::normal::approx`] (what a rounding stage takes
+/// first), the exact [`soda_sim::normal::fill`] (AVX2 where the CPU has it) and its portable
+/// path, and as many draws from rand_distr's `StandardNormal`.
 fn normals(c: &mut Criterion) {
     use rand_distr::Distribution;
     let mut out = [0.0f64; BEAMS];
     let mut rng = stream(1, 0, Purpose::Experiment);
+    let mut approx = [0.0f32; BEAMS];
+    c.bench_function("normal_180/approx", |b| {
+        b.iter(|| {
+            soda_sim::normal::approx(&soda_sim::normal::draw_words(&mut rng), &mut approx);
+            black_box(&approx);
+        })
+    });
     c.bench_function("normal_180/box_muller", |b| {
         b.iter(|| {
             soda_sim::normal::fill(&mut rng, &mut out);
