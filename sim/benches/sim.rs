@@ -6,7 +6,7 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use soda_shared::config::SimConfig;
 use soda_shared::msg::{BEAMS, MotorCommand, ResetKind, ScanFrame};
 use soda_shared::seed::{Purpose, stream};
-use soda_sim::laser::{Laser, LaserScratch};
+use soda_sim::laser::{Laser, LaserScratch, NoiseScratch};
 use soda_sim::{Map, Pose2, World};
 use std::hint::black_box;
 use std::sync::Arc;
@@ -40,6 +40,7 @@ fn scans(c: &mut Criterion) {
     for (name, map) in maps.into_iter().chain([("aces3-simplified", aces3_simplified())]) {
         let ps = poses(&map);
         let mut scratch = LaserScratch::new(&map);
+        let mut noise = NoiseScratch::default();
         let mut out = [0.0; BEAMS];
         let mut i = 0;
         c.bench_function(&format!("scan_exact/{name}"), |b| {
@@ -55,7 +56,7 @@ fn scans(c: &mut Criterion) {
             b.iter(|| {
                 i = (i + 1) % ps.len();
                 laser.cast(&map, black_box(ps[i]), &mut scratch, &mut out);
-                laser.add_noise(&out, &mut rng, &mut noisy);
+                laser.add_noise(&out, &mut rng, &mut noise, &mut noisy);
                 black_box(&noisy);
             })
         });

@@ -254,41 +254,87 @@ impl Laser {
     }
 
     /// Applies the noise stages to the hits of `ranges` and writes them as `f32`.
-    pub fn add_noise(&self, ranges: &[f64; BEAMS], rng: &mut impl Rng, out: &mut [f32; BEAMS]) {
+    pub fn add_noise(
+        &self,
+        ranges: &[f64; BEAMS],
+        rng: &mut impl Rng,
+        scratch: &mut NoiseScratch,
+        out: &mut [f32; BEAMS],
+    ) {
         #[cfg(target_arch = "x86_64")]
         if std::arch::is_x86_feature_detected!("avx2") {
             // SAFETY: the CPU has AVX2, checked just above.
-            return unsafe { self.add_noise_avx2(ranges, rng, out) };
+            return unsafe { self.add_noise_avx2(ranges, rng, scratch, out) };
         }
-        self.add_noise_lanes(ranges, rng, out);
+        self.add_noise_lanes(ranges, rng, scratch, out);
     }
 
     /// [`Self::add_noise`] compiled for AVX2: every loop four beams (or eight draws) a lane.
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
-    fn add_noise_avx2(&self, ranges: &[f64; BEAMS], rng: &mut impl Rng, out: &mut [f32; BEAMS]) {
-        self.add_noise_lanes(ranges, rng, out);
+    fn add_noise_avx2(
+        &self,
+        ranges: &[f64; BEAMS],
+        rng: &mut impl Rng,
+        scratch: &mut NoiseScratch,
+        out: &mut [f32; BEAMS],
+    ) {
+        self.add_noise_lanes(ranges, rng, scratch, out);
     }
 
     #[inline(always)]
-    fn add_noise_lanes(&self, ranges: &[f64; BEAMS], rng: &mut impl Rng, out: &mut [f32; BEAMS]) {
-        let (mut a, mut b) = (*ranges, [0.0; BEAMS]);
-        // The stage's input and output, swapped after each stage (the references, not the beams).
-        let (mut r, mut next) = (&mut a, &mut b);
+    fn add_noise_lanes(
+        &self,
+        ranges: &[f64; BEAMS],
+        rng: &mut impl Rng,
+        scratch: &mut NoiseScratch,
+        out: &mut [f32; BEAMS],
+    ) {
+        let NoiseScratch { words, z, exact, doubt, ranges: [a, b] } = scratch;
+        // Each stage reads `r` and writes `next`; then they swap (the references, not the beams).
+        let (mut r, mut next): (&[f64; BEAMS], &mut [f64; BEAMS]) = (ranges, a);
+        let mut spare = b;
         for &stage in &self.noise {
-            let words = normal::draw_words(rng);
-            if stage.1 > 0.0 && stage.0 * stage.2 * normal::APPROX_ERR <= MAX_SLACK {
-                rounding_stage(r, &words, stage, next);
-                std::mem::swap(&mut r, &mut next);
-            } else {
-                let mut z = [0.0; BEAMS];
-                normal::transform_words(&words, &mut z);
-                noise_stage(r, &z, stage);
+            for w in words.iter_mut() {
+                *w = rng.next_u64();
             }
+            if stage.1 > 0.0 && stage.0 * stage.2 * normal::APPROX_ERR <= MAX_SLACK {
+                rounding_stage(r, words, stage, z, doubt, next);
+            } else {
+                normal::transform_words(words, exact);
+                noise_stage(r, exact, stage, next);
+            }
+            let done: &mut [f64; BEAMS] = next;
+            next = spare;
+            spare = done;
+            r = &*spare;
         }
         let max = self.max_range;
         for k in 0..BEAMS {
             out[k] = if ranges[k] >= max { max as f32 } else { r[k].max(0.0).min(max) as f32 };
+        }
+    }
+}
+
+/// [`Laser::add_noise`]'s working arrays, kept from scan to scan (per world) so a scan
+/// neither fills nor copies them before it writes them.
+#[derive(Debug, Clone)]
+pub struct NoiseScratch {
+    words: [u64; normal::WORDS],
+    z: [f32; BEAMS],
+    exact: [f64; BEAMS],
+    doubt: [u64; BEAMS],
+    ranges: [[f64; BEAMS]; 2],
+}
+
+impl Default for NoiseScratch {
+    fn default() -> Self {
+        NoiseScratch {
+            words: [0; normal::WORDS],
+            z: [0.0; BEAMS],
+            exact: [0.0; BEAMS],
+            doubt: [0; BEAMS],
+            ranges: [[0.0; BEAMS]; 2],
         }
     }
 }
@@ -308,13 +354,13 @@ fn rounding_stage(
     r: &[f64; BEAMS],
     words: &[u64; normal::WORDS],
     stage: (f64, f64, f64),
+    z: &mut [f32; BEAMS],
+    doubt: &mut [u64; BEAMS],
     out: &mut [f64; BEAMS],
 ) -> usize {
-    let mut z = [0.0f32; BEAMS];
-    normal::approx_lanes(words, &mut z);
+    normal::approx_lanes(words, z);
     let (sigma, q, inv_q) = stage;
     let sure = 0.5 - sigma * inv_q * normal::APPROX_ERR;
-    let mut doubt = [0u64; BEAMS];
     let mut any = 0;
     for k in 0..BEAMS {
         let x = (r[k] + sigma * z[k] as f64) * inv_q;
@@ -336,18 +382,18 @@ fn rounding_stage(
     redone
 }
 
-/// One noise stage `(σ, q, 1/q)` over every beam: `r ← round(r + σ·z, q)`, or `r + σ·z` if
+/// One noise stage `(σ, q, 1/q)` over every beam: `out ← round(r + σ·z, q)`, or `r + σ·z` if
 /// `q = 0`. Lane-wise IEEE additions, products and selects, so any vector width gives the
 /// same bits.
 #[inline(always)]
-fn noise_stage(r: &mut [f64; BEAMS], z: &[f64; BEAMS], (sigma, q, inv_q): (f64, f64, f64)) {
+fn noise_stage(r: &[f64; BEAMS], z: &[f64; BEAMS], (sigma, q, inv_q): (f64, f64, f64), out: &mut [f64; BEAMS]) {
     if q > 0.0 {
-        for (r, &z) in r.iter_mut().zip(z) {
-            *r = round_half_even((*r + sigma * z) * inv_q) * q;
+        for k in 0..BEAMS {
+            out[k] = round_half_even((r[k] + sigma * z[k]) * inv_q) * q;
         }
     } else {
-        for (r, &z) in r.iter_mut().zip(z) {
-            *r += sigma * z;
+        for k in 0..BEAMS {
+            out[k] = r[k] + sigma * z[k];
         }
     }
 }

@@ -11,7 +11,7 @@
 
 use crate::error::SimError;
 use crate::geom::Pose2;
-use crate::laser::{Laser, LaserScratch};
+use crate::laser::{Laser, LaserScratch, NoiseScratch};
 use crate::map::Map;
 use crate::motion::{compass_sector, euler, noisy_command};
 use soda_shared::config::{SimConfig, Validate};
@@ -38,6 +38,7 @@ pub struct World {
     tile_size: Option<f64>,
     laser: Laser,
     scratch: LaserScratch,
+    noise: NoiseScratch,
     ranges: [f64; BEAMS],
     run_id: u64,
     tick: u64,
@@ -77,6 +78,7 @@ impl World {
         Ok(World {
             laser: Laser::new(&cfg.laser),
             scratch: LaserScratch::new(&map),
+            noise: NoiseScratch::default(),
             tile_size: cfg.tile_size.or(map.tile_size),
             map,
             cfg: cfg.clone(),
@@ -221,7 +223,7 @@ impl World {
         let pose = self.slots[k].pose;
         self.laser.cast(&self.map, pose, &mut self.scratch, &mut self.ranges);
         let slot = &mut self.slots[k];
-        self.laser.add_noise(&self.ranges, &mut slot.laser, &mut out.ranges);
+        self.laser.add_noise(&self.ranges, &mut slot.laser, &mut self.noise, &mut out.ranges);
         self.header(k, out);
         out.compass = compass_sector(pose.theta);
         out.in_goal = self.map.in_goal(pose.x, pose.y) as u8;

@@ -64,7 +64,7 @@ fn a_miss_reads_max_range() {
     // With noise on, misses stay exact.
     let laser = Laser::new(&LaserConfig::default());
     let mut out = [0.0f32; BEAMS];
-    laser.add_noise(&r, &mut stream(1, 0, Purpose::Laser), &mut out);
+    laser.add_noise(&r, &mut stream(1, 0, Purpose::Laser), &mut NoiseScratch::default(), &mut out);
     assert!(out.iter().all(|&x| x == 8.0));
     // A wall just beyond range is a miss, one just inside is a hit.
     let r = exact(&m, Pose2::new(8.0001, 15.0, PI));
@@ -137,7 +137,7 @@ fn sensor_noise_matches_the_two_stage_model() {
     let mut out = [0.0f32; BEAMS];
     let (mut s, mut s2, mut n) = (0.0, 0.0, 0usize);
     for _ in 0..2000 {
-        laser.add_noise(&truth, &mut rng, &mut out);
+        laser.add_noise(&truth, &mut rng, &mut NoiseScratch::default(), &mut out);
         for &r in &out {
             let r = r as f64;
             // The last stage rounds to 10 mm.
@@ -163,7 +163,7 @@ fn noise_off_is_exact_and_noise_clamps() {
         *t = 0.25 + k as f64 * 0.04;
     }
     let mut out = [0.0f32; BEAMS];
-    quiet.add_noise(&truth, &mut rng, &mut out);
+    quiet.add_noise(&truth, &mut rng, &mut NoiseScratch::default(), &mut out);
     for k in 0..BEAMS {
         assert_eq!(out[k], truth[k].min(8.0) as f32);
     }
@@ -171,7 +171,7 @@ fn noise_off_is_exact_and_noise_clamps() {
     let loud =
         Laser::new(&LaserConfig { noise: vec![NoiseStage { sigma: 20.0, round_to: 0.0 }], ..LaserConfig::default() });
     let mid = [4.0; BEAMS];
-    loud.add_noise(&mid, &mut rng, &mut out);
+    loud.add_noise(&mid, &mut rng, &mut NoiseScratch::default(), &mut out);
     assert!(out.iter().all(|&r| (0.0..=8.0).contains(&r)));
     assert!(out.contains(&0.0) && out.contains(&8.0));
 }
@@ -211,6 +211,7 @@ fn floor_and_ceil_indices_are_the_clamped_floor_and_ceiling() {
 #[test]
 fn each_stage_takes_one_batch_and_beam_k_its_kth_draw() {
     let stage = |sigma, round_to| NoiseStage { sigma, round_to };
+    let mut dirty = NoiseScratch::default();
     for noise in [
         vec![stage(0.02, 0.0)],
         LaserConfig::default().noise,
@@ -223,7 +224,9 @@ fn each_stage_takes_one_batch_and_beam_k_its_kth_draw() {
         }
         let (mut a, mut b) = (stream(5, 1, Purpose::Laser), stream(5, 1, Purpose::Laser));
         let mut got = [0.0f32; BEAMS];
-        laser.add_noise(&ranges, &mut a, &mut got);
+        // A scratch left from other scans (and other stages) first: nothing of it may carry over.
+        laser.add_noise(&[0.5; BEAMS], &mut stream(9, 9, Purpose::Laser), &mut dirty, &mut got);
+        laser.add_noise(&ranges, &mut a, &mut dirty, &mut got);
         let batches: Vec<[f64; BEAMS]> = noise
             .iter()
             .map(|_| {
@@ -316,11 +319,12 @@ fn rounding_stages_from_approximate_draws_give_the_exact_bits() {
         for _ in 0..3000 {
             let words: [u64; crate::normal::WORDS] = std::array::from_fn(|_| rng.random::<u64>());
             let start: [f64; BEAMS] = std::array::from_fn(|_| rng.random::<f64>() * 8.0);
-            let (mut exact, mut z) = (start, [0.0; BEAMS]);
+            let (mut exact, mut z) = ([f64::NAN; BEAMS], [0.0; BEAMS]);
             crate::normal::transform_words(&words, &mut z);
-            noise_stage(&mut exact, &z, stage);
+            noise_stage(&start, &z, stage, &mut exact);
             let mut fast = [f64::NAN; BEAMS];
-            redone += rounding_stage(&start, &words, stage, &mut fast);
+            let (mut approx, mut doubt) = ([f32::NAN; BEAMS], [7; BEAMS]);
+            redone += rounding_stage(&start, &words, stage, &mut approx, &mut doubt, &mut fast);
             assert_eq!(fast.map(f64::to_bits), exact.map(f64::to_bits), "σ {sigma}, q {q}");
         }
         // About 2·(σ/q)·APPROX_ERR of the beams are in doubt.
