@@ -304,9 +304,7 @@ impl Laser {
                 normal::transform_words(words, exact);
                 noise_stage(r, exact, stage, next);
             }
-            let done: &mut [f64; BEAMS] = next;
-            next = spare;
-            spare = done;
+            std::mem::swap(&mut next, &mut spare);
             r = &*spare;
         }
         let max = self.max_range;
