@@ -148,11 +148,23 @@ fn rank_and_activate(units: usize, sigma: f32, out: &mut FeatureFrame) {
     let mut best_d = [f32::INFINITY; MAX_TOP_N];
     let mut best_i = [NO_UNIT; MAX_TOP_N];
     let d2 = &mut out.activations[..units];
-    for (i, &d) in d2.iter().enumerate() {
-        if d < best_d[n - 1] || best_i[n - 1] == NO_UNIT {
-            // Strict `<` against kept entries: an equal distance ranks after the lower index.
+    // The first n fill the list; strict `<` against kept entries: an equal distance ranks
+    // after the lower index.
+    for (i, &d) in d2[..n].iter().enumerate() {
+        let mut k = i;
+        while k > 0 && d < best_d[k - 1] {
+            best_d[k] = best_d[k - 1];
+            best_i[k] = best_i[k - 1];
+            k -= 1;
+        }
+        best_d[k] = d;
+        best_i[k] = i as u16;
+    }
+    // Then a unit enters only below the n-th.
+    for (i, &d) in d2.iter().enumerate().skip(n) {
+        if d < best_d[n - 1] {
             let mut k = n - 1;
-            while k > 0 && (d < best_d[k - 1] || best_i[k - 1] == NO_UNIT) {
+            while k > 0 && d < best_d[k - 1] {
                 best_d[k] = best_d[k - 1];
                 best_i[k] = best_i[k - 1];
                 k -= 1;
