@@ -21,8 +21,9 @@
 //! draws one batch of 180 `z` ([`normal::fill`]), beam `k` taking the batch's `k`-th, so a
 //! scan always takes the same share of its stream and the arithmetic runs over all beams at
 //! once. Misses are exact: a miss reads `max_range`, as Stage's does, and its draws go unused.
-//! A stage that rounds takes its draws from [`normal::approx`] and only the beams whose
-//! rounding that leaves in doubt from the exact formula: the same bits, a third of the work.
+//! A stage that rounds takes its draws from [`normal::approx`], and from the exact formula only
+//! for the beams whose rounding that leaves in doubt: the same bits, the draws at a third of
+//! the cost.
 use crate::geom::{P2, Pose2, RayWall, V2, fast_atan2, point_segment_dist_sq};
 use crate::map::Map;
 use crate::normal;

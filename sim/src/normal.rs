@@ -55,7 +55,7 @@ pub fn transform_words(words: &[u64; WORDS], out: &mut [f64; BATCH]) {
     transform(words, out);
 }
 
-/// A bound on `|approx − exact|` for every word, with a margin of thirty or more: the tests
+/// A bound on `|approx − exact|` for every word, with a margin of twenty or more: the tests
 /// bound the error from the worst radius and the worst angle, over all 2³² of each in
 /// `approx_exhaustive` and a sample of them in `approx_is_within_its_bound`.
 pub const APPROX_ERR: f64 = 1e-4;

@@ -155,18 +155,20 @@ fn approx_worst(step: usize) -> (f64, f64) {
     (rho, draw)
 }
 
-/// `|ρ_a T_a − ρ T| ≤ |ρ_a − ρ|·|T_a| + ρ|T_a − T|` plus the f32 product's rounding: the worst
-/// radius error, plus the worst draw at the largest radius (which holds the largest trig
-/// error times ρ), plus a rounding of the largest draw, bounds every word's error.
+/// `|ρ_a T_a − ρ T| ≤ |ρ_a − ρ|·|T_a| + ρ|T_a − T|` plus the f32 product's rounding, for every
+/// word. The first term is at most the worst radius error (`|T_a| ≤ 1 + 10⁻⁶`). The second is at
+/// most `ρ_max|T_a − T|`, and the worst draw at the largest radius is at least that less the
+/// radius error and a rounding there: so twice the worst radius error, plus the worst draw at
+/// the largest radius, plus two roundings of the largest draw (`|z| ≤ 6.7`), bound them all.
 fn approx_bound((rho, draw): (f64, f64)) -> f64 {
-    rho * (1.0 + 1e-6) + draw + 6.7 * f64::from(f32::EPSILON)
+    2.0 * rho * (1.0 + 1e-6) + draw + 2.0 * 6.7 * f64::from(f32::EPSILON)
 }
 
 #[test]
 fn approx_is_within_its_bound() {
     let worst = approx_worst(1021);
     let bound = approx_bound(worst);
-    assert!(bound * 30.0 <= APPROX_ERR, "worst (ρ, draw) {worst:?}: bound {bound:e}");
+    assert!(bound * 20.0 <= APPROX_ERR, "worst (ρ, draw) {worst:?}: bound {bound:e}");
     assert!(worst.0 > 0.0 && worst.1 > 0.0, "f32 arithmetic cannot be exact everywhere: {worst:?}");
     // Where both are exact by construction.
     assert_eq!(approx_pair(0), (0.0, 0.0));
@@ -176,14 +178,14 @@ fn approx_is_within_its_bound() {
     approx(&words, &mut fast);
     transform_words(&words, &mut exact);
     for (k, (&a, &e)) in fast.iter().zip(&exact).enumerate() {
-        assert!((a as f64 - e).abs() <= APPROX_ERR / 30.0, "draw {k}: {a} vs {e}");
+        assert!((a as f64 - e).abs() <= APPROX_ERR / 20.0, "draw {k}: {a} vs {e}");
     }
     let mut lanes = [0.0f32; BATCH];
     approx_lanes(&words, &mut lanes);
     assert_eq!(fast.map(f32::to_bits), lanes.map(f32::to_bits), "the AVX2 and baseline paths agree");
 }
 
-/// Every one of the 2³² radii and 2³² angles (about a minute in release):
+/// Every one of the 2³² radii and 2³² angles (about four minutes in release):
 /// `cargo test --release -p soda-sim approx_exhaustive -- --ignored`.
 #[test]
 #[ignore]
@@ -191,5 +193,5 @@ fn approx_exhaustive() {
     let worst = approx_worst(1);
     let bound = approx_bound(worst);
     println!("worst (ρ, draw) {worst:?}: bound {bound:e}, {:.0}× under APPROX_ERR", APPROX_ERR / bound);
-    assert!(bound * 30.0 <= APPROX_ERR);
+    assert!(bound * 20.0 <= APPROX_ERR);
 }
