@@ -148,29 +148,13 @@ fn rank_and_activate(units: usize, sigma: f32, out: &mut FeatureFrame) {
     let mut best_d = [f32::INFINITY; MAX_TOP_N];
     let mut best_i = [NO_UNIT; MAX_TOP_N];
     let d2 = &mut out.activations[..units];
-    // The first n fill the list; strict `<` against kept entries: an equal distance ranks
-    // after the lower index.
+    // The first n fill the list; then a unit enters only below the n-th.
     for (i, &d) in d2[..n].iter().enumerate() {
-        let mut k = i;
-        while k > 0 && d < best_d[k - 1] {
-            best_d[k] = best_d[k - 1];
-            best_i[k] = best_i[k - 1];
-            k -= 1;
-        }
-        best_d[k] = d;
-        best_i[k] = i as u16;
+        insert(&mut best_d, &mut best_i, i, i, d);
     }
-    // Then a unit enters only below the n-th.
     for (i, &d) in d2.iter().enumerate().skip(n) {
         if d < best_d[n - 1] {
-            let mut k = n - 1;
-            while k > 0 && d < best_d[k - 1] {
-                best_d[k] = best_d[k - 1];
-                best_i[k] = best_i[k - 1];
-                k -= 1;
-            }
-            best_d[k] = d;
-            best_i[k] = i as u16;
+            insert(&mut best_d, &mut best_i, n - 1, i, d);
         }
     }
     if sigma > 0.0 {
@@ -185,6 +169,19 @@ fn rank_and_activate(units: usize, sigma: f32, out: &mut FeatureFrame) {
     }
     out.winner = best_i[0];
     out.top_n[..n].copy_from_slice(&best_i[..n]);
+}
+
+/// Puts unit `i` at distance `d` into the nearest-first list, from place `k` up past every kept
+/// entry it is nearer than: strict `<`, so an equal distance ranks after the lower index.
+#[inline(always)]
+fn insert(best_d: &mut [f32; MAX_TOP_N], best_i: &mut [u16; MAX_TOP_N], mut k: usize, i: usize, d: f32) {
+    while k > 0 && d < best_d[k - 1] {
+        best_d[k] = best_d[k - 1];
+        best_i[k] = best_i[k - 1];
+        k -= 1;
+    }
+    best_d[k] = d;
+    best_i[k] = i as u16;
 }
 
 #[cfg(test)]
