@@ -291,7 +291,7 @@ mod tests {
                     s ^= s << 13;
                     s ^= s >> 7;
                     s ^= s << 17;
-                    // Few distinct values (many ties), falling on average so late blocks enter.
+                    // Few distinct values: many ties.
                     *d = ((s >> 40) % 6) as f32 + if round % 2 == 0 { 0.0 } else { (units as f32) / 8.0 };
                 }
                 let d2: Vec<f32> = out.activations[..units].to_vec();
