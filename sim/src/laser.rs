@@ -50,8 +50,18 @@ pub struct Laser {
     /// Whether every beam points ahead (`cos β_k ≥ 0`, a field of view of at most 180°): then
     /// nothing wholly behind the robot can meet a beam, and [`Self::cast`] passes it over.
     ahead_only: bool,
-    /// `(σ, q, 1/q)` of each noise stage (`1/q` = 0 when `q` = 0: no rounding).
-    noise: Vec<(f64, f64, f64)>,
+    /// `(σ, q, 1/q)` of each noise stage (`1/q` = 0 when `q` = 0: no rounding), and where its
+    /// draws come from.
+    noise: Vec<((f64, f64, f64), Draws)>,
+}
+
+/// Where a noise stage takes its draws from, fixed by its `(σ, q)` when the laser is built.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Draws {
+    /// [`rounding_stage`]: a stage that rounds, with `σ/q · APPROX_ERR ≤ MAX_SLACK`.
+    Approx,
+    /// [`noise_stage`] on the exact draws: a stage that does not round, or rounds too finely.
+    Exact,
 }
 
 /// Per-world scratch for the sweep: which walls this scan has already swept.
@@ -87,7 +97,11 @@ impl Laser {
         let noise = cfg
             .noise
             .iter()
-            .map(|s: &NoiseStage| (s.sigma, s.round_to, if s.round_to > 0.0 { 1.0 / s.round_to } else { 0.0 }))
+            .map(|s: &NoiseStage| {
+                let inv_q = if s.round_to > 0.0 { 1.0 / s.round_to } else { 0.0 };
+                let rounds = s.round_to > 0.0 && s.sigma * inv_q * normal::APPROX_ERR <= MAX_SLACK;
+                ((s.sigma, s.round_to, inv_q), if rounds { Draws::Approx } else { Draws::Exact })
+            })
             .collect();
         let ahead_only = cos.iter().all(|&c| c >= 0.0);
         #[cfg(target_arch = "x86_64")]
@@ -295,15 +309,18 @@ impl Laser {
         // Each stage reads `r` and writes `next`; then they swap (the references, not the beams).
         let (mut r, mut next): (&[f64; BEAMS], &mut [f64; BEAMS]) = (ranges, a);
         let mut spare = b;
-        for &stage in &self.noise {
+        for &(stage, draws) in &self.noise {
             for w in words.iter_mut() {
                 *w = rng.next_u64();
             }
-            if stage.1 > 0.0 && stage.0 * stage.2 * normal::APPROX_ERR <= MAX_SLACK {
-                rounding_stage(r, words, stage, z, doubt, next);
-            } else {
-                normal::transform_words(words, exact);
-                noise_stage(r, exact, stage, next);
+            match draws {
+                Draws::Approx => {
+                    rounding_stage(r, words, stage, z, doubt, next);
+                }
+                Draws::Exact => {
+                    normal::transform_words(words, exact);
+                    noise_stage(r, exact, stage, next);
+                }
             }
             std::mem::swap(&mut next, &mut spare);
             r = &*spare;
@@ -338,8 +355,8 @@ impl Default for NoiseScratch {
     }
 }
 
-/// The largest `σ/q · APPROX_ERR` for which [`rounding_stage`] uses the approximate draws:
-/// beyond it most roundings would be in doubt and redone.
+/// The largest `σ/q · APPROX_ERR` for which a stage takes the approximate draws: there about
+/// 2 % of its beams are in doubt and redone, beyond it ever more.
 const MAX_SLACK: f64 = 0.01;
 
 /// A stage that rounds (`q > 0`), with [`noise_stage`]'s bits: `x = (r + σz)/q` from the
