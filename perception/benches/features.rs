@@ -32,6 +32,11 @@ fn network() -> Gng {
     g
 }
 
+/// The prototypes of `map`, row-major.
+fn g_prototypes(map: &FeatureMap) -> Vec<f32> {
+    (0..map.units()).flat_map(|i| map.prototype(i).to_vec()).collect()
+}
+
 fn bench(c: &mut Criterion) {
     let g = network();
     let map = FeatureMap::from_gng(&g);
@@ -58,6 +63,30 @@ fn bench(c: &mut Criterion) {
         })
     });
     pair.finish();
+    // Top-N alone, on the squared distances of the same inputs to the same network.
+    let dists: Vec<Vec<f32>> = inputs
+        .iter()
+        .map(|y| {
+            let mut d = vec![0.0; map.units()];
+            soda_perception::kernel::sq_dists(&g_prototypes(&map), BEAMS, y, &mut d);
+            d
+        })
+        .collect();
+    let mut best = [0u16; soda_shared::msg::MAX_TOP_N];
+    let mut top = c.benchmark_group("top_n_100");
+    for (name, f) in [
+        ("dispatched", soda_perception::rank::top_n as fn(&[f32], &mut [u16; soda_shared::msg::MAX_TOP_N]) -> usize),
+        ("portable", soda_perception::rank::top_n_portable),
+    ] {
+        let mut k = 0;
+        top.bench_function(name, |b| {
+            b.iter(|| {
+                k = (k + 1) % dists.len();
+                black_box(f(black_box(&dists[k]), &mut best))
+            })
+        });
+    }
+    top.finish();
     let mut g = g;
     c.bench_function("gng_train_one_100x180", |b| {
         b.iter(|| {

@@ -4,12 +4,14 @@
 //! The winner is `argmax_i f_i(y)`, the nearest prototype; `Topⁿ(y)` lists the indices of
 //! the n largest features, largest first. Both are ranked by the squared distance, which
 //! `f` decreases strictly with: the order is the order of `f`, and it stays informative
-//! where far units' `f` underflow to the same 0. Equal distances rank the lower index first.
+//! where far units' `f` underflow to the same 0. Equal distances rank the lower index first
+//! ([`crate::rank`]).
 //! A map whose σ is 0 (no edges) gives `f = 1` at a prototype and 0 elsewhere. The
 //! exponential is [`exp_neg`](crate::kernel::exp_neg): portable bits, vectorised.
 
 use crate::gng::Gng;
-use crate::kernel::{exp_neg, sq_dists, sq_dists_pair};
+use crate::kernel::{exp_neg_scaled, sq_dists, sq_dists_pair};
+use crate::rank::top_n;
 use soda_shared::msg::{FeatureFrame, MAX_TOP_N, MAX_UNITS, NO_UNIT};
 use std::sync::Arc;
 
@@ -143,45 +145,18 @@ fn begin(prototypes: &[f32], dim: usize, y: &[f32], out: &mut FeatureFrame) -> u
 /// From the squared distances in `out.activations[..units]`: the winner, Top-N and the
 /// features in their place.
 fn rank_and_activate(units: usize, sigma: f32, out: &mut FeatureFrame) {
-    let n = units.min(MAX_TOP_N);
-    // The n nearest so far, nearest first: a sorted insertion into a tiny array.
-    let mut best_d = [f32::INFINITY; MAX_TOP_N];
-    let mut best_i = [NO_UNIT; MAX_TOP_N];
     let d2 = &mut out.activations[..units];
-    // The first n fill the list; then a unit enters only below the n-th.
-    for (i, &d) in d2[..n].iter().enumerate() {
-        insert(&mut best_d, &mut best_i, i, i, d);
-    }
-    for (i, &d) in d2.iter().enumerate().skip(n) {
-        if d < best_d[n - 1] {
-            insert(&mut best_d, &mut best_i, n - 1, i, d);
-        }
-    }
+    let mut best = [NO_UNIT; MAX_TOP_N];
+    let n = top_n(d2, &mut best);
     if sigma > 0.0 {
-        let neg_inv = -1.0 / (2.0 * sigma * sigma);
-        for a in d2.iter_mut() {
-            *a = exp_neg(*a * neg_inv);
-        }
+        exp_neg_scaled(d2, -1.0 / (2.0 * sigma * sigma));
     } else {
         for a in d2.iter_mut() {
             *a = if *a == 0.0 { 1.0 } else { 0.0 };
         }
     }
-    out.winner = best_i[0];
-    out.top_n[..n].copy_from_slice(&best_i[..n]);
-}
-
-/// Puts unit `i` at distance `d` into the nearest-first list, from place `k` up past every kept
-/// entry it is nearer than: strict `<`, so an equal distance ranks after the lower index.
-#[inline(always)]
-fn insert(best_d: &mut [f32; MAX_TOP_N], best_i: &mut [u16; MAX_TOP_N], mut k: usize, i: usize, d: f32) {
-    while k > 0 && d < best_d[k - 1] {
-        best_d[k] = best_d[k - 1];
-        best_i[k] = best_i[k - 1];
-        k -= 1;
-    }
-    best_d[k] = d;
-    best_i[k] = i as u16;
+    out.winner = best[0];
+    out.top_n[..n].copy_from_slice(&best[..n]);
 }
 
 #[cfg(test)]

@@ -311,6 +311,30 @@ pub fn exp_neg(x: f32) -> f32 {
     if x < -87.0 { 0.0 } else { p * scale }
 }
 
+/// `x[i] ← exp_neg(x[i] · scale)` for every `i`: eight lanes wide on CPUs with AVX2 (found
+/// at run time), the same lane-wise operations, so the same bits as four lanes or one.
+pub fn exp_neg_scaled(x: &mut [f32], scale: f32) {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU has AVX2, checked just above.
+        return unsafe { exp_neg_scaled_avx2(x, scale) };
+    }
+    exp_neg_scaled_lanes(x, scale);
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn exp_neg_scaled_avx2(x: &mut [f32], scale: f32) {
+    exp_neg_scaled_lanes(x, scale);
+}
+
+#[inline(always)]
+fn exp_neg_scaled_lanes(x: &mut [f32], scale: f32) {
+    for a in x.iter_mut() {
+        *a = exp_neg(*a * scale);
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -16,6 +16,7 @@ mod features;
 mod gng;
 pub mod kernel;
 mod model;
+pub mod rank;
 mod slot;
 
 pub use csv::{CsvError, Dataset, parse_csv, read_csv};

@@ -103,6 +103,14 @@ fn normals(c: &mut Criterion) {
             black_box(&approx);
         })
     });
+    c.bench_function("normal_180/words", |b| b.iter(|| black_box(soda_sim::normal::draw_words(&mut rng))));
+    let words = soda_sim::normal::draw_words(&mut rng);
+    c.bench_function("normal_180/approx_only", |b| {
+        b.iter(|| {
+            soda_sim::normal::approx(black_box(&words), &mut approx);
+            black_box(&approx);
+        })
+    });
     c.bench_function("normal_180/box_muller", |b| {
         b.iter(|| {
             soda_sim::normal::fill(&mut rng, &mut out);
