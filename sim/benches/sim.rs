@@ -111,6 +111,13 @@ fn normals(c: &mut Criterion) {
             black_box(&approx);
         })
     });
+    let mut drawn = [0u64; soda_sim::normal::WORDS];
+    c.bench_function("normal_180/draw_approx", |b| {
+        b.iter(|| {
+            soda_sim::normal::draw_approx(&mut rng, &mut drawn, &mut approx);
+            black_box(&approx);
+        })
+    });
     c.bench_function("normal_180/box_muller", |b| {
         b.iter(|| {
             soda_sim::normal::fill(&mut rng, &mut out);

@@ -310,14 +310,15 @@ impl Laser {
         let (mut r, mut next): (&[f64; BEAMS], &mut [f64; BEAMS]) = (ranges, a);
         let mut spare = b;
         for &(stage, draws) in &self.noise {
-            for w in words.iter_mut() {
-                *w = rng.next_u64();
-            }
             match draws {
                 Draws::Approx => {
-                    rounding_stage(r, words, stage, z, doubt, next);
+                    normal::draw_approx_lanes(rng, words, z);
+                    rounding_stage(r, words, z, stage, doubt, next);
                 }
                 Draws::Exact => {
+                    for w in words.iter_mut() {
+                        *w = rng.next_u64();
+                    }
                     normal::transform_words(words, exact);
                     noise_stage(r, exact, stage, next);
                 }
@@ -360,7 +361,7 @@ impl Default for NoiseScratch {
 const MAX_SLACK: f64 = 0.01;
 
 /// A stage that rounds (`q > 0`), with [`noise_stage`]'s bits: `x = (r + σz)/q` from the
-/// approximate draw `z` of each beam ([`normal::approx`]); where every `x` within the draw's
+/// approximate draw `z` of each beam ([`normal::approx`] of `words`); where every `x` within the draw's
 /// error of it rounds to the same integer `n` (`x` is monotone in `z`, so it suffices that
 /// `|x − n| < ½ − slack`, the slack covering `σ/q · APPROX_ERR` and the f64 roundings), `n`
 /// is the exact stage's integer and `out ← n·q`. Elsewhere the beam is redone with its exact
@@ -369,12 +370,11 @@ const MAX_SLACK: f64 = 0.01;
 fn rounding_stage(
     r: &[f64; BEAMS],
     words: &[u64; normal::WORDS],
+    z: &[f32; BEAMS],
     stage: (f64, f64, f64),
-    z: &mut [f32; BEAMS],
     doubt: &mut [u64; BEAMS],
     out: &mut [f64; BEAMS],
 ) -> usize {
-    normal::approx_lanes(words, z);
     let (sigma, q, inv_q) = stage;
     let sure = 0.5 - sigma * inv_q * normal::APPROX_ERR;
     let mut any = 0;

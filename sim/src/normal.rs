@@ -77,21 +77,81 @@ fn approx_avx2(words: &[u64; WORDS], out: &mut [f32; BATCH]) {
     approx_lanes(words, out);
 }
 
-/// [`approx`] compiled for the caller's instruction set.
-///
-/// Each word's halves apart first, so the arithmetic runs on 32-bit lanes only (eight to a
-/// register on AVX2; mixed with the 64-bit words it does not vectorise).
+/// The words [`approx8`] and [`draw_approx8`] take at once: eight 32-bit lanes on AVX2.
+pub const CHUNK: usize = 8;
+
+/// [`approx`] compiled for the caller's instruction set, [`CHUNK`] words at a time.
 #[inline(always)]
 pub fn approx_lanes(words: &[u64; WORDS], out: &mut [f32; BATCH]) {
-    let mut h = [0u32; WORDS];
-    let mut l = [0u32; WORDS];
-    for i in 0..WORDS {
-        h[i] = (words[i] >> 32) as u32;
-        l[i] = words[i] as u32;
-    }
     let (cos_half, sin_half) = out.split_at_mut(WORDS);
-    for i in 0..WORDS {
-        (cos_half[i], sin_half[i]) = approx_halves(h[i], l[i]);
+    let (chunks, tail) = words.as_chunks::<CHUNK>();
+    for (i, w) in chunks.iter().enumerate() {
+        let (c, s) = approx8(w);
+        cos_half[i * CHUNK..][..CHUNK].copy_from_slice(&c);
+        sin_half[i * CHUNK..][..CHUNK].copy_from_slice(&s);
+    }
+    let done = WORDS - tail.len();
+    for (j, &x) in tail.iter().enumerate() {
+        (cos_half[done + j], sin_half[done + j]) = approx_pair(x);
+    }
+}
+
+/// [`approx_pair`] of each of eight words: their `ρ cos θ`, then their `ρ sin θ`. The halves
+/// go apart first, so the arithmetic runs on 32-bit lanes only (mixed with the 64-bit words
+/// it does not vectorise).
+#[inline(always)]
+pub fn approx8(w: &[u64; CHUNK]) -> ([f32; CHUNK], [f32; CHUNK]) {
+    let h: [u32; CHUNK] = std::array::from_fn(|j| (w[j] >> 32) as u32);
+    let l: [u32; CHUNK] = std::array::from_fn(|j| w[j] as u32);
+    let (mut c, mut s) = ([0.0; CHUNK], [0.0; CHUNK]);
+    for j in 0..CHUNK {
+        (c[j], s[j]) = approx_halves(h[j], l[j]);
+    }
+    (c, s)
+}
+
+/// Draws eight words of `rng` into `w` and returns [`approx8`] of them. Called chunk after
+/// chunk, the stream's integer work for one chunk overlaps the arithmetic of the one before
+/// (the same words drawn first, then their draws, run one after the other).
+#[inline(always)]
+pub fn draw_approx8(rng: &mut impl Rng, w: &mut [u64; CHUNK]) -> ([f32; CHUNK], [f32; CHUNK]) {
+    for x in w.iter_mut() {
+        *x = rng.next_u64();
+    }
+    approx8(w)
+}
+
+/// [`draw_words`] into `words` and [`approx`] of them into `out`, chunk by chunk
+/// ([`draw_approx8`]), AVX2 where the CPU has it.
+pub fn draw_approx(rng: &mut impl Rng, words: &mut [u64; WORDS], out: &mut [f32; BATCH]) {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU has AVX2, checked just above.
+        return unsafe { draw_approx_avx2(rng, words, out) };
+    }
+    draw_approx_lanes(rng, words, out);
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn draw_approx_avx2(rng: &mut impl Rng, words: &mut [u64; WORDS], out: &mut [f32; BATCH]) {
+    draw_approx_lanes(rng, words, out);
+}
+
+/// [`draw_approx`] compiled for the caller's instruction set.
+#[inline(always)]
+pub fn draw_approx_lanes(rng: &mut impl Rng, words: &mut [u64; WORDS], out: &mut [f32; BATCH]) {
+    let (cos_half, sin_half) = out.split_at_mut(WORDS);
+    let (chunks, tail) = words.as_chunks_mut::<CHUNK>();
+    for (i, w) in chunks.iter_mut().enumerate() {
+        let (c, s) = draw_approx8(rng, w);
+        cos_half[i * CHUNK..][..CHUNK].copy_from_slice(&c);
+        sin_half[i * CHUNK..][..CHUNK].copy_from_slice(&s);
+    }
+    let done = WORDS - tail.len();
+    for (j, x) in tail.iter_mut().enumerate() {
+        *x = rng.next_u64();
+        (cos_half[done + j], sin_half[done + j]) = approx_pair(*x);
     }
 }
 

@@ -324,7 +324,8 @@ fn rounding_stages_from_approximate_draws_give_the_exact_bits() {
             noise_stage(&start, &z, stage, &mut exact);
             let mut fast = [f64::NAN; BEAMS];
             let (mut approx, mut doubt) = ([f32::NAN; BEAMS], [7; BEAMS]);
-            redone += rounding_stage(&start, &words, stage, &mut approx, &mut doubt, &mut fast);
+            crate::normal::approx(&words, &mut approx);
+            redone += rounding_stage(&start, &words, &approx, stage, &mut doubt, &mut fast);
             assert_eq!(fast.map(f64::to_bits), exact.map(f64::to_bits), "σ {sigma}, q {q}");
         }
         // About 2·(σ/q)·APPROX_ERR of the beams are in doubt.

@@ -183,6 +183,17 @@ fn approx_is_within_its_bound() {
     let mut lanes = [0.0f32; BATCH];
     approx_lanes(&words, &mut lanes);
     assert_eq!(fast.map(f32::to_bits), lanes.map(f32::to_bits), "the AVX2 and baseline paths agree");
+    // Drawing and computing chunk by chunk gives the same words and draws as apart.
+    let mut rng = stream(3, 1, Purpose::Experiment);
+    let want = draw_words(&mut rng.clone());
+    let (mut drawn, mut fused) = ([0u64; WORDS], [0.0f32; BATCH]);
+    draw_approx(&mut rng, &mut drawn, &mut fused);
+    assert_eq!(drawn, want);
+    approx(&want, &mut fast);
+    assert_eq!(fused.map(f32::to_bits), fast.map(f32::to_bits), "fused and apart agree");
+    let mut apart = stream(3, 1, Purpose::Experiment);
+    draw_words(&mut apart);
+    assert_eq!(rng.next_u64(), apart.next_u64(), "both leave the stream at the same place");
 }
 
 /// Every one of the 2³² radii and 2³² angles (about four minutes in release):
