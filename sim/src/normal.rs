@@ -156,9 +156,9 @@ pub fn draw_approx_lanes(rng: &mut impl Rng, words: &mut [u64; WORDS], out: &mut
 }
 
 /// [`pair`] in f32, branch-free: `−ln u` as `−(k ln 2 + ln(1 + f))` with
-/// `ln(1 + f) = 2 atanh(f / (2 + f))` to its `s¹¹` term, where `f = −h·2⁻³²` near `u = 1`
+/// `ln(1 + f) = 2 atanh(f / (2 + f))` to its `s⁷` term, where `f = −h·2⁻³²` near `u = 1`
 /// (`h < 2²⁸`, so `u`'s rounding to f32 does not swamp a small `ln u`) and `u = 2ᵏ(1 + f)`,
-/// `1 + f ∈ [√½, √2)`, elsewhere; `sin` and `cos` by Taylor to `φ⁹` and `φ¹⁰` on
+/// `1 + f ∈ [√½, √2)`, elsewhere; `sin` and `cos` by Taylor to `φ⁹` and `φ⁸` on
 /// `|φ| ≤ π/4`. Every step is within a few f32 ulps, so the draws are within about 10⁻⁶.
 #[inline(always)]
 pub fn approx_pair(x: u64) -> (f32, f32) {
@@ -170,8 +170,10 @@ pub fn approx_pair(x: u64) -> (f32, f32) {
 fn approx_halves(h: u32, l: u32) -> (f32, f32) {
     const TWO_M32: f32 = 1.0 / 4_294_967_296.0;
     // Near 1 (ε = h·2⁻³² < 2⁻⁴), f = −ε; elsewhere u = (2³² − h)·2⁻³², its exponent and mantissa.
+    // `h < 2²⁸` wherever `f_near` is used: a signed conversion (AVX2 has no unsigned one)
+    // gives the same.
     let near = h < 1 << 28;
-    let f_near = -(h as f32 * TWO_M32);
+    let f_near = -((h as i32) as f32 * TWO_M32);
     let u = h.wrapping_neg() as f32 * TWO_M32;
     let bits = u.to_bits();
     let m = f32::from_bits((bits & 0x007F_FFFF) | 0x3F80_0000);
@@ -181,7 +183,7 @@ fn approx_halves(h: u32, l: u32) -> (f32, f32) {
     let (f, k) = if near { (f_near, 0.0) } else { (m - 1.0, e) };
     let s = f / (2.0 + f);
     let z = s * s;
-    let series = 1.0 + z * (1.0 / 3.0 + z * (1.0 / 5.0 + z * (1.0 / 7.0 + z * (1.0 / 9.0 + z * (1.0 / 11.0)))));
+    let series = 1.0 + z * (1.0 / 3.0 + z * (1.0 / 5.0 + z * (1.0 / 7.0)));
     let ln_u = k * std::f32::consts::LN_2 + 2.0 * s * series;
     // `ln u ≤ 0`; `0 −` keeps ρ = +0 at u = 1 on every path (a `max` picks ±0 by width).
     let rho = (0.0 - 2.0 * ln_u).sqrt();
@@ -191,8 +193,7 @@ fn approx_halves(h: u32, l: u32) -> (f32, f32) {
     let phi = (t as f32 + 0.5) * (std::f32::consts::FRAC_PI_2 / 1_073_741_824.0);
     let q = phi * phi;
     let sin = phi * (1.0 + q * (-1.0 / 6.0 + q * (1.0 / 120.0 + q * (-1.0 / 5040.0 + q * (1.0 / 362_880.0)))));
-    let cos =
-        1.0 + q * (-0.5 + q * (1.0 / 24.0 + q * (-1.0 / 720.0 + q * (1.0 / 40_320.0 + q * (-1.0 / 3_628_800.0)))));
+    let cos = 1.0 + q * (-0.5 + q * (1.0 / 24.0 + q * (-1.0 / 720.0 + q * (1.0 / 40_320.0))));
     let swap = j & 1 == 1;
     let (a, b) = if swap { (sin, cos) } else { (cos, sin) };
     let neg_a = ((j ^ (j >> 1)) & 1) << 31;
