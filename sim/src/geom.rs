@@ -174,6 +174,22 @@ pub fn fast_atan2(y: f64, x: f64) -> f64 {
     if y < 0.0 { -a } else { a }
 }
 
+/// [`fast_atan2`] by selects instead of branches, the same bits: both divisions' operands are
+/// the smaller and the larger of `|x|` and `|y|` (the quotient `fast_atan2` takes), and every
+/// case's value is computed and picked, so a loop over it vectorises.
+#[inline(always)]
+pub fn fast_atan2_lanes(y: f64, x: f64) -> f64 {
+    use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI};
+    let (ax, ay) = (x.abs(), y.abs());
+    let swap = ay > ax;
+    let z = if swap { ax } else { ay } / if swap { ay } else { ax };
+    let a = FRAC_PI_4 * z - z * (z - 1.0) * (0.2447 + 0.0663 * z);
+    let a = if swap { FRAC_PI_2 - a } else { a };
+    let a = if x < 0.0 { PI - a } else { a };
+    let a = if y < 0.0 { -a } else { a };
+    if ax == 0.0 && ay == 0.0 { 0.0 } else { a }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -187,6 +203,16 @@ mod tests {
         assert!((wrap_angle(3.0 * PI) - PI).abs() < 1e-12);
         assert!((wrap_angle(2.5 * PI) - 0.5 * PI).abs() < 1e-12);
         assert!((wrap_angle(-2.5 * PI) + 0.5 * PI).abs() < 1e-12);
+    }
+
+    #[test]
+    fn fast_atan2_by_selects_has_its_bits_on_the_axes_and_diagonals() {
+        let v = [0.0, -0.0, 1.0, -1.0, 2.5, -2.5, 1e-300, -1e-300, f64::MIN_POSITIVE / 4.0, 1e300];
+        for y in v {
+            for x in v {
+                assert_eq!(fast_atan2_lanes(y, x).to_bits(), fast_atan2(y, x).to_bits(), "atan2({y}, {x})");
+            }
+        }
     }
 
     #[test]
@@ -241,6 +267,7 @@ mod tests {
             let approx = fast_atan2(y, x);
             prop_assert!((exact - approx).abs() < 0.0016, "{y} {x}: {exact} vs {approx}");
             prop_assert!(y == 0.0 || approx.signum() == y.signum());
+            prop_assert_eq!(fast_atan2_lanes(y, x).to_bits(), approx.to_bits());
         }
 
         #[test]

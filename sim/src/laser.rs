@@ -11,9 +11,11 @@
 //! in two if it crosses the robot's back), and only those beams, the interval widened by
 //! the error bound of [`fast_atan2`], are intersected with it. Each wall costs two
 //! approximate `atan2` and one ray–segment solve per beam it subtends, so a scan costs about
-//! `walls nearby + beams × walls per beam`, all on fixed-size arrays. With a field of view
-//! of at most 180° no beam points behind the robot, so a wall (or a cell of the grid) wholly
-//! behind it is passed over before any `atan2`.
+//! `walls nearby + beams × walls per beam`, all on fixed-size arrays. The walls are set up
+//! four at a time (range test, frame change and both `atan2` in vector lanes, by selects
+//! rather than branches), then swept one by one. With a field of view of at most 180° no beam
+//! points behind the robot, so a cell of the grid wholly behind it is passed over before its
+//! walls are set up, and a wall wholly behind before its sweep.
 //!
 //! **Noise** (§4.1, "alternately adding Gaussian error and rounding"): for each stage in
 //! order, `r ← round(r + σ·z, q)` with `z ~ N(0, 1)` and `round(x, q) = q·⌊x·(1/q)⌉` (nearest,
@@ -24,7 +26,7 @@
 //! A stage that rounds takes its draws from [`normal::approx`], and from the exact formula only
 //! for the beams whose rounding that leaves in doubt: the same bits, the draws at a third of
 //! the cost.
-use crate::geom::{P2, Pose2, RayWall, V2, fast_atan2, point_segment_dist_sq};
+use crate::geom::{P2, Pose2, RayWall, V2, fast_atan2, fast_atan2_lanes, point_segment_dist_sq};
 use crate::map::Map;
 use crate::normal;
 use rand::Rng;
@@ -139,22 +141,48 @@ impl Laser {
         out.fill(self.max_range);
         scratch.next_generation();
         let (p, sc) = (pose.position(), pose.theta.sin_cos());
-        map.wall_grid().for_each_near(p, self.max_range, |w| self.sweep_once(map, p, sc, w, scratch, out));
+        let mut batch = Batch::default();
+        map.wall_grid().for_each_near(p, self.max_range, |w| {
+            if batch.take(w, scratch) {
+                self.sweep_batch(map, p, sc, &mut batch, out);
+            }
+        });
+        self.sweep_batch(map, p, sc, &mut batch, out);
     }
 
-    /// Sweeps wall `w` if this scan has not yet (its stamp) and it is within range of `p`.
-    #[inline(always)]
-    fn sweep_once(&self, map: &Map, p: P2, sc: (f64, f64), w: u32, scratch: &mut LaserScratch, out: &mut [f64; BEAMS]) {
-        let w = w as usize;
-        if scratch.stamp[w] == scratch.generation {
+    /// Sweeps the walls of `batch` that lie within range of `p`, and empties it. Their set-up
+    /// (the range test, both ends in the robot's frame and their angles) is done for
+    /// [`SETUP`] walls at once, four lanes wide on AVX; then each wall near enough and not
+    /// wholly behind is swept over the beams of its arc.
+    fn sweep_batch(&self, map: &Map, p: P2, sc: (f64, f64), batch: &mut Batch, out: &mut [f64; BEAMS]) {
+        let n = std::mem::take(&mut batch.len);
+        if n == 0 {
             return;
         }
-        scratch.stamp[w] = scratch.generation;
-        let (a, b) = map.walls()[w];
-        if point_segment_dist_sq(p, a, b) < self.max_range * self.max_range {
-            let (la, lb) = (to_local(p, sc, a), to_local(p, sc, b));
-            if !(self.ahead_only && la.x.max(lb.x) < -BEHIND) {
-                self.sweep_local(la, lb, out);
+        // Lanes past `n` repeat the first wall: set up, never swept.
+        let mut ends = Ends::default();
+        for j in 0..SETUP {
+            let (a, b) = map.walls()[batch.walls[if j < n { j } else { 0 }] as usize];
+            (ends.ax[j], ends.ay[j], ends.bx[j], ends.by[j]) = (a.x, a.y, b.x, b.y);
+        }
+        let range_sq = self.max_range * self.max_range;
+        #[cfg(target_arch = "x86_64")]
+        // SAFETY: `avx` is set only where the CPU has AVX.
+        let s = if self.avx { unsafe { set_up_avx(p, sc, range_sq, &ends) } } else { set_up(p, sc, range_sq, &ends) };
+        #[cfg(not(target_arch = "x86_64"))]
+        let s = set_up(p, sc, range_sq, &ends);
+        for j in 0..n {
+            if s.near[j] && !(self.ahead_only && s.lax[j].max(s.lbx[j]) < -BEHIND) {
+                let (la, lb) = (V2::new(s.lax[j], s.lay[j]), V2::new(s.lbx[j], s.lby[j]));
+                let wall = RayWall::new(la, lb - la);
+                // The two parts by hand: a loop over the array's options costs a scan a sixth more.
+                let [first, second] = self.arc(s.aa[j], s.ab[j]);
+                if let Some((k0, k1)) = first {
+                    self.sweep_beams(&wall, k0..=k1, out);
+                }
+                if let Some((k0, k1)) = second {
+                    self.sweep_beams(&wall, k0..=k1, out);
+                }
             }
         }
     }
@@ -189,9 +217,14 @@ impl Laser {
             if cell.walls.len() >= CULL_WALLS && !self.may_lower(p, sc, cell.min, cell.max, out) {
                 return ControlFlow::Continue(());
             }
+            // The cell's walls in batches, all swept before the next cell is judged.
+            let mut batch = Batch::default();
             for &w in cell.walls {
-                self.sweep_once(map, p, sc, w, scratch, out);
+                if batch.take(w, scratch) {
+                    self.sweep_batch(map, p, sc, &mut batch, out);
+                }
             }
+            self.sweep_batch(map, p, sc, &mut batch, out);
             ControlFlow::Continue(())
         });
     }
@@ -231,24 +264,14 @@ impl Laser {
     /// robot's back (±π).
     #[inline(always)]
     fn arc_beams(&self, la: V2, lb: V2) -> [Option<(usize, usize)>; 2] {
-        let aa = fast_atan2(la.y, la.x);
-        let ab = fast_atan2(lb.y, lb.x);
-        let (lo, hi) = if aa <= ab { (aa, ab) } else { (ab, aa) };
-        if hi - lo <= PI { [self.beams(lo, hi), None] } else { [self.beams(hi, PI), self.beams(-PI, lo)] }
+        self.arc(fast_atan2(la.y, la.x), fast_atan2(lb.y, lb.x))
     }
 
-    /// Lowers `out`'s ranges where the wall from `la` to `lb` (in the robot's frame) is nearer.
+    /// [`Self::arc_beams`] from the ends' angles `aa` and `ab`.
     #[inline(always)]
-    fn sweep_local(&self, la: V2, lb: V2, out: &mut [f64; BEAMS]) {
-        let wall = RayWall::new(la, lb - la);
-        let [first, second] = self.arc_beams(la, lb);
-        // The two parts by hand: a loop over the array's options costs a scan a sixth more.
-        if let Some((k0, k1)) = first {
-            self.sweep_beams(&wall, k0..=k1, out);
-        }
-        if let Some((k0, k1)) = second {
-            self.sweep_beams(&wall, k0..=k1, out);
-        }
+    fn arc(&self, aa: f64, ab: f64) -> [Option<(usize, usize)>; 2] {
+        let (lo, hi) = if aa <= ab { (aa, ab) } else { (ab, aa) };
+        if hi - lo <= PI { [self.beams(lo, hi), None] } else { [self.beams(hi, PI), self.beams(-PI, lo)] }
     }
 
     /// Lowers the ranges of beams `ks` where `wall` is nearer.
@@ -412,6 +435,76 @@ fn noise_stage(r: &[f64; BEAMS], z: &[f64; BEAMS], (sigma, q, inv_q): (f64, f64,
             out[k] = r[k] + sigma * z[k];
         }
     }
+}
+
+/// The walls [`Laser::sweep_batch`] sets up at once: four f64 lanes on AVX.
+const SETUP: usize = 4;
+
+/// Walls waiting to be swept, each taken once a scan.
+#[derive(Debug, Default)]
+struct Batch {
+    walls: [u32; SETUP],
+    len: usize,
+}
+
+impl Batch {
+    /// Adds wall `w` unless this scan has already taken it (its stamp); whether the batch is
+    /// now full.
+    #[inline(always)]
+    fn take(&mut self, w: u32, scratch: &mut LaserScratch) -> bool {
+        let stamp = &mut scratch.stamp[w as usize];
+        if *stamp != scratch.generation {
+            *stamp = scratch.generation;
+            self.walls[self.len] = w;
+            self.len += 1;
+        }
+        self.len == SETUP
+    }
+}
+
+/// The ends `a` and `b` of [`SETUP`] walls, by coordinate, so each is one vector.
+#[derive(Debug, Default)]
+struct Ends {
+    ax: [f64; SETUP],
+    ay: [f64; SETUP],
+    bx: [f64; SETUP],
+    by: [f64; SETUP],
+}
+
+/// What [`set_up`] finds of each wall: whether it comes within range, its ends `la`, `lb` in
+/// the robot's frame, and their angles there ([`fast_atan2`]'s, by its select form).
+#[derive(Debug, Default)]
+struct SetUp {
+    near: [bool; SETUP],
+    lax: [f64; SETUP],
+    lay: [f64; SETUP],
+    lbx: [f64; SETUP],
+    lby: [f64; SETUP],
+    aa: [f64; SETUP],
+    ab: [f64; SETUP],
+}
+
+/// Each wall's [`SetUp`], lane by lane: the same operations as one wall at a time, so the
+/// same bits at any width.
+#[inline(always)]
+fn set_up(p: P2, sc: (f64, f64), range_sq: f64, e: &Ends) -> SetUp {
+    let mut s = SetUp::default();
+    for j in 0..SETUP {
+        let (a, b) = (P2::new(e.ax[j], e.ay[j]), P2::new(e.bx[j], e.by[j]));
+        s.near[j] = point_segment_dist_sq(p, a, b) < range_sq;
+        let (la, lb) = (to_local(p, sc, a), to_local(p, sc, b));
+        (s.lax[j], s.lay[j], s.lbx[j], s.lby[j]) = (la.x, la.y, lb.x, lb.y);
+        s.aa[j] = fast_atan2_lanes(la.y, la.x);
+        s.ab[j] = fast_atan2_lanes(lb.y, lb.x);
+    }
+    s
+}
+
+/// [`set_up`] compiled for AVX.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx")]
+fn set_up_avx(p: P2, sc: (f64, f64), range_sq: f64, e: &Ends) -> SetUp {
+    set_up(p, sc, range_sq, e)
 }
 
 /// [`RayWall::lower_each`] compiled for AVX: four beams a lane-wise operation.
