@@ -17,7 +17,7 @@
 //! 3. the candidate of rank `r < n` goes to place `r`.
 //!
 //! Both give the same indices (a test compares them with a stable sort, ties and all). Many
-//! equal keys could make the candidates many; past [`MAX_CANDIDATES`] the AVX2 path takes the
+//! equal keys could make the candidates many; past 32 (`MAX_CANDIDATES`) the AVX2 path takes the
 //! portable one.
 
 use soda_shared::msg::{MAX_TOP_N, NO_UNIT};

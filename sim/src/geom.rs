@@ -174,9 +174,9 @@ pub fn fast_atan2(y: f64, x: f64) -> f64 {
     if y < 0.0 { -a } else { a }
 }
 
-/// [`fast_atan2`] by selects instead of branches, the same bits: both divisions' operands are
-/// the smaller and the larger of `|x|` and `|y|` (the quotient `fast_atan2` takes), and every
-/// case's value is computed and picked, so a loop over it vectorises.
+/// [`fast_atan2`] by selects instead of branches, the same bits: one division, the smaller of
+/// `|x|` and `|y|` over the larger (the quotient `fast_atan2` takes in either branch), and
+/// every case's value computed and picked, so a loop over it vectorises.
 #[inline(always)]
 pub fn fast_atan2_lanes(y: f64, x: f64) -> f64 {
     use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI};

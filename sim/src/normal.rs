@@ -111,7 +111,7 @@ pub fn approx8(w: &[u64; CHUNK]) -> ([f32; CHUNK], [f32; CHUNK]) {
 }
 
 /// Draws eight words of `rng` into `w` and returns [`approx8`] of them. Called chunk after
-/// chunk, the stream's integer work for one chunk overlaps the arithmetic of the one before
+/// chunk, the stream's integer work for one chunk can overlap the arithmetic of the one before
 /// (the same words drawn first, then their draws, run one after the other).
 #[inline(always)]
 pub fn draw_approx8(rng: &mut impl Rng, w: &mut [u64; CHUNK]) -> ([f32; CHUNK], [f32; CHUNK]) {
