@@ -351,6 +351,18 @@ mod tests {
     }
 
     #[test]
+    fn exp_neg_scaled_is_exp_neg_of_each_bit_for_bit() {
+        // Lengths around the lane widths, values from 0 past the cut-off at −87.
+        for n in [0, 1, 3, 4, 7, 8, 9, 15, 16, 17, 100, 256] {
+            let x: Vec<f32> = (0..n).map(|i| i as f32 * 0.917).collect();
+            let mut got = x.clone();
+            exp_neg_scaled(&mut got, -1.03);
+            let want: Vec<u32> = x.iter().map(|&v| exp_neg(v * -1.03).to_bits()).collect();
+            assert_eq!(got.iter().map(|v| v.to_bits()).collect::<Vec<_>>(), want, "{n} values");
+        }
+    }
+
+    #[test]
     fn exp_neg_matches_f64_exp() {
         let mut worst = 0.0f64;
         for k in 0..=200_000 {
