@@ -123,16 +123,32 @@ impl Laser {
     }
 
     /// The exact ranges from `pose` (no noise): the least hit over every wall within
-    /// range, each wall swept over the beams of its arc. On a map whose cells hold few walls
-    /// (hand-drawn ones: long walls) every wall near enough is swept; on one whose cells
+    /// range, each wall swept over the beams of its arc. On a map of a few walls (the T-maze)
+    /// every wall is set up, without the index; on one whose cells hold few walls (hand-drawn
+    /// ones: long walls) every wall the index finds near enough is swept; on one whose cells
     /// hold many (SLAM grids: many short walls), the cells are visited nearest first and
-    /// culled. Both give the same bits (the least `t` does not depend
-    /// on the order of the walls, and a test compares both with sweeping every wall).
+    /// culled. All give the same bits (the least `t` does not depend on the order of the
+    /// walls, and a test compares each with sweeping every wall).
     pub fn cast(&self, map: &Map, pose: Pose2, scratch: &mut LaserScratch, out: &mut [f64; BEAMS]) {
-        if map.wall_grid().mean_walls() >= CULL_WALLS as f64 {
+        if map.walls().len() <= ALL_WALLS {
+            self.cast_all(map, pose, out);
+        } else if map.wall_grid().mean_walls() >= CULL_WALLS as f64 {
             self.cast_culled(map, pose, scratch, out);
         } else {
             self.cast_swept(map, pose, scratch, out);
+        }
+    }
+
+    /// [`Self::cast`] on a map of at most [`ALL_WALLS`] walls: every wall once, in batches, with
+    /// no index and no stamps (those within range are swept).
+    fn cast_all(&self, map: &Map, pose: Pose2, out: &mut [f64; BEAMS]) {
+        out.fill(self.max_range);
+        let (p, sc) = (pose.position(), pose.theta.sin_cos());
+        let n = map.walls().len();
+        for first in (0..n).step_by(SETUP) {
+            let len = (n - first).min(SETUP);
+            let mut batch = Batch { walls: std::array::from_fn(|j| (first + j.min(len - 1)) as u32), len };
+            self.sweep_batch(map, p, sc, &mut batch, out);
         }
     }
 
@@ -518,6 +534,10 @@ fn lower_each_avx(wall: &RayWall, cos: &[f64], sin: &[f64], out: &mut [f64]) {
 /// wall or two costs less than the question. Maps whose cells hold fewer on average are
 /// swept whole: there, ordering and culling cost more than they save.
 const CULL_WALLS: usize = 3;
+
+/// Maps of at most this many walls are swept whole, without the index: visiting its cells
+/// costs more than the few walls they would pass over (the T-maze has 8).
+const ALL_WALLS: usize = 16;
 
 /// How far behind the robot (local `x`, m) a wall or a cell must lie for [`Laser::cast`] to pass
 /// it over when every beam points ahead: far above the rounding of the ray solve, so a beam

@@ -268,14 +268,15 @@ fn cast_every_wall(laser: &Laser, map: &Map, pose: Pose2) -> [f64; BEAMS] {
     out
 }
 
-/// Both casts, the culled one passing cells over and stopping early, and both passing over
-/// what lies behind the robot, give the bits of sweeping every wall, and [`Laser::cast`] takes
-/// the culled one on the SLAM grid only: on the hand-drawn maps, the SLAM grid and that grid
+/// The three casts (every wall without the index, the index's near walls, and the culled one
+/// passing cells over and stopping early; all passing over what lies behind the robot) give
+/// the bits of sweeping every wall, and [`Laser::cast`] takes the culled one on the SLAM grid
+/// only and the first on the T-maze only: on the hand-drawn maps, the SLAM grid and that grid
 /// with its walls simplified (long walls that cross many cells), from random free poses and
 /// from poses hard against a wall, looking every way; with the paper's 180° and with 270°,
 /// where beams point behind and nothing is passed over for lying there.
 #[test]
-fn both_casts_give_the_bits_of_sweeping_every_wall() {
+fn every_cast_gives_the_bits_of_sweeping_every_wall() {
     let maps_dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../maps");
     let aces3 = std::fs::read_to_string(maps_dir.join("aces3.toml")).unwrap();
     let simplified = aces3.replace("grid = \"aces3.yaml\"", "grid = \"aces3.yaml\"\nwall_tolerance = 0.1");
@@ -301,10 +302,13 @@ fn both_casts_give_the_bits_of_sweeping_every_wall() {
             assert_eq!(out.map(f64::to_bits), want.map(f64::to_bits), "culled, {fov_deg}°, {name} pose {pose:?}");
             laser.cast_swept(m, pose, &mut scratch, &mut out);
             assert_eq!(out.map(f64::to_bits), want.map(f64::to_bits), "swept, {fov_deg}°, {name} pose {pose:?}");
+            laser.cast_all(m, pose, &mut out);
+            assert_eq!(out.map(f64::to_bits), want.map(f64::to_bits), "all, {fov_deg}°, {name} pose {pose:?}");
             hits += out.iter().filter(|&&r| r < laser.max_range()).count();
         }
         assert!(hits > 2000 * 60, "{name}: most beams hit something ({hits})");
         assert_eq!(m.wall_grid().mean_walls() >= super::CULL_WALLS as f64, name.starts_with("aces3"), "{name}");
+        assert_eq!(m.walls().len() <= super::ALL_WALLS, *name == "tmaze", "{name}");
     }
 }
 
