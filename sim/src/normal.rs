@@ -78,9 +78,9 @@ fn approx_avx2(words: &[u64; WORDS], out: &mut [f32; BATCH]) {
 }
 
 /// The words [`approx8`] and [`draw_approx8`] take at once: eight 32-bit lanes on AVX2.
-pub const CHUNK: usize = 8;
+const CHUNK: usize = 8;
 
-/// [`approx`] compiled for the caller's instruction set, [`CHUNK`] words at a time.
+/// [`approx`] compiled for the caller's instruction set, eight words at a time.
 #[inline(always)]
 pub fn approx_lanes(words: &[u64; WORDS], out: &mut [f32; BATCH]) {
     let (cos_half, sin_half) = out.split_at_mut(WORDS);
@@ -100,7 +100,7 @@ pub fn approx_lanes(words: &[u64; WORDS], out: &mut [f32; BATCH]) {
 /// go apart first, so the arithmetic runs on 32-bit lanes only (mixed with the 64-bit words
 /// it does not vectorise).
 #[inline(always)]
-pub fn approx8(w: &[u64; CHUNK]) -> ([f32; CHUNK], [f32; CHUNK]) {
+fn approx8(w: &[u64; CHUNK]) -> ([f32; CHUNK], [f32; CHUNK]) {
     let h: [u32; CHUNK] = std::array::from_fn(|j| (w[j] >> 32) as u32);
     let l: [u32; CHUNK] = std::array::from_fn(|j| w[j] as u32);
     let (mut c, mut s) = ([0.0; CHUNK], [0.0; CHUNK]);
@@ -114,7 +114,7 @@ pub fn approx8(w: &[u64; CHUNK]) -> ([f32; CHUNK], [f32; CHUNK]) {
 /// chunk, the stream's integer work for one chunk can overlap the arithmetic of the one before
 /// (the same words drawn first, then their draws, run one after the other).
 #[inline(always)]
-pub fn draw_approx8(rng: &mut impl Rng, w: &mut [u64; CHUNK]) -> ([f32; CHUNK], [f32; CHUNK]) {
+fn draw_approx8(rng: &mut impl Rng, w: &mut [u64; CHUNK]) -> ([f32; CHUNK], [f32; CHUNK]) {
     for x in w.iter_mut() {
         *x = rng.next_u64();
     }
@@ -122,7 +122,7 @@ pub fn draw_approx8(rng: &mut impl Rng, w: &mut [u64; CHUNK]) -> ([f32; CHUNK], 
 }
 
 /// [`draw_words`] into `words` and [`approx`] of them into `out`, chunk by chunk
-/// ([`draw_approx8`]), AVX2 where the CPU has it.
+/// (eight words at a time), AVX2 where the CPU has it.
 pub fn draw_approx(rng: &mut impl Rng, words: &mut [u64; WORDS], out: &mut [f32; BATCH]) {
     #[cfg(target_arch = "x86_64")]
     if std::arch::is_x86_feature_detected!("avx2") {
