@@ -1,6 +1,8 @@
+use super::noise::{noise_stage, round_half_even, rounding_stage};
 use super::*;
 use crate::map::Map;
 use rand::RngExt;
+use soda_shared::config::NoiseStage;
 use soda_shared::seed::{Purpose, stream};
 use std::path::Path;
 
