@@ -38,32 +38,32 @@ const BLOCK: usize = 4;
 /// `out[i] = sq_dist(y, w_i)` for every row `w_i` of the row-major `prototypes`, bit for bit:
 /// each row keeps its own eight lane sums over the same chunks in the same order, and the
 /// same final sum. On x86-64, rows go several at a time so each chunk of `y` is loaded once
-/// for them: in SSE2, four rows of two 4-wide registers; on CPUs with AVX (chosen at run
-/// time), eight rows of one 8-wide register, whose last sums are done across the eight rows at
-/// once (lane `k` of every row in one register, so each row's sums keep their order).
+/// for them: in SSE2, four rows of two 4-wide registers; on CPUs with AVX and FMA (chosen at
+/// run time), eight rows of one 8-wide register, whose last sums are done across the eight rows
+/// at once (lane `k` of every row in one register, so each row's sums keep their order).
 ///
 /// # Panics
 /// If `y.len() != dim`, `dim == 0` or `out` is shorter than the number of rows.
 pub fn sq_dists(prototypes: &[f32], dim: usize, y: &[f32], out: &mut [f32]) {
     #[cfg(target_arch = "x86_64")]
-    if std::arch::is_x86_feature_detected!("avx") {
-        // SAFETY: the CPU has AVX, checked just above.
+    if x86::has_avx_fma() {
+        // SAFETY: the CPU has AVX and FMA, checked just above.
         return unsafe { x86::sq_dists_avx(prototypes, dim, y, out) };
     }
     sq_dists_portable(prototypes, dim, y, out)
 }
 
 /// [`sq_dists`] of two inputs against the same prototypes, bit for bit: `out0` for `y0`,
-/// `out1` for `y1`. With AVX, each chunk of a prototype is loaded once for both inputs (four
-/// rows × two inputs a pass), which halves the bytes read per input: the prototypes of
-/// several networks do not stay in a core's L2 cache together.
+/// `out1` for `y1`. With AVX and FMA, each chunk of a prototype is loaded once for both
+/// inputs (four rows × two inputs a pass), which halves the bytes read per input: the
+/// prototypes of several networks do not stay in a core's L2 cache together.
 ///
 /// # Panics
 /// As [`sq_dists`], for either input.
 pub fn sq_dists_pair(prototypes: &[f32], dim: usize, [y0, y1]: [&[f32]; 2], [out0, out1]: [&mut [f32]; 2]) {
     #[cfg(target_arch = "x86_64")]
-    if std::arch::is_x86_feature_detected!("avx") {
-        // SAFETY: the CPU has AVX, checked just above.
+    if x86::has_avx_fma() {
+        // SAFETY: the CPU has AVX and FMA, checked just above.
         return unsafe { x86::sq_dists_pair_avx(prototypes, dim, [y0, y1], [out0, out1]) };
     }
     sq_dists_portable(prototypes, dim, y0, out0);
@@ -147,19 +147,24 @@ mod x86 {
         sq_dists_rows(prototypes, dim, y, out, blocks * BLOCK);
     }
 
+    /// Whether the CPU has what [`sq_dists_avx`] and [`sq_dists_pair_avx`] need.
+    pub(super) fn has_avx_fma() -> bool {
+        std::arch::is_x86_feature_detected!("avx") && std::arch::is_x86_feature_detected!("fma")
+    }
+
     /// # Safety
-    /// The CPU must have AVX.
-    #[target_feature(enable = "avx")]
+    /// The CPU must have AVX and FMA.
+    #[target_feature(enable = "avx,fma")]
     pub(super) unsafe fn sq_dists_avx(prototypes: &[f32], dim: usize, y: &[f32], out: &mut [f32]) {
         check(prototypes, dim, y, out);
-        // SAFETY: the caller has AVX; the checks are done.
+        // SAFETY: the caller has AVX and FMA; the checks are done.
         let done = unsafe { avx_blocks::<8, 1>(prototypes, dim, [y], [out]) };
         sq_dists_rows(prototypes, dim, y, out, done);
     }
 
     /// # Safety
-    /// The CPU must have AVX.
-    #[target_feature(enable = "avx")]
+    /// The CPU must have AVX and FMA.
+    #[target_feature(enable = "avx,fma")]
     pub(super) unsafe fn sq_dists_pair_avx(
         prototypes: &[f32],
         dim: usize,
@@ -168,7 +173,7 @@ mod x86 {
     ) {
         check(prototypes, dim, y0, out0);
         check(prototypes, dim, y1, out1);
-        // SAFETY: the caller has AVX; the checks are done.
+        // SAFETY: the caller has AVX and FMA; the checks are done.
         let done = unsafe { avx_blocks::<4, 2>(prototypes, dim, [y0, y1], [&mut *out0, &mut *out1]) };
         sq_dists_rows(prototypes, dim, y0, out0, done);
         sq_dists_rows(prototypes, dim, y1, out1, done);
@@ -183,9 +188,15 @@ mod x86 {
     /// index order as `sq_dist` does. Returns the rows done: the whole blocks (none if
     /// `dim < 8`, where the last eight numbers are not a row's own).
     ///
+    /// Each number costs a subtraction, a product and an addition. Half the subtractions run
+    /// as `fma(w, −1, y)`: `w·(−1)` is exact, so its one rounding is that of `y − w`, the
+    /// same bits (signed zeros included), but on the multiply units. On CPUs whose adds and
+    /// multiplies have units of their own (AMD's), that shares the work out evenly, where
+    /// plain subtractions would leave the adders two thirds of it.
+    ///
     /// # Safety
-    /// The CPU must have AVX; [`check`] has passed for every input and output.
-    #[target_feature(enable = "avx")]
+    /// The CPU must have AVX and FMA; [`check`] has passed for every input and output.
+    #[target_feature(enable = "avx,fma")]
     unsafe fn avx_blocks<const R: usize, const Y: usize>(
         prototypes: &[f32],
         dim: usize,
@@ -203,6 +214,8 @@ mod x86 {
         for b in 0..blocks {
             let rows = &prototypes[b * R * dim..(b + 1) * R * dim];
             let mut acc = [_mm256_setzero_ps(); LANES];
+            // Hidden from the optimiser, which would fold `fma(w, −1, y)` back into `y − w`.
+            let minus_one = std::hint::black_box(_mm256_set1_ps(-1.0));
             // SAFETY: `c·8 + 8 ≤ dim` = every input's length, each of the `R` rows of `rows`
             // holds `dim ≥ 8` numbers, and each output holds the block's `R` rows.
             unsafe {
@@ -211,7 +224,11 @@ mod x86 {
                     for u in 0..R {
                         let w = _mm256_loadu_ps(rows.as_ptr().add(u * dim + c * LANES));
                         for j in 0..Y {
-                            let e = _mm256_sub_ps(yv[j], w);
+                            let e = if (u + R * j) % 2 == 0 {
+                                _mm256_fmadd_ps(w, minus_one, yv[j])
+                            } else {
+                                _mm256_sub_ps(yv[j], w)
+                            };
                             acc[u + R * j] = _mm256_add_ps(acc[u + R * j], _mm256_mul_ps(e, e));
                         }
                     }
@@ -418,13 +435,13 @@ mod tests {
                 assert_eq!((bits(&p0), bits(&p1)), (want.clone(), want1.clone()), "pair, {units} × {dim}");
                 assert!(p0[units..].iter().chain(&p1[units..]).all(|d| d.is_nan()), "pair wrote past the rows");
                 #[cfg(target_arch = "x86_64")]
-                if std::arch::is_x86_feature_detected!("avx") {
+                if x86::has_avx_fma() {
                     let mut avx = vec![f32::NAN; units];
-                    // SAFETY: AVX checked just above.
+                    // SAFETY: AVX and FMA checked just above.
                     unsafe { x86::sq_dists_avx(&protos, dim, &y, &mut avx) };
                     assert_eq!(bits(&avx), want, "AVX path, {units} × {dim}");
                     let (mut a0, mut a1) = (vec![f32::NAN; units], vec![f32::NAN; units]);
-                    // SAFETY: AVX checked just above.
+                    // SAFETY: AVX and FMA checked just above.
                     unsafe { x86::sq_dists_pair_avx(&protos, dim, [&y, &y1], [&mut a0, &mut a1]) };
                     assert_eq!((bits(&a0), bits(&a1)), (want, want1), "AVX pair path, {units} × {dim}");
                 }
