@@ -62,6 +62,11 @@ pub fn sq_dists(prototypes: &[f32], dim: usize, y: &[f32], out: &mut [f32]) {
 /// As [`sq_dists`], for either input.
 pub fn sq_dists_pair(prototypes: &[f32], dim: usize, [y0, y1]: [&[f32]; 2], [out0, out1]: [&mut [f32]; 2]) {
     #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx512f") {
+        // SAFETY: the CPU has AVX-512F, checked just above.
+        return unsafe { x86::sq_dists_pair_avx512(prototypes, dim, [y0, y1], [out0, out1]) };
+    }
+    #[cfg(target_arch = "x86_64")]
     if x86::has_avx_fma() {
         // SAFETY: the CPU has AVX and FMA, checked just above.
         return unsafe { x86::sq_dists_pair_avx(prototypes, dim, [y0, y1], [out0, out1]) };
@@ -179,6 +184,28 @@ mod x86 {
         sq_dists_rows(prototypes, dim, y1, out1, done);
     }
 
+    /// # Safety
+    /// The CPU must have AVX-512F.
+    #[target_feature(enable = "avx512f")]
+    pub(super) unsafe fn sq_dists_pair_avx512(
+        prototypes: &[f32],
+        dim: usize,
+        [y0, y1]: [&[f32]; 2],
+        [out0, out1]: [&mut [f32]; 2],
+    ) {
+        check(prototypes, dim, y0, out0);
+        check(prototypes, dim, y1, out1);
+        // SAFETY: the caller has AVX-512F (and so AVX and FMA); the checks are done, and hold
+        // for the rows after those done and their outputs.
+        unsafe {
+            let done = avx512_pair_blocks(prototypes, dim, [y0, y1], [&mut *out0, &mut *out1]);
+            let done = done
+                + avx_blocks::<4, 2>(&prototypes[done * dim..], dim, [y0, y1], [&mut out0[done..], &mut out1[done..]]);
+            sq_dists_rows(prototypes, dim, y0, out0, done);
+            sq_dists_rows(prototypes, dim, y1, out1, done);
+        }
+    }
+
     /// Blocks of `R` rows against `Y` inputs (`R · Y` = 8): one 8-lane accumulator per row and
     /// input, register `u + R·j` for row `u` and input `j`. At a block's end the eight
     /// accumulators are transposed, so register `k` holds lane `k` of every (row, input), and
@@ -201,7 +228,7 @@ mod x86 {
         prototypes: &[f32],
         dim: usize,
         ys: [&[f32]; Y],
-        outs: [&mut [f32]; Y],
+        mut outs: [&mut [f32]; Y],
     ) -> usize {
         const { assert!(R * Y == LANES && Y <= 2) };
         if dim < LANES {
@@ -209,7 +236,6 @@ mod x86 {
         }
         let units = prototypes.len() / dim;
         let chunks = dim / LANES;
-        let rem = dim - chunks * LANES;
         let blocks = units / R;
         for b in 0..blocks {
             let rows = &prototypes[b * R * dim..(b + 1) * R * dim];
@@ -233,30 +259,112 @@ mod x86 {
                         }
                     }
                 }
-                let t = transpose(acc);
-                let mut sum = t[0];
-                for tk in &t[1..] {
-                    sum = _mm256_add_ps(sum, *tk);
+                finish_block::<R, Y>(acc, rows, dim, &ys, &mut outs, b);
+            }
+        }
+        blocks * R
+    }
+
+    /// The end of block `b` of `R` rows (in `rows`) against `Y` inputs, from its
+    /// accumulators (register `u + R·j` for row `u` and input `j`): the transposed lane sums
+    /// and the tail, as [`avx_blocks`] describes, stored to `outs`.
+    ///
+    /// # Safety
+    /// As [`avx_blocks`], whose checks it relies on; only called from functions with AVX.
+    #[inline(always)]
+    unsafe fn finish_block<const R: usize, const Y: usize>(
+        acc: [__m256; LANES],
+        rows: &[f32],
+        dim: usize,
+        ys: &[&[f32]; Y],
+        outs: &mut [&mut [f32]; Y],
+        b: usize,
+    ) {
+        let rem = dim % LANES;
+        // SAFETY: each of the `R` rows of `rows` holds `dim ≥ 8` numbers, and each output
+        // holds the block's `R` rows (the caller's checks).
+        unsafe {
+            let t = transpose(acc);
+            let mut sum = t[0];
+            for tk in &t[1..] {
+                sum = _mm256_add_ps(sum, *tk);
+            }
+            let mut tail = _mm256_setzero_ps();
+            if rem > 0 {
+                let last = dim - LANES;
+                let w = transpose(std::array::from_fn(|r| _mm256_loadu_ps(rows.as_ptr().add((r % R) * dim + last))));
+                for (k, wk) in w.iter().enumerate().skip(LANES - rem) {
+                    let e = _mm256_sub_ps(spread(ys, last + k), *wk);
+                    tail = _mm256_add_ps(tail, _mm256_mul_ps(e, e));
                 }
-                let mut tail = _mm256_setzero_ps();
-                if rem > 0 {
-                    let last = dim - LANES;
-                    let w =
-                        transpose(std::array::from_fn(|r| _mm256_loadu_ps(rows.as_ptr().add((r % R) * dim + last))));
-                    for (k, wk) in w.iter().enumerate().skip(LANES - rem) {
-                        let e = _mm256_sub_ps(spread(&ys, last + k), *wk);
-                        tail = _mm256_add_ps(tail, _mm256_mul_ps(e, e));
+            }
+            let d = _mm256_add_ps(sum, tail);
+            // Lanes `R·j ..` are input `j`'s rows of this block.
+            match Y {
+                1 => _mm256_storeu_ps(outs[0][b * R..(b + 1) * R].as_mut_ptr(), d),
+                _ => {
+                    _mm_storeu_ps(outs[0][b * R..(b + 1) * R].as_mut_ptr(), _mm256_castps256_ps128(d));
+                    _mm_storeu_ps(outs[Y - 1][b * R..(b + 1) * R].as_mut_ptr(), _mm256_extractf128_ps::<1>(d));
+                }
+            }
+        }
+    }
+
+    /// [`avx_blocks`] of two inputs with 16-lane registers, blocks of eight rows: input 0's
+    /// chunk in the low half of one register and input 1's in the high half, each row's chunk
+    /// broadcast to both halves, so one subtraction, product and addition serve both inputs.
+    /// Each (row, input) keeps its own eight lane sums in its half, over the same chunks in the
+    /// same order; the halves then end as [`finish_block`] ends eight rows of one input. Half
+    /// the subtractions are `fma(w, −1, y)`, as in [`avx_blocks`]. Returns the rows done.
+    ///
+    /// # Safety
+    /// The CPU must have AVX-512F; [`check`] has passed for both inputs and outputs.
+    #[target_feature(enable = "avx512f")]
+    pub(super) unsafe fn avx512_pair_blocks(
+        prototypes: &[f32],
+        dim: usize,
+        ys: [&[f32]; 2],
+        mut outs: [&mut [f32]; 2],
+    ) -> usize {
+        const R: usize = LANES;
+        if dim < LANES {
+            return 0;
+        }
+        let units = prototypes.len() / dim;
+        let chunks = dim / LANES;
+        let blocks = units / R;
+        for b in 0..blocks {
+            let rows = &prototypes[b * R * dim..(b + 1) * R * dim];
+            let mut acc = [_mm512_setzero_ps(); R];
+            // Hidden from the optimiser, which would fold `fma(w, −1, y)` back into `y − w`.
+            let minus_one = std::hint::black_box(_mm512_set1_ps(-1.0));
+            // SAFETY: `c·8 + 8 ≤ dim` = both inputs' length, each of the `R` rows of `rows`
+            // holds `dim ≥ 8` numbers, and each output holds the block's `R` rows.
+            unsafe {
+                for c in 0..chunks {
+                    let y0 = _mm256_castps_pd(_mm256_loadu_ps(ys[0].as_ptr().add(c * LANES)));
+                    let y1 = _mm256_castps_pd(_mm256_loadu_ps(ys[1].as_ptr().add(c * LANES)));
+                    let y = _mm512_castpd_ps(_mm512_insertf64x4::<1>(_mm512_castpd256_pd512(y0), y1));
+                    for (u, a) in acc.iter_mut().enumerate() {
+                        let w = _mm256_loadu_pd(rows.as_ptr().add(u * dim + c * LANES).cast());
+                        let w = _mm512_castpd_ps(_mm512_broadcast_f64x4(w));
+                        let e = if u % 2 == 0 { _mm512_fmadd_ps(w, minus_one, y) } else { _mm512_sub_ps(y, w) };
+                        *a = _mm512_add_ps(*a, _mm512_mul_ps(e, e));
                     }
                 }
-                let d = _mm256_add_ps(sum, tail);
-                // Lanes `R·j ..` are input `j`'s rows of this block.
-                match Y {
-                    1 => _mm256_storeu_ps(outs[0][b * R..(b + 1) * R].as_mut_ptr(), d),
-                    _ => {
-                        _mm_storeu_ps(outs[0][b * R..(b + 1) * R].as_mut_ptr(), _mm256_castps256_ps128(d));
-                        _mm_storeu_ps(outs[Y - 1][b * R..(b + 1) * R].as_mut_ptr(), _mm256_extractf128_ps::<1>(d));
-                    }
-                }
+                let half = |j: usize| -> [__m256; LANES] {
+                    std::array::from_fn(|u| {
+                        let a = _mm512_castps_pd(acc[u]);
+                        _mm256_castpd_ps(if j == 0 {
+                            _mm512_castpd512_pd256(a)
+                        } else {
+                            _mm512_extractf64x4_pd::<1>(a)
+                        })
+                    })
+                };
+                let [o0, o1] = &mut outs;
+                finish_block::<R, 1>(half(0), rows, dim, &[ys[0]], &mut [&mut **o0], b);
+                finish_block::<R, 1>(half(1), rows, dim, &[ys[1]], &mut [&mut **o1], b);
             }
         }
         blocks * R
@@ -443,7 +551,14 @@ mod tests {
                     let (mut a0, mut a1) = (vec![f32::NAN; units], vec![f32::NAN; units]);
                     // SAFETY: AVX and FMA checked just above.
                     unsafe { x86::sq_dists_pair_avx(&protos, dim, [&y, &y1], [&mut a0, &mut a1]) };
-                    assert_eq!((bits(&a0), bits(&a1)), (want, want1), "AVX pair path, {units} × {dim}");
+                    assert_eq!((bits(&a0), bits(&a1)), (want.clone(), want1.clone()), "AVX pair path, {units} × {dim}");
+                }
+                #[cfg(target_arch = "x86_64")]
+                if std::arch::is_x86_feature_detected!("avx512f") {
+                    let (mut a0, mut a1) = (vec![f32::NAN; units], vec![f32::NAN; units]);
+                    // SAFETY: AVX-512F checked just above.
+                    unsafe { x86::sq_dists_pair_avx512(&protos, dim, [&y, &y1], [&mut a0, &mut a1]) };
+                    assert_eq!((bits(&a0), bits(&a1)), (want, want1), "AVX-512 pair path, {units} × {dim}");
                 }
             }
         }
