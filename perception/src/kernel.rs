@@ -250,7 +250,7 @@ mod x86 {
                     for u in 0..R {
                         let w = _mm256_loadu_ps(rows.as_ptr().add(u * dim + c * LANES));
                         for j in 0..Y {
-                            let e = if (u + R * j) % 2 == 0 {
+                            let e = if (u + R * j).is_multiple_of(2) {
                                 _mm256_fmadd_ps(w, minus_one, yv[j])
                             } else {
                                 _mm256_sub_ps(yv[j], w)
@@ -348,7 +348,8 @@ mod x86 {
                     for (u, a) in acc.iter_mut().enumerate() {
                         let w = _mm256_loadu_pd(rows.as_ptr().add(u * dim + c * LANES).cast());
                         let w = _mm512_castpd_ps(_mm512_broadcast_f64x4(w));
-                        let e = if u % 2 == 0 { _mm512_fmadd_ps(w, minus_one, y) } else { _mm512_sub_ps(y, w) };
+                        let e =
+                            if u.is_multiple_of(2) { _mm512_fmadd_ps(w, minus_one, y) } else { _mm512_sub_ps(y, w) };
                         *a = _mm512_add_ps(*a, _mm512_mul_ps(e, e));
                     }
                 }
