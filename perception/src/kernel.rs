@@ -170,24 +170,26 @@ mod x86 {
     /// # Safety
     /// The CPU must have AVX and FMA.
     #[target_feature(enable = "avx,fma")]
-    pub(super) unsafe fn sq_dists_pair_avx(
-        prototypes: &[f32],
-        dim: usize,
-        [y0, y1]: [&[f32]; 2],
-        [out0, out1]: [&mut [f32]; 2],
-    ) {
-        check(prototypes, dim, y0, out0);
-        check(prototypes, dim, y1, out1);
-        // SAFETY: the caller has AVX and FMA; the checks are done.
-        let done = unsafe { avx_blocks::<4, 2>(prototypes, dim, [y0, y1], [&mut *out0, &mut *out1]) };
-        sq_dists_rows(prototypes, dim, y0, out0, done);
-        sq_dists_rows(prototypes, dim, y1, out1, done);
+    pub(super) unsafe fn sq_dists_pair_avx(prototypes: &[f32], dim: usize, ys: [&[f32]; 2], outs: [&mut [f32]; 2]) {
+        // SAFETY: the caller has AVX and FMA.
+        unsafe { pair::<false>(prototypes, dim, ys, outs) }
     }
 
     /// # Safety
     /// The CPU must have AVX-512F.
     #[target_feature(enable = "avx512f")]
-    pub(super) unsafe fn sq_dists_pair_avx512(
+    pub(super) unsafe fn sq_dists_pair_avx512(prototypes: &[f32], dim: usize, ys: [&[f32]; 2], outs: [&mut [f32]; 2]) {
+        // SAFETY: the caller has AVX-512F (and so AVX and FMA).
+        unsafe { pair::<true>(prototypes, dim, ys, outs) }
+    }
+
+    /// Both inputs' distances: the 16-lane blocks of eight rows if `WIDE`, then blocks of four
+    /// rows, then row by row.
+    ///
+    /// # Safety
+    /// The CPU must have AVX and FMA, and AVX-512F if `WIDE`.
+    #[inline(always)]
+    unsafe fn pair<const WIDE: bool>(
         prototypes: &[f32],
         dim: usize,
         [y0, y1]: [&[f32]; 2],
@@ -195,12 +197,15 @@ mod x86 {
     ) {
         check(prototypes, dim, y0, out0);
         check(prototypes, dim, y1, out1);
-        // SAFETY: the caller has AVX-512F (and so AVX and FMA); the checks are done, and hold
-        // for the rows after those done and their outputs.
+        // SAFETY: the caller's CPU has what each path needs; the checks are done, and hold for
+        // the rows after those done and their outputs.
         unsafe {
-            let done = avx512_pair_blocks(prototypes, dim, [y0, y1], [&mut *out0, &mut *out1]);
-            let done = done
-                + avx_blocks::<4, 2>(&prototypes[done * dim..], dim, [y0, y1], [&mut out0[done..], &mut out1[done..]]);
+            let mut done = 0;
+            if WIDE {
+                done = avx512_pair_blocks(prototypes, dim, [y0, y1], [&mut *out0, &mut *out1]);
+            }
+            done +=
+                avx_blocks::<4, 2>(&prototypes[done * dim..], dim, [y0, y1], [&mut out0[done..], &mut out1[done..]]);
             sq_dists_rows(prototypes, dim, y0, out0, done);
             sq_dists_rows(prototypes, dim, y1, out1, done);
         }
@@ -231,21 +236,16 @@ mod x86 {
         mut outs: [&mut [f32]; Y],
     ) -> usize {
         const { assert!(R * Y == LANES && Y <= 2) };
-        if dim < LANES {
-            return 0;
-        }
-        let units = prototypes.len() / dim;
-        let chunks = dim / LANES;
-        let blocks = units / R;
-        for b in 0..blocks {
-            let rows = &prototypes[b * R * dim..(b + 1) * R * dim];
+        // Hidden from the optimiser, which would fold `fma(w, −1, y)` back into `y − w`.
+        let minus_one = std::hint::black_box(_mm256_set1_ps(-1.0));
+        let blocks = whole_blocks(prototypes, dim, R);
+        let done = blocks.len() * R;
+        for (b, rows) in blocks.enumerate() {
             let mut acc = [_mm256_setzero_ps(); LANES];
-            // Hidden from the optimiser, which would fold `fma(w, −1, y)` back into `y − w`.
-            let minus_one = std::hint::black_box(_mm256_set1_ps(-1.0));
             // SAFETY: `c·8 + 8 ≤ dim` = every input's length, each of the `R` rows of `rows`
             // holds `dim ≥ 8` numbers, and each output holds the block's `R` rows.
             unsafe {
-                for c in 0..chunks {
+                for c in 0..dim / LANES {
                     let yv: [__m256; Y] = std::array::from_fn(|j| _mm256_loadu_ps(ys[j].as_ptr().add(c * LANES)));
                     for u in 0..R {
                         let w = _mm256_loadu_ps(rows.as_ptr().add(u * dim + c * LANES));
@@ -262,7 +262,15 @@ mod x86 {
                 finish_block::<R, Y>(acc, rows, dim, &ys, &mut outs, b);
             }
         }
-        blocks * R
+        done
+    }
+
+    /// The whole blocks of `r` rows of `prototypes`, none if `dim < 8` (the tail's last eight
+    /// numbers would not be a row's own).
+    #[inline(always)]
+    fn whole_blocks(prototypes: &[f32], dim: usize, r: usize) -> std::slice::ChunksExact<'_, f32> {
+        let rows = if dim < LANES { &prototypes[..0] } else { prototypes };
+        rows.chunks_exact(r * dim.max(1))
     }
 
     /// The end of block `b` of `R` rows (in `rows`) against `Y` inputs, from its
@@ -327,21 +335,15 @@ mod x86 {
         mut outs: [&mut [f32]; 2],
     ) -> usize {
         const R: usize = LANES;
-        if dim < LANES {
-            return 0;
-        }
-        let units = prototypes.len() / dim;
-        let chunks = dim / LANES;
-        let blocks = units / R;
-        for b in 0..blocks {
-            let rows = &prototypes[b * R * dim..(b + 1) * R * dim];
+        // As in `avx_blocks`, hidden from the optimiser.
+        let minus_one = std::hint::black_box(_mm512_set1_ps(-1.0));
+        let blocks = whole_blocks(prototypes, dim, R);
+        let done = blocks.len() * R;
+        for (b, rows) in blocks.enumerate() {
             let mut acc = [_mm512_setzero_ps(); R];
-            // Hidden from the optimiser, which would fold `fma(w, −1, y)` back into `y − w`.
-            let minus_one = std::hint::black_box(_mm512_set1_ps(-1.0));
-            // SAFETY: `c·8 + 8 ≤ dim` = both inputs' length, each of the `R` rows of `rows`
-            // holds `dim ≥ 8` numbers, and each output holds the block's `R` rows.
+            // SAFETY: as in `avx_blocks`, for both inputs.
             unsafe {
-                for c in 0..chunks {
+                for c in 0..dim / LANES {
                     let y0 = _mm256_castps_pd(_mm256_loadu_ps(ys[0].as_ptr().add(c * LANES)));
                     let y1 = _mm256_castps_pd(_mm256_loadu_ps(ys[1].as_ptr().add(c * LANES)));
                     let y = _mm512_castpd_ps(_mm512_insertf64x4::<1>(_mm512_castpd256_pd512(y0), y1));
@@ -368,7 +370,7 @@ mod x86 {
                 finish_block::<R, 1>(half(1), rows, dim, &[ys[1]], &mut [&mut **o1], b);
             }
         }
-        blocks * R
+        done
     }
 
     /// Number `i` of each input over its lanes: lane `r` is `ys[r / R][i]` (`Y` is 1 or 2).
