@@ -32,10 +32,11 @@ use std::path::{Path, PathBuf};
 /// Side of the free-space raster cells of a native map, m. Free-space sampling is exactly
 /// uniform for robot radii of at least `cell/√2` (see [`Map::random_free_pose`]).
 const NATIVE_RASTER: f64 = 0.1;
-/// Side of the wall-index cells, m: a laser query (8 m) visits at most 9 × 9 of them, and a
-/// hand-drawn map has few walls per cell. Not tuned; grid maps with many short walls may
-/// want smaller cells.
-const INDEX_CELL: f64 = 2.0;
+/// Side of the wall-index cells, m: a laser query (8 m) visits at most 7 × 7 of them. Of the
+/// sides from 1.5 to 4 m, the fastest in time on the hand-drawn floor and on the real
+/// building's grid, exact and simplified (README, "Speed"); smaller cells cull more finely but
+/// cost more to visit than they save.
+const INDEX_CELL: f64 = 3.0;
 
 /// A goal region.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize, schemars::JsonSchema)]
