@@ -15,6 +15,11 @@ use std::net::TcpStream;
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
+/// How long a clock request may take to show: a liveness bound, not a timing. The lockstep
+/// processes wait on one another, so on a loaded two-core machine (the suite's other tests,
+/// chromium) a tick can take far longer than when idle.
+const CONTROL_PATIENCE: Duration = Duration::from_secs(60);
+
 /// A `soda observe RUN --web 127.0.0.1:0` process; SIGTERM and reaped when dropped.
 struct WebObserver {
     child: Child,
@@ -193,7 +198,7 @@ fn a_web_observer_attached_midway_changes_nothing() {
         assert!(t0.elapsed() < Duration::from_secs(30), "the run's clock never came up");
     }
     let step = soda_shared::msg::ClockControl::new(run_id.0, soda_shared::msg::ClockOp::Step, 60, 0.0);
-    soda_launch::control::send(run_id, 2, step, Duration::from_secs(10)).unwrap();
+    soda_launch::control::send(run_id, 2, step, CONTROL_PATIENCE).unwrap();
     let web = WebObserver::start(run_id, &["--pipeline", "1"]);
     let info: serde_json::Value = serde_json::from_str(&http(&web.addr, "GET", "/api/info", "")).unwrap();
     assert_eq!(info["robots"].as_array().unwrap().len(), 2, "{info}");
@@ -286,7 +291,7 @@ fn headless_chromium_shows_the_live_tmaze_and_its_buttons_drive_the_clock() {
     let csv = out.join(soda_launch::spec::EPISODES_FILE);
     let t0 = Instant::now();
     while soda_launch::results::read_rows::<soda_shared::msg::EpisodeRecord>(&csv).map_or(0, |r| r.len()) < 10 {
-        assert!(t0.elapsed() < Duration::from_secs(60), "fewer than 10 episodes in 60 s");
+        assert!(t0.elapsed() < Duration::from_secs(300), "fewer than 10 episodes in 300 s");
         std::thread::sleep(Duration::from_millis(100));
     }
     b.eval("document.getElementById('rtf-x').value = '20'; document.getElementById('rtf').click()");
@@ -320,7 +325,7 @@ fn headless_chromium_shows_the_live_tmaze_and_its_buttons_drive_the_clock() {
         run,
         1,
         soda_shared::msg::ClockControl::new(run.0, soda_shared::msg::ClockOp::Stop, 0, 0.0),
-        Duration::from_secs(10),
+        CONTROL_PATIENCE,
     )
     .unwrap();
     let mut launcher = launcher;

@@ -1,6 +1,7 @@
 //! Laser scans (on the T-maze, the hand-drawn ACES floor and the real building's grid `aces3`,
-//! also with its walls simplified within a cell), world steps, and one noise stage's 180 normal draws by our batched Box–Muller against
-//! rand_distr's ziggurat (what a cheaper sampler would save). `cargo bench -p soda-sim`.
+//! also with its walls simplified within a cell), from scattered poses and along walks, world
+//! steps, and one noise stage's 180 normal draws by our batched Box–Muller against rand_distr's
+//! ziggurat (what a cheaper sampler would save). `cargo bench -p soda-sim`.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use soda_shared::config::SimConfig;
@@ -31,13 +32,18 @@ fn aces3_simplified() -> Map {
     Map::load(&toml).unwrap()
 }
 
+/// The T-maze and the hand-drawn floor (tens of walls), and the real building's SLAM grid
+/// (thousands of short walls, or a third as many simplified).
+fn maps() -> Vec<(&'static str, Map)> {
+    let mut maps: Vec<_> = ["tmaze", "aces", "aces3"].map(|n| (n, Map::builtin(n).unwrap())).into();
+    maps.push(("aces3-simplified", aces3_simplified()));
+    maps
+}
+
 fn scans(c: &mut Criterion) {
     let cfg = SimConfig::default();
     let laser = Laser::new(&cfg.laser);
-    // The T-maze and the hand-drawn floor (tens of walls), and the real building's SLAM grid
-    // (thousands of short walls, or a third as many simplified).
-    let maps = ["tmaze", "aces", "aces3"].map(|n| (n, Map::builtin(n).unwrap()));
-    for (name, map) in maps.into_iter().chain([("aces3-simplified", aces3_simplified())]) {
+    for (name, map) in maps() {
         let ps = poses(&map);
         let mut scratch = LaserScratch::new(&map);
         let mut noise = NoiseScratch::default();
@@ -58,6 +64,42 @@ fn scans(c: &mut Criterion) {
                 laser.cast(&map, black_box(ps[i]), &mut scratch, &mut out);
                 laser.add_noise(&out, &mut rng, &mut noise, &mut noisy);
                 black_box(&noisy);
+            })
+        });
+    }
+}
+
+/// 40 walks of 50 ticks from free poses: 5 cm a tick, turning 0.1 rad a tick every other 10
+/// ticks, turning on the spot where the way ahead is blocked. A robot's scans are this close.
+fn walks(map: &Map) -> Vec<Pose2> {
+    let mut rng = stream(1, 0, Purpose::Experiment);
+    let mut out = Vec::new();
+    for _ in 0..40 {
+        let mut pose = map.random_free_pose(&mut rng, 0.2);
+        for t in 0..50 {
+            let turn = if (t / 10) % 2 == 0 { 0.0 } else { 0.1 };
+            let next =
+                Pose2::new(pose.x + 0.05 * pose.theta.cos(), pose.y + 0.05 * pose.theta.sin(), pose.theta + turn);
+            pose = if map.is_free(next.x, next.y, 0.2) { next } else { Pose2::new(pose.x, pose.y, pose.theta + 0.3) };
+            out.push(pose);
+        }
+    }
+    out
+}
+
+fn walked_scans(c: &mut Criterion) {
+    let cfg = SimConfig::default();
+    let laser = Laser::new(&cfg.laser);
+    for (name, map) in maps() {
+        let ps = walks(&map);
+        let mut scratch = LaserScratch::new(&map);
+        let mut out = [0.0; BEAMS];
+        let mut i = 0;
+        c.bench_function(&format!("scan_walk/{name}"), |b| {
+            b.iter(|| {
+                i = (i + 1) % ps.len();
+                laser.cast(&map, black_box(ps[i]), &mut scratch, &mut out);
+                black_box(&out);
             })
         });
     }
@@ -140,5 +182,5 @@ fn normals(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, scans, step, normals);
+criterion_group!(benches, scans, walked_scans, step, normals);
 criterion_main!(benches);
