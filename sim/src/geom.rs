@@ -35,6 +35,12 @@ impl Pose2 {
     pub fn position(&self) -> P2 {
         P2::new(self.x, self.y)
     }
+
+    /// Whether `other` is this pose to the bit (so `-0.0` is not `0.0`).
+    pub fn same_bits(&self, other: Pose2) -> bool {
+        (self.x.to_bits(), self.y.to_bits(), self.theta.to_bits())
+            == (other.x.to_bits(), other.y.to_bits(), other.theta.to_bits())
+    }
 }
 
 /// Wraps an angle into `(−π, π]`.

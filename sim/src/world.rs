@@ -7,7 +7,10 @@
 //! A tick (`step`) per slot: apply the command — a reset ([`ResetKind`]) or a drive of
 //! `(v, ω)` with Eq. 6 noise for one Euler step; a drive whose swept disc would touch a wall
 //! is undone entirely (pose unchanged) and raises `stall`, as Stage does — then set the
-//! slot's episode to the command's, then scan where the robot now is: `Scan[tick]`.
+//! slot's episode to the command's, then scan where the robot now is: `Scan[tick]`. A robot
+//! whose pose has not changed by a bit since its last scan (a stalled drive) is not cast again:
+//! the exact ranges are a function of the pose, so its last ones are the same bits, and only
+//! the noise is drawn anew.
 
 use crate::error::SimError;
 use crate::geom::Pose2;
@@ -28,6 +31,11 @@ struct Slot {
     laser: SodaRng,
     reset: SodaRng,
     rejected_resets: u64,
+    /// The exact ranges of its last scan and the pose they were cast from: a robot that did
+    /// not move (a stalled drive, a reset to where it stands) reads them again, the same bits
+    /// as a new cast, which is a function of the pose alone.
+    exact: [f64; BEAMS],
+    exact_from: Option<Pose2>,
 }
 
 /// The robots of one pipeline and the map they share.
@@ -39,7 +47,6 @@ pub struct World {
     laser: Laser,
     scratch: LaserScratch,
     noise: NoiseScratch,
-    ranges: [f64; BEAMS],
     run_id: u64,
     tick: u64,
     slots: Vec<Slot>,
@@ -73,6 +80,8 @@ impl World {
                 laser: stream(run_seed, t, Purpose::Laser),
                 reset: stream(run_seed, t, Purpose::Reset),
                 rejected_resets: 0,
+                exact: [0.0; BEAMS],
+                exact_from: None,
             })
             .collect();
         Ok(World {
@@ -82,7 +91,6 @@ impl World {
             tile_size: cfg.tile_size.or(map.tile_size),
             map,
             cfg: cfg.clone(),
-            ranges: [0.0; BEAMS],
             run_id,
             tick: 0,
             slots,
@@ -220,10 +228,13 @@ impl World {
     }
 
     fn scan(&mut self, k: usize, out: &mut ScanFrame) {
-        let pose = self.slots[k].pose;
-        self.laser.cast(&self.map, pose, &mut self.scratch, &mut self.ranges);
         let slot = &mut self.slots[k];
-        self.laser.add_noise(&self.ranges, &mut slot.laser, &mut self.noise, &mut out.ranges);
+        let pose = slot.pose;
+        if !slot.exact_from.is_some_and(|q| q.same_bits(pose)) {
+            self.laser.cast(&self.map, pose, &mut self.scratch, &mut slot.exact);
+            slot.exact_from = Some(pose);
+        }
+        self.laser.add_noise(&slot.exact, &mut slot.laser, &mut self.noise, &mut out.ranges);
         self.header(k, out);
         out.compass = compass_sector(pose.theta);
         out.in_goal = self.map.in_goal(pose.x, pose.y) as u8;

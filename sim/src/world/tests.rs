@@ -358,3 +358,33 @@ fn aces_hallways_defeat_open_loop_driving() {
     assert!(aces <= 2, "{aces} of 40 open-loop runs got down the 36 m hallway");
     assert!(tmaze >= aces + 8, "T-maze top corridor: {tmaze} of 40 runs got 8.4 m, ACES {aces}");
 }
+
+/// A robot that stalls (or is reset to where it stands) reads its last exact ranges again:
+/// the bits a new cast from its pose gives, on the real building's grid, moving or not.
+#[test]
+fn a_robot_that_does_not_move_reads_the_ranges_a_new_cast_gives() {
+    let map = Arc::new(Map::builtin("aces3").unwrap());
+    let mut w = World::new(map.clone(), &SimConfig::default(), 1, 1, &[0]).unwrap();
+    let mut scratch = LaserScratch::new(&map);
+    let mut fresh = [0.0; BEAMS];
+    let (mut stalls, mut moves) = (0, 0);
+    for t in 0..600u64 {
+        let here = w.pose(0);
+        let c = match t % 150 {
+            0..100 => drive(0.5, 0.0),
+            100..110 => reset_to(here.x, here.y, here.theta),
+            _ => drive(0.0, 1.0),
+        };
+        let s = step1(&mut w, c);
+        if s.stall == 1 {
+            stalls += 1
+        } else {
+            moves += 1
+        }
+        let slot = &w.slots[0];
+        assert!(slot.exact_from.is_some_and(|q| q.same_bits(slot.pose)), "tick {t}: ranges of another pose");
+        w.laser.cast(&map, slot.pose, &mut scratch, &mut fresh);
+        assert_eq!(slot.exact.map(f64::to_bits), fresh.map(f64::to_bits), "tick {t}");
+    }
+    assert!(stalls > 50 && moves > 50, "{stalls} stalled ticks, {moves} others");
+}
