@@ -66,6 +66,14 @@ fn scans(c: &mut Criterion) {
                 black_box(&noisy);
             })
         });
+        let walked = walks(&map);
+        c.bench_function(&format!("scan_walk/{name}"), |b| {
+            b.iter(|| {
+                i = (i + 1) % walked.len();
+                laser.cast(&map, black_box(walked[i]), &mut scratch, &mut out);
+                black_box(&out);
+            })
+        });
     }
 }
 
@@ -85,24 +93,6 @@ fn walks(map: &Map) -> Vec<Pose2> {
         }
     }
     out
-}
-
-fn walked_scans(c: &mut Criterion) {
-    let cfg = SimConfig::default();
-    let laser = Laser::new(&cfg.laser);
-    for (name, map) in maps() {
-        let ps = walks(&map);
-        let mut scratch = LaserScratch::new(&map);
-        let mut out = [0.0; BEAMS];
-        let mut i = 0;
-        c.bench_function(&format!("scan_walk/{name}"), |b| {
-            b.iter(|| {
-                i = (i + 1) % ps.len();
-                laser.cast(&map, black_box(ps[i]), &mut scratch, &mut out);
-                black_box(&out);
-            })
-        });
-    }
 }
 
 fn step(c: &mut Criterion) {
@@ -182,5 +172,5 @@ fn normals(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, scans, walked_scans, step, normals);
+criterion_group!(benches, scans, step, normals);
 criterion_main!(benches);
