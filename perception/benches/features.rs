@@ -1,9 +1,9 @@
-//! FeatureMap::compute (one input, and two sharing the network), and one online GNG step, at
-//! the paper's scale: 100 units of 180 beams.
+//! FeatureMap::compute (one input, and two sharing the network), the pair's distances on each
+//! code path this CPU has, and one online GNG step, at the paper's scale: 100 units of 180 beams.
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use rand::{RngExt, SeedableRng};
-use soda_perception::{FeatureMap, Gng, PerceptionSlot};
+use soda_perception::{FeatureMap, Gng, PerceptionSlot, kernel};
 use soda_shared::config::GngParams;
 use soda_shared::msg::{BEAMS, FeatureFrame, ScanFrame};
 use soda_shared::seed::SodaRng;
@@ -63,6 +63,27 @@ fn bench(c: &mut Criterion) {
         })
     });
     pair.finish();
+    // The pair's squared distances alone, on each path (the same bits on all).
+    let protos = g_prototypes(&map);
+    let mut paths = c.benchmark_group("sq_dists_pair_100x180");
+    paths.throughput(Throughput::Elements(2));
+    let (mut d0, mut d1) = (vec![0.0f32; map.units()], vec![0.0f32; map.units()]);
+    for path in kernel::Path::ALL.into_iter().filter(|p| p.available()) {
+        paths.bench_function(format!("{path:?}"), |b| {
+            b.iter(|| {
+                j = (j + 2) % inputs.len();
+                kernel::sq_dists_pair_on(
+                    path,
+                    &protos,
+                    BEAMS,
+                    black_box([&inputs[j], &inputs[j + 1]]),
+                    [&mut d0, &mut d1],
+                );
+                black_box(d1[0])
+            })
+        });
+    }
+    paths.finish();
     // Top-N alone, on the squared distances of the same inputs to the same network.
     let dists: Vec<Vec<f32>> = inputs
         .iter()

@@ -54,25 +54,75 @@ pub fn sq_dists(prototypes: &[f32], dim: usize, y: &[f32], out: &mut [f32]) {
 }
 
 /// [`sq_dists`] of two inputs against the same prototypes, bit for bit: `out0` for `y0`,
-/// `out1` for `y1`. With AVX and FMA, each chunk of a prototype is loaded once for both
-/// inputs (four rows × two inputs a pass), which halves the bytes read per input: the
-/// prototypes of several networks do not stay in a core's L2 cache together.
+/// `out1` for `y1`, on the best [`Path`] the CPU has. With AVX and FMA, each chunk of a
+/// prototype is loaded once for both inputs (four rows × two inputs a pass), which halves the
+/// bytes read per input: the prototypes of several networks do not stay in a core's L2 cache
+/// together.
 ///
 /// # Panics
 /// As [`sq_dists`], for either input.
-pub fn sq_dists_pair(prototypes: &[f32], dim: usize, [y0, y1]: [&[f32]; 2], [out0, out1]: [&mut [f32]; 2]) {
-    #[cfg(target_arch = "x86_64")]
-    if std::arch::is_x86_feature_detected!("avx512f") {
+pub fn sq_dists_pair(prototypes: &[f32], dim: usize, ys: [&[f32]; 2], outs: [&mut [f32]; 2]) {
+    sq_dists_pair_on(Path::best(), prototypes, dim, ys, outs)
+}
+
+/// The code paths of [`sq_dists_pair`], each the same bits.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Path {
+    /// The baseline instruction set, one input at a time ([`sq_dists_portable`]).
+    Portable,
+    /// AVX and FMA: eight rows of one 8-wide register, both inputs a pass.
+    AvxFma,
+    /// AVX-512F: both inputs in one 16-wide register, a row's chunk broadcast to both halves.
+    Avx512,
+}
+
+impl Path {
+    /// Every path, narrowest first.
+    pub const ALL: [Path; 3] = [Path::Portable, Path::AvxFma, Path::Avx512];
+
+    /// Whether this CPU can run the path.
+    pub fn available(self) -> bool {
+        match self {
+            Path::Portable => true,
+            #[cfg(target_arch = "x86_64")]
+            Path::AvxFma => x86::has_avx_fma(),
+            #[cfg(target_arch = "x86_64")]
+            Path::Avx512 => std::arch::is_x86_feature_detected!("avx512f"),
+            #[cfg(not(target_arch = "x86_64"))]
+            _ => false,
+        }
+    }
+
+    /// The widest path this CPU can run.
+    pub fn best() -> Path {
+        Path::ALL.into_iter().rev().find(|p| p.available()).unwrap_or(Path::Portable)
+    }
+}
+
+/// [`sq_dists_pair`] on a given path (a bench or a test compares them).
+///
+/// # Panics
+/// As [`sq_dists`]; and if the CPU cannot run `path` ([`Path::available`]).
+pub fn sq_dists_pair_on(
+    path: Path,
+    prototypes: &[f32],
+    dim: usize,
+    [y0, y1]: [&[f32]; 2],
+    [out0, out1]: [&mut [f32]; 2],
+) {
+    assert!(path.available(), "sq_dists_pair_on: this CPU cannot run {path:?}");
+    match path {
         // SAFETY: the CPU has AVX-512F, checked just above.
-        return unsafe { x86::sq_dists_pair_avx512(prototypes, dim, [y0, y1], [out0, out1]) };
-    }
-    #[cfg(target_arch = "x86_64")]
-    if x86::has_avx_fma() {
+        #[cfg(target_arch = "x86_64")]
+        Path::Avx512 => unsafe { x86::sq_dists_pair_avx512(prototypes, dim, [y0, y1], [out0, out1]) },
         // SAFETY: the CPU has AVX and FMA, checked just above.
-        return unsafe { x86::sq_dists_pair_avx(prototypes, dim, [y0, y1], [out0, out1]) };
+        #[cfg(target_arch = "x86_64")]
+        Path::AvxFma => unsafe { x86::sq_dists_pair_avx(prototypes, dim, [y0, y1], [out0, out1]) },
+        _ => {
+            sq_dists_portable(prototypes, dim, y0, out0);
+            sq_dists_portable(prototypes, dim, y1, out1);
+        }
     }
-    sq_dists_portable(prototypes, dim, y0, out0);
-    sq_dists_portable(prototypes, dim, y1, out1);
 }
 
 /// [`sq_dists`] on the baseline instruction set (SSE2 on x86-64; elsewhere row by row).
@@ -551,17 +601,11 @@ mod tests {
                     // SAFETY: AVX and FMA checked just above.
                     unsafe { x86::sq_dists_avx(&protos, dim, &y, &mut avx) };
                     assert_eq!(bits(&avx), want, "AVX path, {units} × {dim}");
-                    let (mut a0, mut a1) = (vec![f32::NAN; units], vec![f32::NAN; units]);
-                    // SAFETY: AVX and FMA checked just above.
-                    unsafe { x86::sq_dists_pair_avx(&protos, dim, [&y, &y1], [&mut a0, &mut a1]) };
-                    assert_eq!((bits(&a0), bits(&a1)), (want.clone(), want1.clone()), "AVX pair path, {units} × {dim}");
                 }
-                #[cfg(target_arch = "x86_64")]
-                if std::arch::is_x86_feature_detected!("avx512f") {
+                for path in Path::ALL.into_iter().filter(|p| p.available()) {
                     let (mut a0, mut a1) = (vec![f32::NAN; units], vec![f32::NAN; units]);
-                    // SAFETY: AVX-512F checked just above.
-                    unsafe { x86::sq_dists_pair_avx512(&protos, dim, [&y, &y1], [&mut a0, &mut a1]) };
-                    assert_eq!((bits(&a0), bits(&a1)), (want, want1), "AVX-512 pair path, {units} × {dim}");
+                    sq_dists_pair_on(path, &protos, dim, [&y, &y1], [&mut a0, &mut a1]);
+                    assert_eq!((bits(&a0), bits(&a1)), (want.clone(), want1.clone()), "{path:?} pair, {units} × {dim}");
                 }
             }
         }
