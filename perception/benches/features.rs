@@ -68,7 +68,7 @@ fn bench(c: &mut Criterion) {
     let mut paths = c.benchmark_group("sq_dists_pair_100x180");
     paths.throughput(Throughput::Elements(2));
     let (mut d0, mut d1) = (vec![0.0f32; map.units()], vec![0.0f32; map.units()]);
-    for path in kernel::Path::ALL.into_iter().filter(|p| p.available()) {
+    for path in kernel::Isa::ALL.into_iter().filter(|p| p.available()) {
         paths.bench_function(format!("{path:?}"), |b| {
             b.iter(|| {
                 j = (j + 2) % inputs.len();

@@ -54,7 +54,7 @@ pub fn sq_dists(prototypes: &[f32], dim: usize, y: &[f32], out: &mut [f32]) {
 }
 
 /// [`sq_dists`] of two inputs against the same prototypes, bit for bit: `out0` for `y0`,
-/// `out1` for `y1`, on the best [`Path`] the CPU has. With AVX and FMA, each chunk of a
+/// `out1` for `y1`, on the best [`Isa`] the CPU has. With AVX and FMA, each chunk of a
 /// prototype is loaded once for both inputs (four rows × two inputs a pass), which halves the
 /// bytes read per input: the prototypes of several networks do not stay in a core's L2 cache
 /// together.
@@ -62,12 +62,12 @@ pub fn sq_dists(prototypes: &[f32], dim: usize, y: &[f32], out: &mut [f32]) {
 /// # Panics
 /// As [`sq_dists`], for either input.
 pub fn sq_dists_pair(prototypes: &[f32], dim: usize, ys: [&[f32]; 2], outs: [&mut [f32]; 2]) {
-    sq_dists_pair_on(Path::best(), prototypes, dim, ys, outs)
+    sq_dists_pair_on(Isa::best(), prototypes, dim, ys, outs)
 }
 
 /// The code paths of [`sq_dists_pair`], each the same bits.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Path {
+pub enum Isa {
     /// The baseline instruction set, one input at a time ([`sq_dists_portable`]).
     Portable,
     /// AVX and FMA: eight rows of one 8-wide register, both inputs a pass.
@@ -76,35 +76,35 @@ pub enum Path {
     Avx512,
 }
 
-impl Path {
+impl Isa {
     /// Every path, narrowest first.
-    pub const ALL: [Path; 3] = [Path::Portable, Path::AvxFma, Path::Avx512];
+    pub const ALL: [Isa; 3] = [Isa::Portable, Isa::AvxFma, Isa::Avx512];
 
     /// Whether this CPU can run the path.
     pub fn available(self) -> bool {
         match self {
-            Path::Portable => true,
+            Isa::Portable => true,
             #[cfg(target_arch = "x86_64")]
-            Path::AvxFma => x86::has_avx_fma(),
+            Isa::AvxFma => x86::has_avx_fma(),
             #[cfg(target_arch = "x86_64")]
-            Path::Avx512 => std::arch::is_x86_feature_detected!("avx512f"),
+            Isa::Avx512 => std::arch::is_x86_feature_detected!("avx512f"),
             #[cfg(not(target_arch = "x86_64"))]
             _ => false,
         }
     }
 
     /// The widest path this CPU can run.
-    pub fn best() -> Path {
-        Path::ALL.into_iter().rev().find(|p| p.available()).unwrap_or(Path::Portable)
+    pub fn best() -> Isa {
+        Isa::ALL.into_iter().rev().find(|p| p.available()).unwrap_or(Isa::Portable)
     }
 }
 
 /// [`sq_dists_pair`] on a given path (a bench or a test compares them).
 ///
 /// # Panics
-/// As [`sq_dists`]; and if the CPU cannot run `path` ([`Path::available`]).
+/// As [`sq_dists`]; and if the CPU cannot run `path` ([`Isa::available`]).
 pub fn sq_dists_pair_on(
-    path: Path,
+    path: Isa,
     prototypes: &[f32],
     dim: usize,
     [y0, y1]: [&[f32]; 2],
@@ -114,10 +114,10 @@ pub fn sq_dists_pair_on(
     match path {
         // SAFETY: the CPU has AVX-512F, checked just above.
         #[cfg(target_arch = "x86_64")]
-        Path::Avx512 => unsafe { x86::sq_dists_pair_avx512(prototypes, dim, [y0, y1], [out0, out1]) },
+        Isa::Avx512 => unsafe { x86::sq_dists_pair_avx512(prototypes, dim, [y0, y1], [out0, out1]) },
         // SAFETY: the CPU has AVX and FMA, checked just above.
         #[cfg(target_arch = "x86_64")]
-        Path::AvxFma => unsafe { x86::sq_dists_pair_avx(prototypes, dim, [y0, y1], [out0, out1]) },
+        Isa::AvxFma => unsafe { x86::sq_dists_pair_avx(prototypes, dim, [y0, y1], [out0, out1]) },
         _ => {
             sq_dists_portable(prototypes, dim, y0, out0);
             sq_dists_portable(prototypes, dim, y1, out1);
@@ -602,7 +602,7 @@ mod tests {
                     unsafe { x86::sq_dists_avx(&protos, dim, &y, &mut avx) };
                     assert_eq!(bits(&avx), want, "AVX path, {units} × {dim}");
                 }
-                for path in Path::ALL.into_iter().filter(|p| p.available()) {
+                for path in Isa::ALL.into_iter().filter(|p| p.available()) {
                     let (mut a0, mut a1) = (vec![f32::NAN; units], vec![f32::NAN; units]);
                     sq_dists_pair_on(path, &protos, dim, [&y, &y1], [&mut a0, &mut a1]);
                     assert_eq!((bits(&a0), bits(&a1)), (want.clone(), want1.clone()), "{path:?} pair, {units} × {dim}");
