@@ -322,6 +322,24 @@ fn paced_at_rtf_1_n_ticks_take_at_least_n_tenths_of_a_second() {
     assert_no_leftovers(run);
 }
 
+/// Paced fast, many ticks fall due within a microsecond of the clock's look; iceoryx2 would
+/// read such a wait as "no timeout" and block the clock for good (`clock::listener_timeout`).
+/// At 1000 × real time (a tick due every 100 µs) 20,000 ticks give hundreds of such looks.
+#[test]
+fn a_clock_paced_fast_never_blocks_on_a_tick_due_within_a_microsecond() {
+    let dir = tempfile::tempdir().unwrap();
+    let (mut child, out) = babble(dir.path(), 20_000, &["--rtf", "1000"]);
+    let run = wait_run_id(&out);
+    let t0 = Instant::now();
+    while child.0.try_wait().unwrap().is_none() {
+        assert!(t0.elapsed() < Duration::from_secs(120), "the paced run hung (its clock blocked on a tick)");
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    assert!(child.0.wait().unwrap().success());
+    eprintln!("20,000 ticks at rtf 1000 took {:?}", t0.elapsed());
+    assert_no_leftovers(run);
+}
+
 #[test]
 fn killing_any_worker_stops_the_run_and_leaves_nothing() {
     let dir = tempfile::tempdir().unwrap();

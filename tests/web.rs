@@ -139,23 +139,32 @@ fn assert_host_checked(addr: &str, method: &str, path: &str, body: &str) {
     }
 }
 
-/// Opens the event stream and returns the first `n` frames it sends.
-fn frames(addr: &str, n: usize) -> Vec<serde_json::Value> {
+/// Opens the event stream (read from with [`frames`]).
+fn events(addr: &str) -> BufReader<TcpStream> {
     let mut s = TcpStream::connect(addr).unwrap();
     s.set_read_timeout(Some(Duration::from_secs(20))).unwrap();
     write!(s, "GET /api/events HTTP/1.1\r\nHost: {addr}\r\n\r\n").unwrap();
+    BufReader::new(s)
+}
+
+/// The next `n` frames of an event stream that show robots. Fails, rather than waits on the
+/// stream's keep-alives for ever, if the run ends first or a minute passes.
+fn frames(stream: BufReader<TcpStream>, n: usize) -> Vec<serde_json::Value> {
+    let t0 = Instant::now();
     let mut out = Vec::new();
-    for line in BufReader::new(s).lines() {
+    for line in stream.lines() {
         let line = line.unwrap();
+        assert!(t0.elapsed() < Duration::from_secs(60), "{} of {n} frames with robots in 60 s", out.len());
         if let Some(data) = line.strip_prefix("data: ") {
             let v: serde_json::Value = serde_json::from_str(data).unwrap();
             // Frames before the first tick seen carry only the clock.
             if v["robots"].as_array().is_some_and(|r| !r.is_empty()) {
-                out.push(v);
+                out.push(v.clone());
             }
             if out.len() == n {
                 break;
             }
+            assert!(v["ended"] != true, "the run ended after {} of {n} frames with robots", out.len());
         }
     }
     out
@@ -207,9 +216,11 @@ fn a_web_observer_attached_midway_changes_nothing() {
     // A browser that asks for the stream and never reads it.
     let mut stuck = TcpStream::connect(&web.addr).unwrap();
     write!(stuck, "GET /api/events HTTP/1.1\r\nHost: {}\r\n\r\n", web.addr).unwrap();
-    // The page's resume button: the run goes on to its end with the observer attached.
+    // The page's resume button: the run goes on to its end with the observer attached, watched
+    // from before the button (a short run may end within a few frames).
+    let stream = events(&web.addr);
     assert!(http(&web.addr, "POST", "/api/ctl", r#"{"op":"resume"}"#).contains("ok"));
-    let seen = frames(&web.addr, 3);
+    let seen = frames(stream, 3);
     assert_eq!(seen.len(), 3);
     assert!(seen.iter().all(|f| f["robots"].as_array().is_some_and(|r| r.len() == 2)), "{:?}", seen[0]);
     let (outcome, streamed) = run.join().unwrap();

@@ -169,6 +169,15 @@ pub struct ClockPort {
     last_published: Option<(Instant, u8)>,
 }
 
+/// The timeout to block on the control listener for a wait of `d`, or `None` to only look
+/// (`try_wait`). iceoryx2 0.10 sets a timed wait as the socket's receive timeout in whole
+/// microseconds, and a timeout of zero there means no timeout at all: a paced tick due in less
+/// than a microsecond would block the clock until the next control request, and a request
+/// waits for the clock's state first, so the run would hang.
+fn listener_timeout(d: Duration) -> Option<Duration> {
+    (d >= Duration::from_micros(1)).then_some(d)
+}
+
 /// How often a running clock republishes its state (observers read ticks from it).
 const STATE_PERIOD: Duration = Duration::from_millis(50);
 
@@ -245,7 +254,11 @@ impl ClockPort {
                 Grant::At(t) => t.saturating_duration_since(now).min(STATE_PERIOD),
                 Grant::Control => STATE_PERIOD,
             };
-            self.wake.timed_wait(|_| (), timeout).map_err(|e| crate::ipc::IpcError::Port {
+            let waited = match listener_timeout(timeout) {
+                Some(t) => self.wake.timed_wait(|_| (), t),
+                None => self.wake.try_wait(|_| ()),
+            };
+            waited.map_err(|e| crate::ipc::IpcError::Port {
                 service: "clock-control".into(),
                 what: format!("wait: {e:?}"),
             })?;
@@ -270,6 +283,14 @@ mod tests {
 
     fn ms(n: u64) -> Duration {
         Duration::from_millis(n)
+    }
+
+    #[test]
+    fn a_wait_shorter_than_a_microsecond_only_looks() {
+        assert_eq!(listener_timeout(Duration::ZERO), None);
+        assert_eq!(listener_timeout(Duration::from_nanos(999)), None);
+        assert_eq!(listener_timeout(Duration::from_micros(1)), Some(Duration::from_micros(1)));
+        assert_eq!(listener_timeout(STATE_PERIOD), Some(STATE_PERIOD));
     }
 
     #[test]
