@@ -42,6 +42,9 @@ pub struct Laser {
     avx: bool,
     first: f64,
     step: f64,
+    /// `1 / step`: the beams of an arc come from a product, not a division (the arc's margin
+    /// is far above the difference).
+    inv_step: f64,
     max_range: f64,
     /// Whether every beam points ahead (`cos β_k ≥ 0`, a field of view of at most 180°): then
     /// nothing wholly behind the robot can meet a beam, and [`Self::cast`] passes it over.
@@ -87,7 +90,7 @@ impl Laser {
         let avx = std::arch::is_x86_feature_detected!("avx");
         #[cfg(not(target_arch = "x86_64"))]
         let avx = false;
-        Self { cos, sin, avx, first, step, max_range: cfg.max_range, ahead_only, noise }
+        Self { cos, sin, avx, first, step, inv_step: 1.0 / step, max_range: cfg.max_range, ahead_only, noise }
     }
 
     /// Angle of beam `k` from the heading, radians.
@@ -249,7 +252,7 @@ impl Laser {
         if to < 0.0 || from > last as f64 * self.step {
             return None;
         }
-        Some((floor_index(from / self.step, last), ceil_index(to / self.step, last)))
+        Some((floor_index(from * self.inv_step, last), ceil_index(to * self.inv_step, last)))
     }
 
     /// The beams that can meet the segment from `la` to `lb` (in the robot's frame): those
@@ -270,6 +273,11 @@ impl Laser {
     /// Lowers the ranges of beams `ks` where `wall` is nearer.
     #[inline(always)]
     fn sweep_beams(&self, wall: &RayWall, ks: std::ops::RangeInclusive<usize>, out: &mut [f64; BEAMS]) {
+        #[cfg(target_arch = "x86_64")]
+        if self.avx && ks.end() - ks.start() < LONG_ARC {
+            // SAFETY: `avx` is set only where the CPU has AVX.
+            return unsafe { lower_chunks_avx(wall, *ks.start(), *ks.end(), &self.cos, &self.sin, out) };
+        }
         let (cos, sin, out) = (&self.cos[ks.clone()], &self.sin[ks.clone()], &mut out[ks]);
         #[cfg(target_arch = "x86_64")]
         if self.avx {
@@ -361,6 +369,44 @@ fn set_up_avx(p: P2, sc: (f64, f64), range_sq: f64, e: &Ends) -> SetUp {
 fn lower_each_avx(wall: &RayWall, cos: &[f64], sin: &[f64], out: &mut [f64]) {
     wall.lower_each(cos, sin, out);
 }
+
+/// [`RayWall::lower_each`] over beams `k0..=k1` in whole chunks of four, the last one
+/// overlapping (lowering a beam twice by one wall changes nothing), an arc of fewer than four
+/// beams widened to four (beams beyond the arc's margin miss the wall).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx")]
+fn lower_chunks_avx(
+    wall: &RayWall,
+    k0: usize,
+    k1: usize,
+    cos: &[f64; BEAMS],
+    sin: &[f64; BEAMS],
+    out: &mut [f64; BEAMS],
+) {
+    let chunk = |k: usize, out: &mut [f64; BEAMS]| {
+        let c: &[f64; 4] = cos[k..k + 4].try_into().unwrap();
+        let s: &[f64; 4] = sin[k..k + 4].try_into().unwrap();
+        let o: &mut [f64; 4] = (&mut out[k..k + 4]).try_into().unwrap();
+        wall.lower_each(c, s, o);
+    };
+    if k1 < k0 + 3 {
+        chunk(k0.min(BEAMS - 4), out);
+        return;
+    }
+    let mut k = k0;
+    while k + 3 <= k1 {
+        chunk(k, out);
+        k += 4;
+    }
+    if k <= k1 {
+        chunk(k1 - 3, out);
+    }
+}
+
+/// Arcs of more than this many beams are swept by the plain loop (vector lanes, then a scalar
+/// tail); shorter ones in whole chunks of four ([`lower_chunks_avx`]), with no tail: the SLAM
+/// grid's short walls mostly subtend a few beams.
+const LONG_ARC: usize = 16;
 
 /// Cells with fewer walls are swept without asking [`Laser::may_lower`] first: sweeping a
 /// wall or two costs less than the question. Maps whose cells hold fewer on average are
