@@ -14,9 +14,10 @@
 //! approximate `atan2` and one ray–segment solve per beam it subtends, so a scan costs about
 //! `walls nearby + beams × walls per beam`, all on fixed-size arrays. The walls are set up
 //! four at a time (range test, frame change and both `atan2` in vector lanes, by selects
-//! rather than branches), then swept one by one. With a field of view of at most 180° no beam
-//! points behind the robot, so a cell of the grid wholly behind it is passed over before its
-//! walls are set up, and a wall wholly behind before its sweep.
+//! rather than branches), then swept one by one, an arc of a few beams in whole chunks of four
+//! (the beams a chunk adds lie beyond the arc's margin and miss). With a field of view of at
+//! most 180° no beam points behind the robot, so a cell of the grid wholly behind it is passed
+//! over before its walls are set up, and a wall wholly behind before its sweep.
 
 use crate::geom::{P2, Pose2, RayWall, V2, fast_atan2, fast_atan2_lanes, point_segment_dist_sq};
 use crate::map::Map;
