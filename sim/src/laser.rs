@@ -373,7 +373,9 @@ fn lower_each_avx(wall: &RayWall, cos: &[f64], sin: &[f64], out: &mut [f64]) {
 
 /// [`RayWall::lower_each`] over beams `k0..=k1` in whole chunks of four, the last one
 /// overlapping (lowering a beam twice by one wall changes nothing), an arc of fewer than four
-/// beams widened to four (beams beyond the arc's margin miss the wall).
+/// beams widened to four (beams beyond the arc's margin miss the wall). An arc of at most
+/// eight beams takes exactly two chunks, the first at its start and the second ending at its
+/// end, so its sweep has no branch on the arc's length.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx")]
 fn lower_chunks_avx(
@@ -390,8 +392,10 @@ fn lower_chunks_avx(
         let o: &mut [f64; 4] = (&mut out[k..k + 4]).try_into().unwrap();
         wall.lower_each(c, s, o);
     };
-    if k1 < k0 + 3 {
-        chunk(k0.min(BEAMS - 4), out);
+    if k1 < k0 + 8 {
+        let first = k0.min(BEAMS - 4);
+        chunk(first, out);
+        chunk((k1.max(3) - 3).max(first), out);
         return;
     }
     let mut k = k0;
