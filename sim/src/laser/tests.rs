@@ -344,10 +344,9 @@ fn rounding_stages_from_approximate_draws_give_the_exact_bits() {
 }
 
 /// The chunked sweep of a short arc lowers exactly the beams the plain sweep of the arc does,
-/// to the bit: every arc of 1 to 20 beams at either end of the scan and in the middle, of a
-/// wall whose ends lie half a beam beyond the arc's first and last beams (as a wall's own arc,
-/// widened by the `atan2` margin, always reaches past its ends), so the beams the chunks add
-/// miss it.
+/// to the bit: every arc of 1 to 20 beams at either end of the scan and in the middle. Each
+/// wall reaches half a beam past its arc's first and last beams, so, as in a cast (where the
+/// arc is the wall's own, widened), the beams a chunk adds beyond the arc miss it.
 #[cfg(target_arch = "x86_64")]
 #[test]
 fn chunks_of_four_lower_what_the_plain_sweep_lowers() {
@@ -356,24 +355,22 @@ fn chunks_of_four_lower_what_the_plain_sweep_lowers() {
     }
     let laser = Laser::new(&LaserConfig::default());
     let at = |angle: f64, r: f64| V2::new(r * angle.cos(), r * angle.sin());
+    let half = laser.step / 2.0;
     let mut arcs = 0;
     for len in 1..=20usize {
         for k0 in [0, 1, 2, 3, 57, 90, BEAMS - len - 2, BEAMS - len - 1, BEAMS - len] {
             let k1 = k0 + len - 1;
-            let half = laser.step / 2.0;
-            {
-                let (a, b) = (at(laser.beam_angle(k0) - half, 3.0), at(laser.beam_angle(k1) + half, 2.5));
-                let wall = RayWall::new(a, b - a);
-                let start: [f64; BEAMS] = std::array::from_fn(|k| 4.0 + (k % 7) as f64 * 0.5);
-                let mut plain = start;
-                wall.lower_each(&laser.cos[k0..=k1], &laser.sin[k0..=k1], &mut plain[k0..=k1]);
-                let mut chunked = start;
-                // SAFETY: the CPU has AVX (checked above).
-                unsafe { lower_chunks_avx(&wall, k0, k1, &laser.cos, &laser.sin, &mut chunked) };
-                let differ = (0..BEAMS).find(|&k| chunked[k].to_bits() != plain[k].to_bits());
-                assert_eq!(differ, None, "beams {k0}..={k1}: the first beam that differs");
-                arcs += usize::from(plain != start);
-            }
+            let (a, b) = (at(laser.beam_angle(k0) - half, 3.0), at(laser.beam_angle(k1) + half, 2.5));
+            let wall = RayWall::new(a, b - a);
+            let start: [f64; BEAMS] = std::array::from_fn(|k| 4.0 + (k % 7) as f64 * 0.5);
+            let mut plain = start;
+            wall.lower_each(&laser.cos[k0..=k1], &laser.sin[k0..=k1], &mut plain[k0..=k1]);
+            let mut chunked = start;
+            // SAFETY: the CPU has AVX (checked above).
+            unsafe { lower_chunks_avx(&wall, k0, k1, &laser.cos, &laser.sin, &mut chunked) };
+            let differ = (0..BEAMS).find(|&k| chunked[k].to_bits() != plain[k].to_bits());
+            assert_eq!(differ, None, "beams {k0}..={k1}: the first beam that differs");
+            arcs += usize::from(plain != start);
         }
     }
     assert_eq!(arcs, 20 * 9, "every wall lowers its arc");
