@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Paper-scale ACES shards with the chunked sweep (a9a1c65 and after), in process, each
+# Paper-scale ACES shards with the current build, in process, each
 # compared byte for byte with the kept shard of b1ee12b (launch/doc/aces-paper/). Wall
 # seconds to stdout. Run from the repository with target/release/soda built.
 set -uo pipefail
