@@ -208,6 +208,10 @@ fn a_web_observer_attached_midway_changes_nothing() {
     }
     let step = soda_shared::msg::ClockControl::new(run_id.0, soda_shared::msg::ClockOp::Step, 60, 0.0);
     soda_launch::control::send(run_id, 2, step, CONTROL_PATIENCE).unwrap();
+    // Paced after the resume (500 ticks a second, a few seconds for the rest): headless, a
+    // quiet machine runs it out between two of the observer's frames.
+    let pace = soda_shared::msg::ClockControl::new(run_id.0, soda_shared::msg::ClockOp::Rtf, 0, 50.0);
+    soda_launch::control::send(run_id, 2, pace, CONTROL_PATIENCE).unwrap();
     let web = WebObserver::start(run_id, &["--pipeline", "1"]);
     let info: serde_json::Value = serde_json::from_str(&http(&web.addr, "GET", "/api/info", "")).unwrap();
     assert_eq!(info["robots"].as_array().unwrap().len(), 2, "{info}");
