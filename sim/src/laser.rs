@@ -371,11 +371,13 @@ fn lower_each_avx(wall: &RayWall, cos: &[f64], sin: &[f64], out: &mut [f64]) {
     wall.lower_each(cos, sin, out);
 }
 
-/// [`RayWall::lower_each`] over beams `k0..=k1` in whole chunks of four, the last one
-/// overlapping (lowering a beam twice by one wall changes nothing), an arc of fewer than four
-/// beams widened to four (beams beyond the arc's margin miss the wall). An arc of at most
-/// eight beams takes exactly two chunks, the first at its start and the second ending at its
-/// end, so its sweep has no branch on the arc's length.
+/// [`RayWall::lower_each`] over the beams `k0..=k1` of an arc of at most [`LONG_ARC`], in
+/// whole chunks of four: two for an arc of at most eight beams (the first at its start, the
+/// second ending at its end), else four. Chunks may overlap (lowering a beam twice by one wall
+/// changes nothing), and an arc of fewer than four beams is widened to four (beams beyond the
+/// arc's margin miss the wall). Every chunk is loaded before any is stored: a load that
+/// overlaps an earlier store in part waits for it to reach the cache, where one wholly inside
+/// it would be forwarded.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx")]
 fn lower_chunks_avx(
@@ -386,25 +388,33 @@ fn lower_chunks_avx(
     sin: &[f64; BEAMS],
     out: &mut [f64; BEAMS],
 ) {
-    let chunk = |k: usize, out: &mut [f64; BEAMS]| {
-        let c: &[f64; 4] = cos[k..k + 4].try_into().unwrap();
-        let s: &[f64; 4] = sin[k..k + 4].try_into().unwrap();
-        let o: &mut [f64; 4] = (&mut out[k..k + 4]).try_into().unwrap();
-        wall.lower_each(c, s, o);
-    };
+    debug_assert!(k1 < k0 + LONG_ARC);
     if k1 < k0 + 8 {
         let first = k0.min(BEAMS - 4);
-        chunk(first, out);
-        chunk((k1.max(3) - 3).max(first), out);
-        return;
+        sweep_chunks(wall, [first, (k1.max(3) - 3).max(first)], cos, sin, out);
+    } else {
+        let last = k1 - 3;
+        sweep_chunks(wall, [k0, (k0 + 4).min(last), (k0 + 8).min(last), last], cos, sin, out);
     }
-    let mut k = k0;
-    while k + 3 <= k1 {
-        chunk(k, out);
-        k += 4;
+}
+
+/// [`RayWall::lower_each`] over the `N` chunks of four beams that start at `ks`: all loaded,
+/// then all lowered, then all stored (where two overlap, both hold the same lowered ranges).
+#[inline(always)]
+fn sweep_chunks<const N: usize>(
+    wall: &RayWall,
+    ks: [usize; N],
+    cos: &[f64; BEAMS],
+    sin: &[f64; BEAMS],
+    out: &mut [f64; BEAMS],
+) {
+    let mut o = ks.map(|k| -> [f64; 4] { out[k..k + 4].try_into().unwrap() });
+    for (o, &k) in o.iter_mut().zip(&ks) {
+        let (c, s): (&[f64; 4], &[f64; 4]) = (cos[k..k + 4].try_into().unwrap(), sin[k..k + 4].try_into().unwrap());
+        wall.lower_each(c, s, o);
     }
-    if k <= k1 {
-        chunk(k1 - 3, out);
+    for (o, &k) in o.iter().zip(&ks) {
+        out[k..k + 4].copy_from_slice(o);
     }
 }
 

@@ -357,7 +357,7 @@ fn chunks_of_four_lower_what_the_plain_sweep_lowers() {
     let at = |angle: f64, r: f64| V2::new(r * angle.cos(), r * angle.sin());
     let half = laser.step / 2.0;
     let mut arcs = 0;
-    for len in 1..=20usize {
+    for len in 1..=LONG_ARC {
         for k0 in [0, 1, 2, 3, 57, 90, BEAMS - len - 2, BEAMS - len - 1, BEAMS - len] {
             let k1 = k0 + len - 1;
             let (a, b) = (at(laser.beam_angle(k0) - half, 3.0), at(laser.beam_angle(k1) + half, 2.5));
@@ -373,5 +373,5 @@ fn chunks_of_four_lower_what_the_plain_sweep_lowers() {
             arcs += usize::from(plain != start);
         }
     }
-    assert_eq!(arcs, 20 * 9, "every wall lowers its arc");
+    assert_eq!(arcs, LONG_ARC * 9, "every wall lowers its arc");
 }
