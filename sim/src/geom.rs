@@ -144,6 +144,41 @@ impl RayWall {
         if (self.n > 0.0) & (den > 0.0) & (sn >= 0.0) & (sn <= den) & (t < best) { t } else { best }
     }
 
+    /// [`Self::lower`] of four rays `(c[i], s[i])` with `best[i]`, in AVX lanes: the same IEEE
+    /// operations in the same order lane by lane (no fused multiply-add), so the same bits.
+    /// Written with intrinsics so the laser's chunks of four compile to one vector each,
+    /// whatever the loop around them.
+    ///
+    /// # Safety
+    /// The CPU must have AVX.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx")]
+    #[inline]
+    pub unsafe fn lower4(
+        &self,
+        c: std::arch::x86_64::__m256d,
+        s: std::arch::x86_64::__m256d,
+        best: std::arch::x86_64::__m256d,
+    ) -> std::arch::x86_64::__m256d {
+        use std::arch::x86_64::*;
+        let (ex, ey) = (_mm256_set1_pd(self.e.x), _mm256_set1_pd(self.e.y));
+        let (wx, wy) = (_mm256_set1_pd(self.w.x), _mm256_set1_pd(self.w.y));
+        let (n, zero) = (_mm256_set1_pd(self.n), _mm256_setzero_pd());
+        // den = d × e = d.x e.y − d.y e.x; sn = w × d = w.x d.y − w.y d.x; t = n / den.
+        let den = _mm256_sub_pd(_mm256_mul_pd(c, ey), _mm256_mul_pd(s, ex));
+        let sn = _mm256_sub_pd(_mm256_mul_pd(wx, s), _mm256_mul_pd(wy, c));
+        let t = _mm256_div_pd(n, den);
+        // Ordered, non-signalling comparisons: false on NaN, as `>`, `>=`, `<=` and `<` are.
+        let hit = _mm256_and_pd(
+            _mm256_and_pd(_mm256_cmp_pd::<_CMP_GT_OQ>(n, zero), _mm256_cmp_pd::<_CMP_GT_OQ>(den, zero)),
+            _mm256_and_pd(
+                _mm256_and_pd(_mm256_cmp_pd::<_CMP_GE_OQ>(sn, zero), _mm256_cmp_pd::<_CMP_LE_OQ>(sn, den)),
+                _mm256_cmp_pd::<_CMP_LT_OQ>(t, best),
+            ),
+        );
+        _mm256_blendv_pd(best, t, hit)
+    }
+
     /// [`Self::lower`] of every beam `k` with direction `(cos[k], sin[k])`, into `out[k]`.
     /// Lane-wise IEEE operations and selects, so the loop vectorises to any width with the
     /// same bits.

@@ -14,8 +14,8 @@
 //! approximate `atan2` and one ray–segment solve per beam it subtends, so a scan costs about
 //! `walls nearby + beams × walls per beam`, all on fixed-size arrays. The walls are set up
 //! four at a time (range test, frame change and both `atan2` in vector lanes, by selects
-//! rather than branches), then swept one by one, an arc of a few beams in whole chunks of four
-//! (the beams a chunk adds lie beyond the arc's margin and miss). With a field of view of at
+//! rather than branches), then swept one by one, each arc in whole chunks of four beams (the
+//! beams a chunk adds lie beyond the arc's margin and miss). With a field of view of at
 //! most 180° no beam points behind the robot, so a cell of the grid wholly behind it is passed
 //! over before its walls are set up, and a wall wholly behind before its sweep.
 
@@ -275,17 +275,11 @@ impl Laser {
     #[inline(always)]
     fn sweep_beams(&self, wall: &RayWall, ks: std::ops::RangeInclusive<usize>, out: &mut [f64; BEAMS]) {
         #[cfg(target_arch = "x86_64")]
-        if self.avx && ks.end() - ks.start() < LONG_ARC {
+        if self.avx {
             // SAFETY: `avx` is set only where the CPU has AVX.
             return unsafe { lower_chunks_avx(wall, *ks.start(), *ks.end(), &self.cos, &self.sin, out) };
         }
-        let (cos, sin, out) = (&self.cos[ks.clone()], &self.sin[ks.clone()], &mut out[ks]);
-        #[cfg(target_arch = "x86_64")]
-        if self.avx {
-            // SAFETY: `avx` is set only where the CPU has AVX.
-            return unsafe { lower_each_avx(wall, cos, sin, out) };
-        }
-        wall.lower_each(cos, sin, out);
+        wall.lower_each(&self.cos[ks.clone()], &self.sin[ks.clone()], &mut out[ks]);
     }
 
     /// The direction of beam `k`, a unit vector in the robot's frame.
@@ -364,20 +358,16 @@ fn set_up_avx(p: P2, sc: (f64, f64), range_sq: f64, e: &Ends) -> SetUp {
     set_up(p, sc, range_sq, e)
 }
 
-/// [`RayWall::lower_each`] compiled for AVX: four beams a lane-wise operation.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx")]
-fn lower_each_avx(wall: &RayWall, cos: &[f64], sin: &[f64], out: &mut [f64]) {
-    wall.lower_each(cos, sin, out);
-}
-
-/// [`RayWall::lower_each`] over the beams `k0..=k1` of an arc of at most [`LONG_ARC`], in
-/// whole chunks of four: two for an arc of at most eight beams (the first at its start, the
-/// second ending at its end), else four. Chunks may overlap (lowering a beam twice by one wall
-/// changes nothing), and an arc of fewer than four beams is widened to four (beams beyond the
-/// arc's margin miss the wall). Every chunk is loaded before any is stored: a load that
-/// overlaps an earlier store in part waits for it to reach the cache, where one wholly inside
-/// it would be forwarded.
+/// [`RayWall::lower_each`] over beams `k0..=k1` in whole chunks of four beams, each one
+/// [`RayWall::lower4`]: two chunks for an arc of at most eight beams (one at its start, one
+/// ending at its end), four for one of at most [`LONG_ARC`], else a run from its start and one
+/// ending at its end. Chunks may overlap (lowering a beam twice by one wall changes nothing),
+/// and an arc of fewer than four beams is widened to four (beams beyond the arc's margin miss
+/// the wall).
+///
+/// A chunk that overlaps another of the same wall is loaded before that one is stored, so
+/// both hold the same lowered ranges: a load that overlaps an earlier store in part must wait
+/// for the store to reach the cache, where one wholly inside it would be forwarded.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx")]
 fn lower_chunks_avx(
@@ -388,39 +378,43 @@ fn lower_chunks_avx(
     sin: &[f64; BEAMS],
     out: &mut [f64; BEAMS],
 ) {
-    debug_assert!(k1 < k0 + LONG_ARC);
-    if k1 < k0 + 8 {
-        let first = k0.min(BEAMS - 4);
-        sweep_chunks(wall, [first, (k1.max(3) - 3).max(first)], cos, sin, out);
-    } else {
-        let last = k1 - 3;
-        sweep_chunks(wall, [k0, (k0 + 4).min(last), (k0 + 8).min(last), last], cos, sin, out);
+    use std::arch::x86_64::{__m256d, _mm256_loadu_pd, _mm256_storeu_pd};
+    assert!(k0 <= k1 && k1 < BEAMS);
+    let (c, s, o) = (cos.as_ptr(), sin.as_ptr(), out.as_mut_ptr());
+    // SAFETY: the CPU has AVX (the caller's promise), and every chunk lies within the three
+    // arrays: `first` starts at most at `BEAMS − 4` by its `min`, `last` (`k1 − 3`, or `first`)
+    // too as `k1 < BEAMS`, and every other chunk starts below `last`.
+    unsafe {
+        let lower = |k: usize, best: __m256d| wall.lower4(_mm256_loadu_pd(c.add(k)), _mm256_loadu_pd(s.add(k)), best);
+        let last = k1.max(3) - 3;
+        if k1 < k0 + 8 {
+            let first = k0.min(BEAMS - 4);
+            let last = last.max(first);
+            let (a, b) = (_mm256_loadu_pd(o.add(first)), _mm256_loadu_pd(o.add(last)));
+            let (a, b) = (lower(first, a), lower(last, b));
+            _mm256_storeu_pd(o.add(first), a);
+            _mm256_storeu_pd(o.add(last), b);
+        } else if k1 < k0 + LONG_ARC {
+            let ks = [k0, (k0 + 4).min(last), (k0 + 8).min(last), last];
+            let r = ks.map(|k| _mm256_loadu_pd(o.add(k)));
+            let r: [__m256d; 4] = std::array::from_fn(|i| lower(ks[i], r[i]));
+            for (k, r) in ks.into_iter().zip(r) {
+                _mm256_storeu_pd(o.add(k), r);
+            }
+        } else {
+            let tail = _mm256_loadu_pd(o.add(last));
+            let mut k = k0;
+            while k < last {
+                _mm256_storeu_pd(o.add(k), lower(k, _mm256_loadu_pd(o.add(k))));
+                k += 4;
+            }
+            _mm256_storeu_pd(o.add(last), lower(last, tail));
+        }
     }
 }
 
-/// [`RayWall::lower_each`] over the `N` chunks of four beams that start at `ks`: all loaded,
-/// then all lowered, then all stored (where two overlap, both hold the same lowered ranges).
-#[inline(always)]
-fn sweep_chunks<const N: usize>(
-    wall: &RayWall,
-    ks: [usize; N],
-    cos: &[f64; BEAMS],
-    sin: &[f64; BEAMS],
-    out: &mut [f64; BEAMS],
-) {
-    let mut o = ks.map(|k| -> [f64; 4] { out[k..k + 4].try_into().unwrap() });
-    for (o, &k) in o.iter_mut().zip(&ks) {
-        let (c, s): (&[f64; 4], &[f64; 4]) = (cos[k..k + 4].try_into().unwrap(), sin[k..k + 4].try_into().unwrap());
-        wall.lower_each(c, s, o);
-    }
-    for (o, &k) in o.iter().zip(&ks) {
-        out[k..k + 4].copy_from_slice(o);
-    }
-}
-
-/// Arcs of more than this many beams are swept by the plain loop (vector lanes, then a scalar
-/// tail); shorter ones in whole chunks of four ([`lower_chunks_avx`]), with no tail: the SLAM
-/// grid's short walls mostly subtend a few beams.
+/// Arcs of at most this many beams are swept in a fixed number of chunks of four (two or four,
+/// [`lower_chunks_avx`]), with no loop: the SLAM grid's short walls mostly subtend a few beams.
 const LONG_ARC: usize = 16;
 
 /// Cells with fewer walls are swept without asking [`Laser::may_lower`] first: sweeping a

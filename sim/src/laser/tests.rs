@@ -343,8 +343,9 @@ fn rounding_stages_from_approximate_draws_give_the_exact_bits() {
     }
 }
 
-/// The chunked sweep of a short arc lowers exactly the beams the plain sweep of the arc does,
-/// to the bit: every arc of 1 to 20 beams at either end of the scan and in the middle. Each
+/// The chunked sweep of an arc lowers exactly the beams the plain sweep of the arc does, to
+/// the bit: every arc of 1 to 37 beams, and some longer ones up to the whole scan, at either
+/// end of the scan and in the middle. Each
 /// wall reaches half a beam past its arc's first and last beams, so, as in a cast (where the
 /// arc is the wall's own, widened), the beams a chunk adds beyond the arc miss it.
 #[cfg(target_arch = "x86_64")]
@@ -356,9 +357,10 @@ fn chunks_of_four_lower_what_the_plain_sweep_lowers() {
     let laser = Laser::new(&LaserConfig::default());
     let at = |angle: f64, r: f64| V2::new(r * angle.cos(), r * angle.sin());
     let half = laser.step / 2.0;
-    let mut arcs = 0;
-    for len in 1..=LONG_ARC {
-        for k0 in [0, 1, 2, 3, 57, 90, BEAMS - len - 2, BEAMS - len - 1, BEAMS - len] {
+    let (mut arcs, mut lowered) = (0, 0);
+    for len in (1..=2 * LONG_ARC + 5).chain([47, 90, 177, 178, 179, BEAMS]) {
+        let ends = (0..3).filter_map(|d| BEAMS.checked_sub(len + d));
+        for k0 in [0, 1, 2, 3, 57, 90].into_iter().chain(ends).filter(|k0| k0 + len <= BEAMS) {
             let k1 = k0 + len - 1;
             let (a, b) = (at(laser.beam_angle(k0) - half, 3.0), at(laser.beam_angle(k1) + half, 2.5));
             let wall = RayWall::new(a, b - a);
@@ -370,8 +372,11 @@ fn chunks_of_four_lower_what_the_plain_sweep_lowers() {
             unsafe { lower_chunks_avx(&wall, k0, k1, &laser.cos, &laser.sin, &mut chunked) };
             let differ = (0..BEAMS).find(|&k| chunked[k].to_bits() != plain[k].to_bits());
             assert_eq!(differ, None, "beams {k0}..={k1}: the first beam that differs");
-            arcs += usize::from(plain != start);
+            arcs += 1;
+            // A wall across the whole field (len 180) runs behind the robot: it lowers no beam.
+            lowered += usize::from((k0..=k1).all(|k| plain[k] < start[k]) || len == BEAMS);
         }
     }
-    assert_eq!(arcs, LONG_ARC * 9, "every wall lowers its arc");
+    assert_eq!(lowered, arcs, "every wall lowers every beam of its arc");
+    assert_eq!(arcs, 370, "arcs tried");
 }
