@@ -301,6 +301,82 @@ mod tests {
         assert_eq!(RayWall::new(V2::new(3.0, 0.0), V2::new(0.0, 2.0)).lower(x, 8.0), 3.0);
     }
 
+    /// [`RayWall::lower4`]'s lanes, bit for bit against [`RayWall::lower`] on the same rays.
+    #[cfg(target_arch = "x86_64")]
+    fn lower4_lanes(wall: &RayWall, d: [V2; 4], best: [f64; 4]) -> [f64; 4] {
+        use std::arch::x86_64::*;
+        let mut out = [0.0; 4];
+        // SAFETY: called only where the CPU has AVX.
+        unsafe {
+            let c = _mm256_loadu_pd(d.map(|d| d.x).as_ptr());
+            let s = _mm256_loadu_pd(d.map(|d| d.y).as_ptr());
+            _mm256_storeu_pd(out.as_mut_ptr(), wall.lower4(c, s, _mm256_loadu_pd(best.as_ptr())));
+        }
+        out
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    fn assert_lower4_is_lower(wall: &RayWall, d: [V2; 4], best: [f64; 4]) {
+        let lanes = lower4_lanes(wall, d, best);
+        for i in 0..4 {
+            assert_eq!(
+                lanes[i].to_bits(),
+                wall.lower(d[i], best[i]).to_bits(),
+                "{wall:?}, ray {:?}, best {}",
+                d[i],
+                best[i]
+            );
+        }
+    }
+
+    /// The cases where a test decides: a ray parallel to the wall (`d × e = 0`), the origin on
+    /// the wall's line (`n = 0`), a ray through either end (`w × d = 0` or `= d × e`), a hit at
+    /// exactly the best so far, a degenerate wall, and NaN and infinite bests.
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn lower4_gives_the_bits_of_lower_at_the_edges() {
+        if !std::arch::is_x86_feature_detected!("avx") {
+            return;
+        }
+        let (x, y) = (V2::new(1.0, 0.0), V2::new(0.0, 1.0));
+        let diag = V2::new(1.0, 1.0).normalize();
+        let walls = [
+            RayWall::new(V2::new(3.0, -1.0), V2::new(0.0, 2.0)),
+            RayWall::new(V2::new(3.0, 1.0), V2::new(0.0, -2.0)),
+            RayWall::new(V2::new(3.0, 0.0), V2::new(2.0, 0.0)),
+            RayWall::new(V2::new(3.0, 0.0), V2::new(0.0, 2.0)),
+            RayWall::new(V2::new(3.0, 3.0), V2::new(0.0, 0.0)),
+            RayWall::new(V2::new(1.0, 0.0), V2::new(0.0, 1.0)),
+        ];
+        let rays = [
+            [x, y, -x, -y],
+            [diag, -diag, x, diag],
+            [V2::new(3.0, 1.0).normalize(), V2::new(3.0, -1.0).normalize(), y, x],
+        ];
+        let bests = [[8.0; 4], [3.0, 2.5, 0.0, -1.0], [f64::NAN, f64::INFINITY, 3.0_f64.hypot(1.0), 1.0]];
+        for wall in &walls {
+            for d in rays {
+                for best in bests {
+                    assert_lower4_is_lower(wall, d, best);
+                }
+            }
+        }
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    proptest! {
+        #[test]
+        fn lower4_gives_the_bits_of_lower(
+            wx in -9.0f64..9.0, wy in -9.0f64..9.0, ex in -9.0f64..9.0, ey in -9.0f64..9.0,
+            a in prop::array::uniform4(-3.2f64..3.2), best in prop::array::uniform4(0.0f64..10.0),
+        ) {
+            if std::arch::is_x86_feature_detected!("avx") {
+                let wall = RayWall::new(V2::new(wx, wy), V2::new(ex, ey));
+                assert_lower4_is_lower(&wall, a.map(|a| V2::new(a.cos(), a.sin())), best);
+            }
+        }
+    }
+
     proptest! {
         #[test]
         fn fast_atan2_is_close_and_keeps_its_side(y in -10.0f64..10.0, x in -10.0f64..10.0) {
