@@ -108,40 +108,47 @@ pub fn segment_segment_dist_sq(p: P2, q: P2, a: P2, b: P2) -> f64 {
         .min(point_segment_dist_sq(b, p, q))
 }
 
-/// A wall `a + s·e`, `s ∈ [0, 1]`, prepared for many rays `o + t·d` (`t ≥ 0`) from one origin `o`.
+/// A wall from `a` to `b`, `a + s·e` with `e = b − a`, `s ∈ [0, 1]`, prepared for many rays
+/// `o + t·d` (`t ≥ 0`) from one origin `o` (`a` and `b` given as `a − o` and `b − o`).
 ///
-/// Solving `t·d = w + s·e` with `w = a − o` by crossing with `e` and with `d`:
-/// `t = (w × e) / (d × e)`, `s = (w × d) / (d × e)`. The numerator `n = w × e` is the same for
-/// every ray, so the wall is oriented (its ends swapped if need be) to make `n > 0`; then a ray
-/// meets it iff `d × e > 0` and `0 ≤ w × d ≤ d × e`, at `t = n / (d × e)`, nearer than `best`
-/// iff `t < best`. Comparing the rounded `t` itself makes the least `t` over a set of walls the
-/// same in whatever order they come; dividing for every ray and selecting, with no branch, lets
-/// a sweep over many rays run in vector lanes. A ray parallel to the wall (`d × e = 0`) misses
-/// it (a beam grazing along a wall meets the walls at its ends), and so does every ray when `o`
-/// is on the wall's line (`n = 0`).
+/// Solving `t·d = a + s·e` by crossing with `e` and with `d`: `t = (a × e) / (d × e)` and
+/// `s = (a × d) / (d × e)`. The numerator `n = a × e` is the same for every ray, so the wall
+/// is oriented (its ends swapped if need be) to make `n > 0`; then a ray meets it iff
+/// `d × e > 0` and `0 ≤ s ≤ 1`, at `t = n / (d × e)`, nearer than `best` iff `t < best`.
+/// `0 ≤ s ≤ 1` is tested as `a × d ≥ 0 ≥ b × d` (`1 − s = −(b × d) / (d × e)`): on which
+/// side of the ray each end lies, computed from that end alone, so two walls that share an end
+/// agree on its side to the bit and no ray slips between them through the corner (with
+/// `s ≤ 1` tested as `a × d ≤ d × e`, rounding could put the end on one side for one wall and
+/// on the other for the other). Comparing the rounded `t` itself makes the least `t` over a
+/// set of walls the same in whatever order they come; dividing for every ray and selecting,
+/// with no branch, lets a sweep over many rays run in vector lanes. A ray parallel to the wall
+/// (`d × e = 0`) misses it (a beam grazing along a wall meets the walls at its ends), and so
+/// does every ray when `o` is on the wall's line (`n = 0`).
 #[derive(Debug, Clone, Copy)]
 pub struct RayWall {
-    w: V2,
+    a: V2,
+    b: V2,
     e: V2,
     n: f64,
 }
 
 impl RayWall {
-    /// The wall from `w = a − o` to `w + e = b − o`.
+    /// The wall from `a − o` to `b − o`.
     #[inline(always)]
-    pub fn new(w: V2, e: V2) -> Self {
-        let n = cross(w, e);
-        if n < 0.0 { Self { w: w + e, e: -e, n: -n } } else { Self { w, e, n } }
+    pub fn new(a: V2, b: V2) -> Self {
+        let e = b - a;
+        let n = cross(a, e);
+        if n < 0.0 { Self { a: b, b: a, e: -e, n: -n } } else { Self { a, b, e, n } }
     }
 
     /// `best`, or the distance along `d` (a unit vector) to the wall where that is less.
     #[inline(always)]
     pub fn lower(&self, d: V2, best: f64) -> f64 {
         let den = cross(d, self.e);
-        let sn = cross(self.w, d);
+        let (sa, sb) = (cross(self.a, d), cross(self.b, d));
         let t = self.n / den;
         // `&`, not `&&`: every test evaluated, so the choice is a select.
-        if (self.n > 0.0) & (den > 0.0) & (sn >= 0.0) & (sn <= den) & (t < best) { t } else { best }
+        if (self.n > 0.0) & (den > 0.0) & (sa >= 0.0) & (sb <= 0.0) & (t < best) { t } else { best }
     }
 
     /// [`Self::lower`] of four rays `(c[i], s[i])` with `best[i]`, in AVX lanes: the same IEEE
@@ -162,17 +169,19 @@ impl RayWall {
     ) -> std::arch::x86_64::__m256d {
         use std::arch::x86_64::*;
         let (ex, ey) = (_mm256_set1_pd(self.e.x), _mm256_set1_pd(self.e.y));
-        let (wx, wy) = (_mm256_set1_pd(self.w.x), _mm256_set1_pd(self.w.y));
+        let (ax, ay) = (_mm256_set1_pd(self.a.x), _mm256_set1_pd(self.a.y));
+        let (bx, by) = (_mm256_set1_pd(self.b.x), _mm256_set1_pd(self.b.y));
         let (n, zero) = (_mm256_set1_pd(self.n), _mm256_setzero_pd());
-        // den = d × e = d.x e.y − d.y e.x; sn = w × d = w.x d.y − w.y d.x; t = n / den.
+        // den = d × e = d.x e.y − d.y e.x; sa = a × d = a.x d.y − a.y d.x, sb = b × d; t = n / den.
         let den = _mm256_sub_pd(_mm256_mul_pd(c, ey), _mm256_mul_pd(s, ex));
-        let sn = _mm256_sub_pd(_mm256_mul_pd(wx, s), _mm256_mul_pd(wy, c));
+        let sa = _mm256_sub_pd(_mm256_mul_pd(ax, s), _mm256_mul_pd(ay, c));
+        let sb = _mm256_sub_pd(_mm256_mul_pd(bx, s), _mm256_mul_pd(by, c));
         let t = _mm256_div_pd(n, den);
         // Ordered, non-signalling comparisons: false on NaN, as `>`, `>=`, `<=` and `<` are.
         let hit = _mm256_and_pd(
             _mm256_and_pd(_mm256_cmp_pd::<_CMP_GT_OQ>(n, zero), _mm256_cmp_pd::<_CMP_GT_OQ>(den, zero)),
             _mm256_and_pd(
-                _mm256_and_pd(_mm256_cmp_pd::<_CMP_GE_OQ>(sn, zero), _mm256_cmp_pd::<_CMP_LE_OQ>(sn, den)),
+                _mm256_and_pd(_mm256_cmp_pd::<_CMP_GE_OQ>(sa, zero), _mm256_cmp_pd::<_CMP_LE_OQ>(sb, zero)),
                 _mm256_cmp_pd::<_CMP_LT_OQ>(t, best),
             ),
         );
@@ -288,17 +297,17 @@ mod tests {
     fn ray_hits_perpendicular_wall_at_its_distance() {
         let x = V2::new(1.0, 0.0);
         // Either orientation of the wall gives the same answer.
-        for (w, e) in [(V2::new(3.0, -1.0), V2::new(0.0, 2.0)), (V2::new(3.0, 1.0), V2::new(0.0, -2.0))] {
-            let wall = RayWall::new(w, e);
+        for (a, b) in [(V2::new(3.0, -1.0), V2::new(3.0, 1.0)), (V2::new(3.0, 1.0), V2::new(3.0, -1.0))] {
+            let wall = RayWall::new(a, b);
             assert_eq!(wall.lower(x, 8.0), 3.0);
             assert_eq!(wall.lower(x, 2.5), 2.5, "not nearer than the best so far");
             assert_eq!(wall.lower(-x, 8.0), 8.0, "behind");
             assert_eq!(wall.lower(V2::new(0.0, 1.0), 8.0), 8.0, "parallel");
         }
-        assert_eq!(RayWall::new(V2::new(3.0, 1.0), V2::new(0.0, 2.0)).lower(x, 8.0), 8.0, "passes beside the end");
-        assert_eq!(RayWall::new(V2::new(3.0, 0.0), V2::new(2.0, 0.0)).lower(x, 8.0), 8.0, "along the wall's line");
+        assert_eq!(RayWall::new(V2::new(3.0, 1.0), V2::new(3.0, 3.0)).lower(x, 8.0), 8.0, "passes beside the end");
+        assert_eq!(RayWall::new(V2::new(3.0, 0.0), V2::new(5.0, 0.0)).lower(x, 8.0), 8.0, "along the wall's line");
         // Hitting an end exactly counts.
-        assert_eq!(RayWall::new(V2::new(3.0, 0.0), V2::new(0.0, 2.0)).lower(x, 8.0), 3.0);
+        assert_eq!(RayWall::new(V2::new(3.0, 0.0), V2::new(3.0, 2.0)).lower(x, 8.0), 3.0);
     }
 
     /// [`RayWall::lower4`]'s lanes, bit for bit against [`RayWall::lower`] on the same rays.
@@ -341,12 +350,12 @@ mod tests {
         let (x, y) = (V2::new(1.0, 0.0), V2::new(0.0, 1.0));
         let diag = V2::new(1.0, 1.0).normalize();
         let walls = [
-            RayWall::new(V2::new(3.0, -1.0), V2::new(0.0, 2.0)),
-            RayWall::new(V2::new(3.0, 1.0), V2::new(0.0, -2.0)),
-            RayWall::new(V2::new(3.0, 0.0), V2::new(2.0, 0.0)),
-            RayWall::new(V2::new(3.0, 0.0), V2::new(0.0, 2.0)),
-            RayWall::new(V2::new(3.0, 3.0), V2::new(0.0, 0.0)),
-            RayWall::new(V2::new(1.0, 0.0), V2::new(0.0, 1.0)),
+            RayWall::new(V2::new(3.0, -1.0), V2::new(3.0, 1.0)),
+            RayWall::new(V2::new(3.0, 1.0), V2::new(3.0, -1.0)),
+            RayWall::new(V2::new(3.0, 0.0), V2::new(5.0, 0.0)),
+            RayWall::new(V2::new(3.0, 0.0), V2::new(3.0, 2.0)),
+            RayWall::new(V2::new(3.0, 3.0), V2::new(3.0, 3.0)),
+            RayWall::new(V2::new(1.0, 0.0), V2::new(1.0, 1.0)),
         ];
         let rays = [
             [x, y, -x, -y],
@@ -367,11 +376,11 @@ mod tests {
     proptest! {
         #[test]
         fn lower4_gives_the_bits_of_lower(
-            wx in -9.0f64..9.0, wy in -9.0f64..9.0, ex in -9.0f64..9.0, ey in -9.0f64..9.0,
+            ax in -9.0f64..9.0, ay in -9.0f64..9.0, bx in -9.0f64..9.0, by in -9.0f64..9.0,
             a in prop::array::uniform4(-3.2f64..3.2), best in prop::array::uniform4(0.0f64..10.0),
         ) {
             if std::arch::is_x86_feature_detected!("avx") {
-                let wall = RayWall::new(V2::new(wx, wy), V2::new(ex, ey));
+                let wall = RayWall::new(V2::new(ax, ay), V2::new(bx, by));
                 assert_lower4_is_lower(&wall, a.map(|a| V2::new(a.cos(), a.sin())), best);
             }
         }

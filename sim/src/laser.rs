@@ -171,7 +171,7 @@ impl Laser {
         for j in 0..n {
             if s.near[j] && !(self.ahead_only && s.lax[j].max(s.lbx[j]) < -BEHIND) {
                 let (la, lb) = (V2::new(s.lax[j], s.lay[j]), V2::new(s.lbx[j], s.lby[j]));
-                let wall = RayWall::new(la, lb - la);
+                let wall = RayWall::new(la, lb);
                 // The two parts by hand: a loop over the array's options costs a scan a sixth more.
                 let [first, second] = self.arc(s.aa[j], s.ab[j]);
                 if let Some((k0, k1)) = first {

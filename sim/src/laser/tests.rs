@@ -262,7 +262,7 @@ fn cast_every_wall(laser: &Laser, map: &Map, pose: Pose2) -> [f64; BEAMS] {
     let sc = pose.theta.sin_cos();
     for &(a, b) in map.walls() {
         let (la, lb) = (to_local(pose.position(), sc, a), to_local(pose.position(), sc, b));
-        let wall = RayWall::new(la, lb - la);
+        let wall = RayWall::new(la, lb);
         for (k, o) in out.iter_mut().enumerate() {
             *o = wall.lower(laser.dir(k), *o);
         }
@@ -363,7 +363,7 @@ fn chunks_of_four_lower_what_the_plain_sweep_lowers() {
         for k0 in [0, 1, 2, 3, 57, 90].into_iter().chain(ends).filter(|k0| k0 + len <= BEAMS) {
             let k1 = k0 + len - 1;
             let (a, b) = (at(laser.beam_angle(k0) - half, 3.0), at(laser.beam_angle(k1) + half, 2.5));
-            let wall = RayWall::new(a, b - a);
+            let wall = RayWall::new(a, b);
             let start: [f64; BEAMS] = std::array::from_fn(|k| 4.0 + (k % 7) as f64 * 0.5);
             let mut plain = start;
             wall.lower_each(&laser.cos[k0..=k1], &laser.sin[k0..=k1], &mut plain[k0..=k1]);
@@ -379,4 +379,59 @@ fn chunks_of_four_lower_what_the_plain_sweep_lowers() {
     }
     assert_eq!(lowered, arcs, "every wall lowers every beam of its arc");
     assert_eq!(arcs, 370, "arcs tried");
+}
+
+/// Beams aimed at the ends of `aces3`'s walls, from random free poses (half of them hard
+/// against a wall): none slips through a corner (where the two walls there lie on either side
+/// of the beam, it stops at the end or nearer), and the culled cast gives the bits of sweeping
+/// every wall. With an end's side of the beam taken from the solve (`a × d ≤ d × e`) rather
+/// than from the end itself, such beams slipped between the two walls of a corner, by metres.
+#[test]
+fn beams_through_the_walls_ends_stop_there() {
+    let m = Map::builtin("aces3").unwrap();
+    let laser = Laser::new(&LaserConfig::default());
+    let mut scratch = LaserScratch::new(&m);
+    let mut rng = stream(5, 0, Purpose::Reset);
+    let mut out = [0.0; BEAMS];
+    let ends: Vec<P2> = m.walls().iter().flat_map(|&(a, b)| [a, b]).collect();
+    let mut entered = 0;
+    for i in 0..4000 {
+        let mut pose = m.random_free_pose(&mut rng, if i % 2 == 0 { 0.2 } else { 0.01 });
+        let p = pose.position();
+        let near: Vec<&P2> = ends.iter().filter(|e| (**e - p).norm() < 6.0).collect();
+        let (v, k) = (near[i % near.len()], (i * 37) % BEAMS);
+        // Beam k through the end `v`, to within rounding.
+        pose.theta = (v.y - p.y).atan2(v.x - p.x) - laser.beam_angle(k);
+        let want = cast_every_wall(&laser, &m, pose);
+        // Where the walls at the end lie on either side of the beam (it enters the corner, not
+        // grazes it), the beam stops there or nearer.
+        let d = V2::new((pose.theta + laser.beam_angle(k)).cos(), (pose.theta + laser.beam_angle(k)).sin());
+        let sides: Vec<f64> = m
+            .walls()
+            .iter()
+            .filter_map(|&(a, b)| {
+                if a == *v {
+                    Some(b)
+                } else if b == *v {
+                    Some(a)
+                } else {
+                    None
+                }
+            })
+            .map(|other| crate::geom::cross(d, other - p))
+            .collect();
+        let to_end = (v - p).norm();
+        if sides.iter().any(|&c| c > 1e-6) && sides.iter().any(|&c| c < -1e-6) {
+            entered += 1;
+            assert!(
+                want[k] <= to_end * (1.0 + 1e-12),
+                "pose {pose:?}: beam {k} went {} past the end {v}",
+                want[k] - to_end
+            );
+        }
+        laser.cast_culled(&m, pose, &mut scratch, &mut out);
+        let differ = (0..BEAMS).find(|&j| out[j].to_bits() != want[j].to_bits());
+        assert_eq!(differ, None, "pose {pose:?}, beam {k} at {v}: the first beam that differs");
+    }
+    assert!(entered > 400, "{entered} beams entered a corner");
 }
