@@ -339,7 +339,7 @@ mod tests {
     }
 
     /// The cases where a test decides: a ray parallel to the wall (`d × e = 0`), the origin on
-    /// the wall's line (`n = 0`), a ray through either end (`w × d = 0` or `= d × e`), a hit at
+    /// the wall's line (`n = 0`), a ray through either end (`a × d = 0` or `b × d = 0`), a hit at
     /// exactly the best so far, a degenerate wall, and NaN and infinite bests.
     #[cfg(target_arch = "x86_64")]
     #[test]

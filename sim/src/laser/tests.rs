@@ -345,9 +345,9 @@ fn rounding_stages_from_approximate_draws_give_the_exact_bits() {
 
 /// The chunked sweep of an arc lowers exactly the beams the plain sweep of the arc does, to
 /// the bit: every arc of 1 to 37 beams, and some longer ones up to the whole scan, at either
-/// end of the scan and in the middle. Each
-/// wall reaches half a beam past its arc's first and last beams, so, as in a cast (where the
-/// arc is the wall's own, widened), the beams a chunk adds beyond the arc miss it.
+/// end of the scan and in the middle. Each wall reaches half a beam past its arc's first and
+/// last beams, so, as in a cast (where the arc is the wall's own, widened), the beams a chunk
+/// adds beyond the arc miss it.
 #[cfg(target_arch = "x86_64")]
 #[test]
 fn chunks_of_four_lower_what_the_plain_sweep_lowers() {
@@ -405,7 +405,8 @@ fn beams_through_the_walls_ends_stop_there() {
         let want = cast_every_wall(&laser, &m, pose);
         // Where the walls at the end lie on either side of the beam (it enters the corner, not
         // grazes it), the beam stops there or nearer.
-        let d = V2::new((pose.theta + laser.beam_angle(k)).cos(), (pose.theta + laser.beam_angle(k)).sin());
+        let heading = pose.theta + laser.beam_angle(k);
+        let d = V2::new(heading.cos(), heading.sin());
         let sides: Vec<f64> = m
             .walls()
             .iter()

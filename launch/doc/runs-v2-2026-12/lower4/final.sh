@@ -1,7 +1,7 @@
 #!/bin/sh
 # Three runs of `soda bench --json --map M` at the current build, each map in turn. Run from
-# the repository; JSON beside this script.
-D=launch/doc/runs-v2-2026-12/lower4
+# the repository; JSON goes to the folder given (default: this script's).
+D=${1:-$(dirname "$0")}
 for run in 1 2 3; do
   for m in tmaze aces aces3; do
     uptime > $D/final-$m-$run.uptime
