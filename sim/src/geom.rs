@@ -72,6 +72,35 @@ pub fn point_segment_dist_sq(p: P2, a: P2, b: P2) -> f64 {
     (ap - e * t).norm_squared()
 }
 
+/// Distance from the closed axis-aligned box `lo..hi` to the closed segment `[a, b]`.
+///
+/// Zero if the segment meets the box: clipped to the slabs `lo.x ≤ x ≤ hi.x` and
+/// `lo.y ≤ y ≤ hi.y` (Liang–Barsky), some part of `a + t·(b − a)`, `t ∈ [0, 1]`, remains. Else
+/// two disjoint convex polygons are nearest at a vertex of one: the least of the ends'
+/// distances to the box (`|max(lo − e, 0, e − hi)|`) and the corners' distances to the segment.
+pub fn box_segment_dist(lo: P2, hi: P2, a: P2, b: P2) -> f64 {
+    let e = b - a;
+    let (mut t0, mut t1) = (0.0f64, 1.0f64);
+    for (o, d, l, h) in [(a.x, e.x, lo.x, hi.x), (a.y, e.y, lo.y, hi.y)] {
+        if d == 0.0 {
+            if o < l || o > h {
+                t0 = 1.0;
+                t1 = 0.0;
+            }
+        } else {
+            let (u, v) = ((l - o) / d, (h - o) / d);
+            t0 = t0.max(u.min(v));
+            t1 = t1.min(u.max(v));
+        }
+    }
+    if t0 <= t1 {
+        return 0.0;
+    }
+    let to_box = |q: P2| V2::new((lo.x - q.x).max(0.0).max(q.x - hi.x), (lo.y - q.y).max(0.0).max(q.y - hi.y)).norm();
+    let corners = [lo, P2::new(hi.x, lo.y), hi, P2::new(lo.x, hi.y)];
+    corners.iter().map(|&c| point_segment_dist_sq(c, a, b).sqrt()).fold(to_box(a).min(to_box(b)), f64::min)
+}
+
 /// Whether the closed segments `[p, q]` and `[a, b]` share a point.
 ///
 /// Orientation test: with `o(u, v, w) = sign((v − u) × (w − u))`, proper crossings have
@@ -394,6 +423,26 @@ mod tests {
             prop_assert!((exact - approx).abs() < 0.0016, "{y} {x}: {exact} vs {approx}");
             prop_assert!(y == 0.0 || approx.signum() == y.signum());
             prop_assert_eq!(fast_atan2_lanes(y, x).to_bits(), approx.to_bits());
+        }
+
+        #[test]
+        fn box_segment_distance_is_the_least_over_the_boxs_edges(
+            x0 in -2.0f64..2.0, y0 in -2.0f64..2.0, w in 0.0f64..2.0, h in 0.0f64..2.0,
+            ax in -4.0f64..4.0, ay in -4.0f64..4.0, bx in -4.0f64..4.0, by in -4.0f64..4.0,
+            flat in 0u8..3,
+        ) {
+            // Some segments axis-parallel, to take Liang–Barsky's parallel branch.
+            let (ay, bx) = match flat { 1 => (by, bx), 2 => (ay, ax), _ => (ay, bx) };
+            let (lo, hi, a, b) = (P2::new(x0, y0), P2::new(x0 + w, y0 + h), P2::new(ax, ay), P2::new(bx, by));
+            let inside = |q: P2| (lo.x..=hi.x).contains(&q.x) && (lo.y..=hi.y).contains(&q.y);
+            let c = [lo, P2::new(hi.x, lo.y), hi, P2::new(lo.x, hi.y)];
+            let expected = if inside(a) || inside(b) {
+                0.0
+            } else {
+                (0..4).map(|i| segment_segment_dist_sq(a, b, c[i], c[(i + 1) % 4]).sqrt()).fold(f64::INFINITY, f64::min)
+            };
+            let d = box_segment_dist(lo, hi, a, b);
+            prop_assert!((d - expected).abs() <= 1e-12, "{d} vs {expected}");
         }
 
         #[test]

@@ -18,12 +18,19 @@
 //! beams a chunk adds lie beyond the arc's margin and miss). With a field of view of at
 //! most 180° no beam points behind the robot, so a cell of the grid wholly behind it is passed
 //! over before its walls are set up, and a wall wholly behind before its sweep.
+//!
+//! **Which walls.** On a SLAM grid (thousands of short walls) the walls come from the
+//! robot's cell of the sector index (`sectors.rs`): for each sector of directions its beams point into,
+//! the walls a beam from that cell in that sector can meet, nearest first, until the next is
+//! at least as far as every range of the sector's beams. Elsewhere they come from the map's
+//! wall grid, or, on a map of a few walls, are all of them.
 
 use crate::geom::{P2, Pose2, RayWall, V2, fast_atan2, fast_atan2_lanes, point_segment_dist_sq};
 use crate::map::Map;
+use crate::sectors::{CellLists, SECTORS};
 use soda_shared::config::LaserConfig;
 use soda_shared::msg::BEAMS;
-use std::f64::consts::PI;
+use std::f64::consts::{PI, TAU};
 use std::ops::ControlFlow;
 
 mod noise;
@@ -107,14 +114,18 @@ impl Laser {
     /// range, each wall swept over the beams of its arc. On a map of a few walls (the T-maze)
     /// every wall is set up, without the index; on one whose cells hold few walls (hand-drawn
     /// ones: long walls) every wall the index finds near enough is swept; on one whose cells
-    /// hold many (SLAM grids: many short walls), the cells are visited nearest first and
-    /// culled. All give the same bits (the least `t` does not depend on the order of the
+    /// hold many (SLAM grids: many short walls), the walls of the robot's cell's sector lists
+    /// (or, outside the map's bounds, the index's cells nearest first, culled). All give the
+    /// same bits (the least `t` does not depend on the order of the
     /// walls, and a test compares each with sweeping every wall).
     pub fn cast(&self, map: &Map, pose: Pose2, scratch: &mut LaserScratch, out: &mut [f64; BEAMS]) {
         if map.walls().len() <= ALL_WALLS {
             self.cast_all(map, pose, out);
         } else if map.wall_grid().mean_walls() >= CULL_WALLS as f64 {
-            self.cast_culled(map, pose, scratch, out);
+            match map.sector_lists(pose.position(), self.max_range) {
+                Some(lists) => self.cast_sectors(map, pose, lists, scratch, out),
+                None => self.cast_culled(map, pose, scratch, out),
+            }
         } else {
             self.cast_swept(map, pose, scratch, out);
         }
@@ -224,6 +235,50 @@ impl Laser {
             self.sweep_batch(map, p, sc, &mut batch, out);
             ControlFlow::Continue(())
         });
+    }
+
+    /// [`Self::cast`] over the walls of the robot's cell's sector lists (`sectors.rs`):
+    /// for each sector its beams point into, in beam order, the sector's walls nearest first,
+    /// until the next one's lower bound is at least every range of the sector's beams. Exact: a
+    /// beam's nearest hit is a wall of its sector's list, and the walls past the stop are at
+    /// least that far from every point of the cell.
+    fn cast_sectors(
+        &self,
+        map: &Map,
+        pose: Pose2,
+        lists: &CellLists,
+        scratch: &mut LaserScratch,
+        out: &mut [f64; BEAMS],
+    ) {
+        out.fill(self.max_range);
+        scratch.next_generation();
+        let (p, sc) = (pose.position(), pose.theta.sin_cos());
+        let width = TAU / SECTORS as f64;
+        // Beam k's world angle is `a0 + k·step`; a beam within rounding of a sector's edge may
+        // fall in either sector (the lists' margins cover it).
+        let a0 = (pose.theta + self.first).rem_euclid(TAU);
+        let mut s = (a0 / width) as usize;
+        let mut k = 0;
+        let mut batch = Batch::default();
+        while k < BEAMS {
+            let end = ((s + 1) as f64 * width - a0) * self.inv_step;
+            let kb = ceil_index(end, BEAMS as i64).saturating_sub(1).clamp(k, BEAMS - 1);
+            let (walls, dist) = lists.sector(s % SECTORS);
+            let reach = |out: &[f64; BEAMS]| out[k..=kb].iter().fold(0.0f64, |m, &r| m.max(r));
+            let mut limit = reach(out);
+            for (&w, &d) in walls.iter().zip(dist) {
+                if d >= limit {
+                    break;
+                }
+                if batch.take(w, scratch) {
+                    self.sweep_batch(map, p, sc, &mut batch, out);
+                    limit = reach(out);
+                }
+            }
+            k = kb + 1;
+            s += 1;
+        }
+        self.sweep_batch(map, p, sc, &mut batch, out);
     }
 
     /// Whether a wall in the box `min..max` could lower a range of `out`: whether some beam

@@ -270,10 +270,10 @@ fn cast_every_wall(laser: &Laser, map: &Map, pose: Pose2) -> [f64; BEAMS] {
     out
 }
 
-/// The three casts (every wall without the index, the index's near walls, and the culled one
-/// passing cells over and stopping early; all passing over what lies behind the robot) give
-/// the bits of sweeping every wall, and [`Laser::cast`] takes the culled one on the SLAM grid
-/// only and the first on the T-maze only: on the hand-drawn maps, the SLAM grid and that grid
+/// The four casts (every wall without the index, the index's near walls, the culled one
+/// passing cells over and stopping early, and the sectors' lists; all passing over what lies
+/// behind the robot) give the bits of sweeping every wall, and [`Laser::cast`] takes the
+/// sectors' lists on the SLAM grid only and the first on the T-maze only: on the hand-drawn maps, the SLAM grid and that grid
 /// with its walls simplified (long walls that cross many cells), from random free poses and
 /// from poses hard against a wall, looking every way; with the paper's 180° and with 270°,
 /// where beams point behind and nothing is passed over for lying there.
@@ -306,6 +306,9 @@ fn every_cast_gives_the_bits_of_sweeping_every_wall() {
             assert_eq!(out.map(f64::to_bits), want.map(f64::to_bits), "swept, {fov_deg}°, {name} pose {pose:?}");
             laser.cast_all(m, pose, &mut out);
             assert_eq!(out.map(f64::to_bits), want.map(f64::to_bits), "all, {fov_deg}°, {name} pose {pose:?}");
+            let lists = m.sector_lists(pose.position(), laser.max_range()).expect("a free pose is in the bounds");
+            laser.cast_sectors(m, pose, lists, &mut scratch, &mut out);
+            assert_eq!(out.map(f64::to_bits), want.map(f64::to_bits), "sectors, {fov_deg}°, {name} pose {pose:?}");
             hits += out.iter().filter(|&&r| r < laser.max_range()).count();
         }
         assert!(hits > 2000 * 60, "{name}: most beams hit something ({hits})");
@@ -384,7 +387,7 @@ fn chunks_of_four_lower_what_the_plain_sweep_lowers() {
 /// Beams aimed at the ends of `aces3`'s walls, from random free poses (half of them hard
 /// against a wall): none slips through a corner (where the two walls there lie on either side
 /// of the beam, it stops at the end or nearer), and the culled cast gives the bits of sweeping
-/// every wall. With an end's side of the beam taken from the solve (`a × d ≤ d × e`) rather
+/// every wall, as does [`Laser::cast`] (the sectors' lists). With an end's side of the beam taken from the solve (`a × d ≤ d × e`) rather
 /// than from the end itself, such beams slipped between the two walls of a corner, by metres.
 #[test]
 fn beams_through_the_walls_ends_stop_there() {
@@ -432,7 +435,70 @@ fn beams_through_the_walls_ends_stop_there() {
         }
         laser.cast_culled(&m, pose, &mut scratch, &mut out);
         let differ = (0..BEAMS).find(|&j| out[j].to_bits() != want[j].to_bits());
-        assert_eq!(differ, None, "pose {pose:?}, beam {k} at {v}: the first beam that differs");
+        assert_eq!(differ, None, "culled, pose {pose:?}, beam {k} at {v}: the first beam that differs");
+        laser.cast(&m, pose, &mut scratch, &mut out);
+        let differ = (0..BEAMS).find(|&j| out[j].to_bits() != want[j].to_bits());
+        assert_eq!(differ, None, "sectors, pose {pose:?}, beam {k} at {v}: the first beam that differs");
     }
     assert!(entered > 400, "{entered} beams entered a corner");
+}
+
+/// On `aces3`, from poses on the sector index's cell edges and corners (and free poses), with
+/// headings that put a beam on a sector's edge: each beam's nearest wall is in the lists of the
+/// sectors on both sides of the beam (so in whichever the cast puts it in), no nearer than its
+/// list's bound, and [`Laser::cast`] gives the bits of sweeping every wall.
+#[test]
+fn each_beams_nearest_wall_is_in_its_sectors_lists() {
+    use crate::sectors::{CELL, SECTORS};
+    use std::f64::consts::TAU;
+    let m = Map::builtin("aces3").unwrap();
+    let laser = Laser::new(&LaserConfig::default());
+    let mut scratch = LaserScratch::new(&m);
+    let mut rng = stream(8, 0, Purpose::Reset);
+    let (x0, y0, _, _) = m.bounds();
+    let width = TAU / SECTORS as f64;
+    let sector = |a: f64| ((a.rem_euclid(TAU) / width) as usize) % SECTORS;
+    let (mut poses, mut checked) = (0, 0);
+    for i in 0..600 {
+        let mut pose = m.random_free_pose(&mut rng, 0.2);
+        // On a vertical edge, a horizontal one, or a corner of the index's cells.
+        let snap = |v: f64, o: f64| o + ((v - o) / CELL).round() * CELL;
+        match i % 4 {
+            0 => pose.x = snap(pose.x, x0),
+            1 => pose.y = snap(pose.y, y0),
+            2 => (pose.x, pose.y) = (snap(pose.x, x0), snap(pose.y, y0)),
+            _ => {}
+        }
+        if !m.is_free(pose.x, pose.y, 0.05) {
+            continue;
+        }
+        // Beam j exactly on the start of sector s, by the beam angles' own arithmetic.
+        let (j, s) = ((i * 53) % BEAMS, (i * 7) % SECTORS);
+        pose.theta = s as f64 * width - laser.beam_angle(j);
+        poses += 1;
+        let want = cast_every_wall(&laser, &m, pose);
+        let mut out = [0.0; BEAMS];
+        laser.cast(&m, pose, &mut scratch, &mut out);
+        assert_eq!(out.map(f64::to_bits), want.map(f64::to_bits), "pose {pose:?}");
+        let lists = m.sector_lists(pose.position(), laser.max_range()).unwrap();
+        let sc = pose.theta.sin_cos();
+        let local: Vec<RayWall> = m
+            .walls()
+            .iter()
+            .map(|&(a, b)| RayWall::new(to_local(pose.position(), sc, a), to_local(pose.position(), sc, b)))
+            .collect();
+        for k in (0..BEAMS).filter(|&k| want[k] < laser.max_range()) {
+            let a = pose.theta + laser.beam_angle(k);
+            for side in [sector(a - 1e-9), sector(a + 1e-9)] {
+                let (walls, dist) = lists.sector(side);
+                let listed = walls.iter().zip(dist).any(|(&w, &d)| {
+                    local[w as usize].lower(laser.dir(k), laser.max_range()).to_bits() == want[k].to_bits()
+                        && d <= want[k]
+                });
+                assert!(listed, "pose {pose:?}, beam {k} ({} m): its wall is not in sector {side}'s list", want[k]);
+                checked += 1;
+            }
+        }
+    }
+    assert!(poses > 400 && checked > poses * 200, "{poses} poses, {checked} beams checked");
 }

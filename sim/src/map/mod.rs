@@ -24,6 +24,7 @@ pub use place::{GoalFlag, MAP_FILE, PlaceError, Placement, StartPose, parse_goal
 use crate::error::{At, MapError};
 use crate::geom::{P2, Pose2, point_segment_dist_sq, segment_segment_dist_sq, segments_intersect};
 use crate::index::SegmentGrid;
+use crate::sectors::{CellLists, SectorIndex};
 use rand::{Rng, RngExt};
 use std::collections::{BTreeMap, VecDeque};
 use std::f64::consts::PI;
@@ -129,6 +130,8 @@ pub struct Map {
     walls: Vec<(P2, P2)>,
     bounds: (f64, f64, f64, f64),
     index: SegmentGrid,
+    /// The laser's index on maps of many short walls, made by the first scan that asks.
+    sectors: std::sync::OnceLock<SectorIndex>,
     grid: Option<grid::OccupancyGrid>,
     raster: Raster,
 }
@@ -220,6 +223,7 @@ impl Map {
             walls,
             bounds: (x0, y0, x1, y1),
             index,
+            sectors: std::sync::OnceLock::new(),
             grid: p.grid,
             raster,
         };
@@ -421,6 +425,18 @@ impl Map {
 
     pub(crate) fn wall_grid(&self) -> &SegmentGrid {
         &self.index
+    }
+
+    /// The walls a beam of range `range` can meet from `p`'s cell, by sector
+    /// (`sectors.rs`); `None` outside the map's bounds, or if the index was made for
+    /// another range (the first laser to ask sets it).
+    pub(crate) fn sector_lists(&self, p: P2, range: f64) -> Option<&CellLists> {
+        let (x0, y0, x1, y1) = self.bounds;
+        let index = self.sectors.get_or_init(|| SectorIndex::new(P2::new(x0, y0), P2::new(x1, y1), range));
+        if index.range() != range {
+            return None;
+        }
+        index.lists(p, &self.walls, &self.index)
     }
 
     /// No wall within `radius` (`dist > radius`).
