@@ -263,14 +263,13 @@ impl Laser {
         while k < BEAMS {
             let end = ((s + 1) as f64 * width - a0) * self.inv_step;
             let kb = ceil_index(end, BEAMS as i64).saturating_sub(1).clamp(k, BEAMS - 1);
-            let (walls, dist) = lists.sector(s % SECTORS);
             let reach = |out: &[f64; BEAMS]| out[k..=kb].iter().fold(0.0f64, |m, &r| m.max(r));
             let mut limit = reach(out);
-            for (&w, &d) in walls.iter().zip(dist) {
-                if d >= limit {
+            for e in lists.sector(s % SECTORS) {
+                if e.bound as f64 >= limit {
                     break;
                 }
-                if batch.take(w, scratch) {
+                if batch.take(e.wall, scratch) {
                     self.sweep_batch(map, p, sc, &mut batch, out);
                     limit = reach(out);
                 }

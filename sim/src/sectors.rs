@@ -42,21 +42,26 @@ pub(crate) struct SectorIndex {
     cells: Vec<OnceLock<CellLists>>,
 }
 
-/// One cell's lists: sector `s`'s entries are `walls[starts[s]..starts[s + 1]]`, with their
-/// lower bounds `dist`, nearest first.
+/// One cell's lists: sector `s`'s entries are `entries[starts[s]..starts[s + 1]]`, nearest first.
 #[derive(Debug, Clone)]
 pub(crate) struct CellLists {
     starts: [u32; SECTORS + 1],
-    walls: Vec<u32>,
-    dist: Vec<f64>,
+    entries: Vec<Entry>,
+}
+
+/// A wall of a sector's list, and a lower bound on its distance from every point of the cell
+/// (rounded down to `f32`: eight bytes an entry).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Entry {
+    pub bound: f32,
+    pub wall: u32,
 }
 
 impl CellLists {
-    /// Sector `s`'s walls and their lower bounds, nearest first.
+    /// Sector `s`'s entries, nearest first.
     #[inline(always)]
-    pub fn sector(&self, s: usize) -> (&[u32], &[f64]) {
-        let (a, b) = (self.starts[s] as usize, self.starts[s + 1] as usize);
-        (&self.walls[a..b], &self.dist[a..b])
+    pub fn sector(&self, s: usize) -> &[Entry] {
+        &self.entries[self.starts[s] as usize..self.starts[s + 1] as usize]
     }
 }
 
@@ -121,19 +126,14 @@ impl SectorIndex {
             }
         }
         entries.sort_unstable_by(|x, y| x.0.cmp(&y.0).then(x.1.total_cmp(&y.1)).then(x.2.cmp(&y.2)));
-        let mut lists = CellLists {
-            starts: [0; SECTORS + 1],
-            walls: Vec::with_capacity(entries.len()),
-            dist: Vec::with_capacity(entries.len()),
-        };
+        let mut lists = CellLists { starts: [0; SECTORS + 1], entries: Vec::with_capacity(entries.len()) };
         let mut s = 0;
         for (i, &(sector, bound, w)) in entries.iter().enumerate() {
             while s < sector {
                 s += 1;
                 lists.starts[s] = i as u32;
             }
-            lists.walls.push(w);
-            lists.dist.push(bound);
+            lists.entries.push(Entry { bound: round_down(bound), wall: w });
         }
         while s < SECTORS {
             s += 1;
@@ -141,6 +141,12 @@ impl SectorIndex {
         }
         lists
     }
+}
+
+/// The greatest `f32` at most `x`.
+fn round_down(x: f64) -> f32 {
+    let r = x as f32;
+    if (r as f64) <= x { r } else { r.next_down() }
 }
 
 /// The world angles `[from, to]` (rad, widened by [`MARGIN`]) of the directions from points of the

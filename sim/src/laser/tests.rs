@@ -490,10 +490,9 @@ fn each_beams_nearest_wall_is_in_its_sectors_lists() {
         for k in (0..BEAMS).filter(|&k| want[k] < laser.max_range()) {
             let a = pose.theta + laser.beam_angle(k);
             for side in [sector(a - 1e-9), sector(a + 1e-9)] {
-                let (walls, dist) = lists.sector(side);
-                let listed = walls.iter().zip(dist).any(|(&w, &d)| {
-                    local[w as usize].lower(laser.dir(k), laser.max_range()).to_bits() == want[k].to_bits()
-                        && d <= want[k]
+                let listed = lists.sector(side).iter().any(|e| {
+                    let t = local[e.wall as usize].lower(laser.dir(k), laser.max_range());
+                    t.to_bits() == want[k].to_bits() && e.bound as f64 <= want[k]
                 });
                 assert!(listed, "pose {pose:?}, beam {k} ({} m): its wall is not in sector {side}'s list", want[k]);
                 checked += 1;
