@@ -20,10 +20,10 @@
 //! over before its walls are set up, and a wall wholly behind before its sweep.
 //!
 //! **Which walls.** On a SLAM grid (thousands of short walls) the walls come from the
-//! robot's cell of the sector index (`sectors.rs`): for each sector of directions its beams point into,
-//! the walls a beam from that cell in that sector can meet, nearest first, until the next is
-//! at least as far as every range of the sector's beams. Elsewhere they come from the map's
-//! wall grid, or, on a map of a few walls, are all of them.
+//! robot's cell of the sector index (`sectors.rs`): for each sector of directions its beams
+//! point into, the walls a beam from that cell in that sector can meet, nearest first, until
+//! the next is at least as far as every range of the sector's beams. Elsewhere they come from
+//! the map's wall grid, or, on a map of a few walls, are all of them.
 
 use crate::geom::{P2, Pose2, RayWall, V2, fast_atan2, fast_atan2_lanes, point_segment_dist_sq};
 use crate::map::Map;
@@ -116,8 +116,8 @@ impl Laser {
     /// ones: long walls) every wall the index finds near enough is swept; on one whose cells
     /// hold many (SLAM grids: many short walls), the walls of the robot's cell's sector lists
     /// (or, outside the map's bounds, the index's cells nearest first, culled). All give the
-    /// same bits (the least `t` does not depend on the order of the
-    /// walls, and a test compares each with sweeping every wall).
+    /// same bits (the least `t` does not depend on the order of the walls, and a test compares
+    /// each with sweeping every wall).
     pub fn cast(&self, map: &Map, pose: Pose2, scratch: &mut LaserScratch, out: &mut [f64; BEAMS]) {
         if map.walls().len() <= ALL_WALLS {
             self.cast_all(map, pose, out);

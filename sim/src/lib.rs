@@ -5,8 +5,8 @@
 //! paper's motor noise (Eq. 6), a 180-beam laser with two-stage sensor noise, stall on
 //! collision, an eight-point compass, goal regions and resets. Same seed, same trials:
 //! bit-identical scans. The per-tick path ([`World::step`]) allocates nothing, but for the
-//! laser's index on a SLAM grid (`sectors.rs`), which builds a cell's lists the first time a scan is
-//! cast from it.
+//! laser's index on a SLAM grid (`sectors.rs`), which builds a cell's lists the first time a
+//! scan is cast from it.
 //!
 //! Geometry lives in [`geom`] (one home per query); the laser's segment sweep in [`laser`];
 //! the drive in [`motion`]; occupancy grids from laser logs in [`import`].
