@@ -20,7 +20,7 @@
 //! A cell's lists are built the first time a scan is cast from it (a robot visits a small part
 //! of a building), once, whichever thread asks first.
 
-use crate::geom::{P2, V2, box_segment_dist};
+use crate::geom::{P2, V2, box_segment_dist, wrap_angle};
 use crate::index::SegmentGrid;
 use std::f64::consts::{FRAC_1_SQRT_2, TAU};
 use std::sync::OnceLock;
@@ -163,12 +163,7 @@ fn directions(corners: &[P2; 4], a: P2, b: P2, d: f64) -> Option<(f64, f64)> {
     let reference = vs[0].y.atan2(vs[0].x);
     let (mut lo, mut hi) = (0.0f64, 0.0f64);
     for v in &vs[1..] {
-        let mut rel = v.y.atan2(v.x) - reference;
-        if rel > std::f64::consts::PI {
-            rel -= TAU;
-        } else if rel < -std::f64::consts::PI {
-            rel += TAU;
-        }
+        let rel = wrap_angle(v.y.atan2(v.x) - reference);
         lo = lo.min(rel);
         hi = hi.max(rel);
     }
