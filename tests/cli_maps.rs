@@ -70,7 +70,7 @@ fn an_unknown_map_name_lists_the_builtins_in_every_command() {
     ];
     for args in runs {
         soda(d.path()).args(args).assert().code(1).stderr(
-            "error: map tmaz: neither a built-in map nor a file; did you mean `tmaze`? fix: use a built-in map (tmaze, aces, aces3) or the path of a map file (*.toml, or a map_server *.yaml or *.yml)\n",
+            "error: map tmaz: neither a built-in map nor a file; did you mean `tmaze`? fix: use a built-in map (tmaze, aces, aces3, aces3-traced) or the path of a map file (*.toml, or a map_server *.yaml or *.yml)\n",
         );
         assert_eq!(files(d.path()), ["small.gng"], "{args:?}");
     }
@@ -78,7 +78,9 @@ fn an_unknown_map_name_lists_the_builtins_in_every_command() {
         .args(["map", "check", "office"])
         .assert()
         .code(1)
-        .stderr(contains("neither a built-in map nor a file; fix: use a built-in map (tmaze, aces, aces3)"))
+        .stderr(contains(
+            "neither a built-in map nor a file; fix: use a built-in map (tmaze, aces, aces3, aces3-traced)",
+        ))
         .stderr(contains("did you mean").not());
 }
 

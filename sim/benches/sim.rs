@@ -1,5 +1,5 @@
-//! Laser scans (on the T-maze, the hand-drawn ACES floor and the real building's grid `aces3`,
-//! also with its walls simplified within a cell), from scattered poses and along walks, world
+//! Laser scans (on the T-maze, the hand-drawn ACES floor, the real building's grid `aces3` and
+//! `aces3-traced`, its walls traced within a cell), from scattered poses and along walks, world
 //! steps, and one noise stage's 180 normal draws by our batched Box–Muller against rand_distr's
 //! ziggurat (what a cheaper sampler would save). `cargo bench -p soda-sim`.
 
@@ -18,26 +18,10 @@ fn poses(map: &Map) -> Vec<Pose2> {
     (0..64).map(|_| map.random_free_pose(&mut rng, 0.2)).collect()
 }
 
-/// The real building with its walls simplified within a cell (`wall_tolerance = 0.1`, see
-/// `maps/README.md`): the same grid, a third as many walls.
-fn aces3_simplified() -> Map {
-    let dir = tempfile::tempdir().unwrap();
-    for (name, bytes) in soda_sim::map::builtin_files("aces3").unwrap() {
-        std::fs::write(dir.path().join(name), bytes).unwrap();
-    }
-    let toml = dir.path().join("aces3.toml");
-    let text = std::fs::read_to_string(&toml).unwrap();
-    std::fs::write(&toml, text.replace("grid = \"aces3.yaml\"", "grid = \"aces3.yaml\"\nwall_tolerance = 0.1"))
-        .unwrap();
-    Map::load(&toml).unwrap()
-}
-
 /// The T-maze and the hand-drawn floor (tens of walls), and the real building's SLAM grid
-/// (thousands of short walls, or a third as many simplified).
+/// (thousands of short walls, or, traced within a cell, a third as many).
 fn maps() -> Vec<(&'static str, Map)> {
-    let mut maps: Vec<_> = ["tmaze", "aces", "aces3"].map(|n| (n, Map::builtin(n).unwrap())).into();
-    maps.push(("aces3-simplified", aces3_simplified()));
-    maps
+    ["tmaze", "aces", "aces3", "aces3-traced"].map(|n| (n, Map::builtin(n).unwrap())).into()
 }
 
 fn scans(c: &mut Criterion) {

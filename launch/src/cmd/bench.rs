@@ -7,7 +7,7 @@ use std::path::PathBuf;
 
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// The map of every run: a built-in name (tmaze, aces, aces3) or the path of a .toml or
+    /// The map of every run: a built-in name (tmaze, aces, aces3, aces3-traced) or the path of a .toml or
     /// map_server .yaml file; the T-maze's set-up (speed, laser) whatever the map.
     #[arg(long, default_value = "tmaze")]
     pub map: String,

@@ -27,7 +27,7 @@ pub struct Args {
     pub resume: bool,
     #[command(flatten)]
     pub how: How,
-    /// The map: a built-in name (tmaze, aces, aces3) or a map file (native .toml, or a map_server
+    /// The map: a built-in name (tmaze, aces, aces3, aces3-traced) or a map file (native .toml, or a map_server
     /// .yaml, which needs --start and, for navigation, --goal) [default: the experiment's own:
     /// aces3 for aces, else tmaze]. Recorded in manifest.json as `config.map`.
     #[arg(long, value_name = "MAP")]

@@ -22,7 +22,7 @@ pub struct Args {
 pub enum What {
     /// Validate a map (a .toml or map_server .yaml file, or a built-in name) and summarise it.
     Check {
-        /// The map: a built-in name (tmaze, aces, aces3) or the path of a .toml or map_server .yaml file.
+        /// The map: a built-in name (tmaze, aces, aces3, aces3-traced) or the path of a .toml or map_server .yaml file.
         map: String,
         /// Radius of the robot the start and places must fit, m (greater than 0).
         #[arg(long, default_value_t = 0.2, value_parser = positive_f64, allow_negative_numbers = true)]
@@ -32,7 +32,7 @@ pub enum What {
     },
     /// Draw a map to an .svg or .png picture: walls, start (arrow), goals, named places.
     Render {
-        /// The map: a built-in name (tmaze, aces, aces3) or the path of a .toml or map_server .yaml file.
+        /// The map: a built-in name (tmaze, aces, aces3, aces3-traced) or the path of a .toml or map_server .yaml file.
         map: String,
         /// The picture to write; its name must end in .svg or .png (written whole or not at all).
         #[arg(long)]

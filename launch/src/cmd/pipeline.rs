@@ -16,7 +16,7 @@ use std::path::{Path, PathBuf};
 /// Options every run command shares.
 #[derive(Debug, clap::Args)]
 pub struct Common {
-    /// The map: a built-in name (tmaze, aces, aces3) or the path of a .toml or map_server .yaml file.
+    /// The map: a built-in name (tmaze, aces, aces3, aces3-traced) or the path of a .toml or map_server .yaml file.
     #[arg(long, default_value = "tmaze")]
     pub map: String,
     #[command(flatten)]

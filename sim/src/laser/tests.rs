@@ -279,16 +279,7 @@ fn cast_every_wall(laser: &Laser, map: &Map, pose: Pose2) -> [f64; BEAMS] {
 /// where beams point behind and nothing is passed over for lying there.
 #[test]
 fn every_cast_gives_the_bits_of_sweeping_every_wall() {
-    let maps_dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../maps");
-    let aces3 = std::fs::read_to_string(maps_dir.join("aces3.toml")).unwrap();
-    let simplified = aces3.replace("grid = \"aces3.yaml\"", "grid = \"aces3.yaml\"\nwall_tolerance = 0.1");
-    let maps = ["tmaze", "aces", "aces3", "aces3 within 0.1 m"].map(|name| {
-        let m = match name {
-            "aces3 within 0.1 m" => Map::from_toml_str(&simplified, &maps_dir.join("aces3-s.toml"), Some(&maps_dir)),
-            _ => Ok(Map::builtin(name).unwrap()),
-        };
-        (name, m.unwrap())
-    });
+    let maps = ["tmaze", "aces", "aces3", "aces3-traced"].map(|name| (name, Map::builtin(name).unwrap()));
     for (fov_deg, (name, m)) in [180.0, 270.0].into_iter().flat_map(|f| maps.iter().map(move |m| (f, m))) {
         let laser = Laser::new(&LaserConfig { fov_deg, ..LaserConfig::default() });
         assert_eq!(laser.ahead_only, fov_deg <= 180.0);

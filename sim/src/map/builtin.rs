@@ -1,4 +1,4 @@
-//! The maps embedded in the library (`tmaze`, `aces`, `aces3`), opening a map by name or path,
+//! The maps embedded in the library (`tmaze`, `aces`, `aces3`, `aces3-traced`), opening a map by name or path,
 //! and the error for a name that is neither.
 
 use super::{Map, native};
@@ -7,10 +7,11 @@ use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
 /// The maps embedded in the library.
-pub const BUILTIN_NAMES: &[&str] = &["tmaze", "aces", "aces3"];
+pub const BUILTIN_NAMES: &[&str] = &["tmaze", "aces", "aces3", "aces3-traced"];
 const TMAZE_TOML: &str = include_str!("../../../maps/tmaze.toml");
 const ACES_TOML: &str = include_str!("../../../maps/aces.toml");
 const ACES3_TOML: &str = include_str!("../../../maps/aces3.toml");
+const ACES3_TRACED_TOML: &str = include_str!("../../../maps/aces3-traced.toml");
 const ACES3_YAML: &str = include_str!("../../../maps/aces3.yaml");
 const ACES3_PGM: &[u8] = include_bytes!("../../../maps/aces3.pgm");
 
@@ -60,7 +61,8 @@ pub(super) fn edit_distance(a: &str, b: &str) -> usize {
 
 impl Map {
     /// An embedded map: `tmaze` (the paper's Fig. 1), `aces` (an office floor after Fig. 8) or
-    /// `aces3` (the real ACES building's third floor, a SLAM grid; see `maps/README.md`).
+    /// `aces3` (the real ACES building's third floor, a SLAM grid; see `maps/README.md`), or
+    /// `aces3-traced` (the same grid, its walls traced within one cell).
     pub fn builtin(name: &str) -> Option<Map> {
         static CACHE: OnceLock<Vec<Map>> = OnceLock::new();
         let maps = CACHE.get_or_init(|| {
@@ -69,6 +71,7 @@ impl Map {
                 ("tmaze", TMAZE_TOML, native::GridFiles::None),
                 ("aces", ACES_TOML, native::GridFiles::None),
                 ("aces3", ACES3_TOML, aces3),
+                ("aces3-traced", ACES3_TRACED_TOML, aces3),
             ]
             .iter()
             .map(|&(n, text, files)| {
@@ -106,10 +109,16 @@ pub fn builtin_files(name: &str) -> Option<&'static [File]> {
     const ACES: &[File] = &[("aces.toml", ACES_TOML.as_bytes())];
     const ACES3: &[File] =
         &[("aces3.toml", ACES3_TOML.as_bytes()), ("aces3.yaml", ACES3_YAML.as_bytes()), ("aces3.pgm", ACES3_PGM)];
+    const ACES3_TRACED: &[File] = &[
+        ("aces3-traced.toml", ACES3_TRACED_TOML.as_bytes()),
+        ("aces3.yaml", ACES3_YAML.as_bytes()),
+        ("aces3.pgm", ACES3_PGM),
+    ];
     match name {
         "tmaze" => Some(TMAZE),
         "aces" => Some(ACES),
         "aces3" => Some(ACES3),
+        "aces3-traced" => Some(ACES3_TRACED),
         _ => None,
     }
 }

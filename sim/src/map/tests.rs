@@ -230,11 +230,8 @@ fn a_wall_tolerance_simplifies_a_grids_walls_and_bad_ones_are_named() {
 
 #[test]
 fn the_real_building_with_a_wall_tolerance_keeps_its_rooms_shut() {
-    let maps = Path::new(env!("CARGO_MANIFEST_DIR")).join("../maps");
     let exact = Map::builtin("aces3").unwrap();
-    let text = std::fs::read_to_string(maps.join("aces3.toml")).unwrap();
-    let text = text.replace("grid = \"aces3.yaml\"", "grid = \"aces3.yaml\"\nwall_tolerance = 0.1");
-    let m = native::parse(&text, &maps.join("aces3-simplified.toml"), native::GridFiles::Dir(&maps)).unwrap();
+    let m = Map::builtin("aces3-traced").unwrap();
     assert!(
         m.walls().len() * 2 < exact.walls().len(),
         "{} walls within a cell against {} cell-edge runs",

@@ -42,7 +42,7 @@ def _observation_space(core: _native.NavCore) -> spaces.Dict:
 class NavEnv(gymnasium.Env):
     """One robot of the SODA navigation task.
 
-    Parameters: ``map`` a built-in map name (``tmaze``, ``aces``, ``aces3``) or a map file
+    Parameters: ``map`` a built-in map name (``tmaze``, ``aces``, ``aces3``, ``aces3-traced``) or a map file
     (native ``.toml`` or ROS ``map_server`` ``.yaml``); ``gng`` a GNG model file
     (``soda gng fit``, ``soda babble``, ``soda_rs.Gng.save``) to add its features to the
     observation; ``timeout`` steps before an episode is truncated (default 10,000, the
