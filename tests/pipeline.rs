@@ -138,6 +138,47 @@ fn bench_repeats_the_same_trials_and_reports_their_medians() {
     assert!((ratio - want).abs() < 1e-12);
 }
 
+/// `soda bench --maps`: each map's in-process run in every round, the same trial-steps each
+/// round, its cost over the first map's round by round (its rate over the first's, inverted) and
+/// the medians; fewer than two maps is refused with what to do.
+#[test]
+fn bench_maps_compares_each_map_with_the_first_round_by_round() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = Command::new(soda())
+        .args(["bench", "--json", "--maps", "tmaze,aces", "--slots", "2", "--pipelines", "1"])
+        .args(["--batch-ticks", "120", "--repeats", "3", "--dir"])
+        .arg(dir.path())
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "soda bench --maps: {}", String::from_utf8_lossy(&out.stderr));
+    let f: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(f["maps"], serde_json::json!(["tmaze", "aces"]));
+    for steps in f["trial_steps"].as_array().unwrap() {
+        let steps = steps.as_u64().unwrap();
+        assert!(steps > 0 && steps <= 2 * 120, "{steps} trial-steps of 2 trials of at most 120");
+    }
+    let rounds: Vec<Vec<f64>> = serde_json::from_value(f["rounds"].clone()).unwrap();
+    let cost: Vec<Vec<f64>> = serde_json::from_value(f["cost_over_first"].clone()).unwrap();
+    assert_eq!(rounds.len(), 3);
+    for (r, rates) in rounds.iter().enumerate() {
+        assert!(rates.len() == 2 && rates.iter().all(|x| x.is_finite() && *x > 0.0), "round {r}: {rates:?}");
+        assert_eq!(cost[0][r], 1.0);
+        assert_eq!(cost[1][r], rates[0] / rates[1]);
+    }
+    let mut c = cost[1].clone();
+    c.sort_by(f64::total_cmp);
+    assert_eq!(f["median_cost_over_first"][1].as_f64().unwrap(), c[1]);
+    let mut aces: Vec<f64> = rounds.iter().map(|r| r[1]).collect();
+    aces.sort_by(f64::total_cmp);
+    assert_eq!(f["trial_steps_per_s"][1].as_f64().unwrap(), aces[1]);
+    assert!(f["stage_us"][1]["sim"].as_f64().unwrap() > 0.0);
+
+    let out = Command::new(soda()).args(["bench", "--maps", "tmaze", "--dir"]).arg(dir.path()).output().unwrap();
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("at least two maps"), "{err}");
+}
+
 #[test]
 fn babbling_through_the_pipeline_gives_the_in_process_network() {
     let dir = tempfile::tempdir().unwrap();

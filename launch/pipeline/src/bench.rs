@@ -10,6 +10,9 @@
 //!    the microseconds per trial-step of each of its stages (summed over its threads);
 //! 4. the floor: round trips/s of a bare three-process ring over the same transport.
 //!
+//! [`measure_maps`] (`soda bench --maps`) compares maps instead: run 3 alone on each, the maps in
+//! turn, and each map's cost over the first's, round by round.
+//!
 //! Runs 2 and 3 are repeated (`repeats` times, the three runs in a rotating order), so that a
 //! slow spell of a shared machine falls on all three alike; the headline figures are the medians, every repeat is
 //! reported. Every agent serves one network babbled in-process first; trial-steps are counted
@@ -258,12 +261,13 @@ pub struct Plan {
     pub repeats: usize,
 }
 
-/// Runs the four measurements in `dir` (scratch); `exe` is the `soda` binary (for the ring).
-pub fn measure(plan: &Plan, dir: &Path, exe: &Path) -> Result<Figures> {
-    let map = Arc::new(soda_sim::Map::open(&plan.map)?);
-    eprintln!("babbling a network in-process on {} (20,000 steps) ...", plan.map);
+/// Babbles the network every agent on `map` serves (in process, 20,000 steps) and saves it
+/// as `dir/file`.
+fn babble_model(map: &str, dir: &Path, file: &str) -> Result<std::path::PathBuf> {
+    let opened = Arc::new(soda_sim::Map::open(map)?);
+    eprintln!("babbling a network in-process on {map} (20,000 steps) ...");
     let g = soda_runner::babble(
-        map,
+        opened,
         &SimConfig::default(),
         &AgentConfig::default(),
         GngParams::soda_laser(),
@@ -273,9 +277,15 @@ pub fn measure(plan: &Plan, dir: &Path, exe: &Path) -> Result<Figures> {
         20_000,
     )
     .map_err(|e| anyhow!("{e}"))?;
-    let model = dir.join("bench.gng");
+    let model = dir.join(file);
     soda_perception::save_model(&model, &g)?;
     eprintln!("network: {} units", g.units());
+    Ok(model)
+}
+
+/// Runs the four measurements in `dir` (scratch); `exe` is the `soda` binary (for the ring).
+pub fn measure(plan: &Plan, dir: &Path, exe: &Path) -> Result<Figures> {
+    let model = babble_model(&plan.map, dir, "bench.gng")?;
 
     eprintln!("single slot, {} ticks ...", plan.ticks);
     let single_spec = spec(&dir.join("single"), &plan.map, &model, 1, 1, plan.ticks, &[NavAgent::Primitive])?;
@@ -356,4 +366,85 @@ pub fn measure(plan: &Plan, dir: &Path, exe: &Path) -> Result<Figures> {
         ring_us_per_round: 1e6 / ring,
     };
     Ok(f)
+}
+
+/// What `soda bench --maps` measured: the in-process runner's batched run (the mix) on each map,
+/// the maps in turn, round after round.
+#[derive(Debug, serde::Serialize)]
+pub struct MapFigures {
+    /// The maps, in the order given: the first is the one the others are compared with.
+    pub maps: Vec<String>,
+    pub batched_agents: Vec<&'static str>,
+    pub batched_slots: usize,
+    pub batched_pipelines: usize,
+    /// Trial-steps of each map's run (the same in every round).
+    pub trial_steps: Vec<u64>,
+    /// In-process trial-steps/s, `rounds[r][m]` for map `m` in round `r`.
+    pub rounds: Vec<Vec<f64>>,
+    /// Each map's median over the rounds.
+    pub trial_steps_per_s: Vec<f64>,
+    /// Each map's cost a trial-step over the first map's (the first's rate over this one's),
+    /// round by round: runs of one round are seconds apart, so the host's drift mostly cancels.
+    pub cost_over_first: Vec<Vec<f64>>,
+    /// The median of each map's `cost_over_first`.
+    pub median_cost_over_first: Vec<f64>,
+    /// Microseconds of one thread a trial-step in each stage, each map over every round.
+    pub stage_us: Vec<StageUs>,
+}
+
+/// `soda bench --maps`: for each map a network babbled on it, then `plan.repeats` rounds of the
+/// in-process batched run (`plan.slots` × `plan.pipelines` trials of the mix, `plan.batch_ticks`
+/// steps) on every map, the first map of a round rotating. `plan.map` is not used.
+pub fn measure_maps(maps: &[String], plan: &Plan, dir: &Path) -> Result<MapFigures> {
+    anyhow::ensure!(maps.len() >= 2, "bench --maps: name at least two maps to compare, got {}", maps.len());
+    let models = maps
+        .iter()
+        .enumerate()
+        .map(|(m, map)| babble_model(map, dir, &format!("bench-{m}.gng")))
+        .collect::<Result<Vec<_>>>()?;
+    let trials = (plan.slots * plan.pipelines) as u64;
+    let n = maps.len();
+    let mut rounds = Vec::new();
+    let mut steps_of: Vec<Option<u64>> = vec![None; n];
+    let mut times = vec![soda_runner::StageTimes::default(); n];
+    for r in 0..plan.repeats.max(1) {
+        eprintln!("round {}/{}: in-process on {} ...", r + 1, plan.repeats.max(1), maps.join(", "));
+        let mut rates = vec![0.0; n];
+        for m in (0..n).map(|i| (i + r) % n) {
+            let run_dir = dir.join(format!("maps-{r}-{m}"));
+            let s = spec(&run_dir, &maps[m], &models[m], trials, plan.pipelines, plan.batch_ticks, &MIX)?;
+            let (steps, t, st) = in_process(&s)?;
+            let want = *steps_of[m].get_or_insert(steps);
+            anyhow::ensure!(
+                steps == want,
+                "bench: {} ran {steps} trial-steps in round {}, {want} in the first",
+                maps[m],
+                r + 1
+            );
+            times[m] += st;
+            rates[m] = steps as f64 / t.as_secs_f64();
+        }
+        rounds.push(rates);
+    }
+    let trial_steps: Vec<u64> = steps_of.into_iter().map(|s| s.unwrap_or(0)).collect();
+    let cost_over_first: Vec<Vec<f64>> = (0..n).map(|m| rounds.iter().map(|r| r[0] / r[m]).collect()).collect();
+    let stage_us = (0..n)
+        .map(|m| {
+            let all = trial_steps[m] as f64 * rounds.len() as f64;
+            let us = |d: Duration| d.as_secs_f64() * 1e6 / all;
+            StageUs { sim: us(times[m].sim), perception: us(times[m].perception), agent: us(times[m].agent) }
+        })
+        .collect();
+    Ok(MapFigures {
+        maps: maps.to_vec(),
+        batched_agents: MIX.iter().map(|k| k.name()).collect(),
+        batched_slots: plan.slots,
+        batched_pipelines: plan.pipelines,
+        trial_steps,
+        trial_steps_per_s: (0..n).map(|m| median(rounds.iter().map(|r| r[m]).collect())).collect(),
+        median_cost_over_first: cost_over_first.iter().map(|c| median(c.clone())).collect(),
+        cost_over_first,
+        rounds,
+        stage_us,
+    })
 }

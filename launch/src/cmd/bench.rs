@@ -1,7 +1,8 @@
-//! `soda bench [--json]`: [`soda_pipeline::bench`]'s throughput figures, printed.
+//! `soda bench [--json] [--maps A,B,…]`: [`soda_pipeline::bench`]'s throughput figures, or its
+//! comparison of maps, printed.
 
 use anyhow::{Result, anyhow};
-use soda_pipeline::bench::{Plan, Ring, measure};
+use soda_pipeline::bench::{MapFigures, Plan, Ring, measure, measure_maps};
 use soda_shared::names::RunId;
 use std::path::PathBuf;
 
@@ -11,6 +12,11 @@ pub struct Args {
     /// map_server .yaml file; the T-maze's set-up (speed, laser) whatever the map.
     #[arg(long, default_value = "tmaze")]
     pub map: String,
+    /// Compare maps instead (two or more, comma-separated): the in-process batched run of the
+    /// mix on each, the maps in turn for `--repeats` rounds, and each map's cost a trial-step
+    /// over the first's, round by round (no pipeline, single-slot or ring runs).
+    #[arg(long, value_delimiter = ',', num_args = 1.., conflicts_with = "map")]
+    pub maps: Vec<String>,
     /// Print the figures as JSON.
     #[arg(long)]
     pub json: bool,
@@ -69,6 +75,18 @@ pub fn run(a: Args) -> Result<()> {
         rounds: a.rounds,
         repeats: a.repeats as usize,
     };
+    if !a.maps.is_empty() {
+        let f = measure_maps(&a.maps, &plan, &dir)?;
+        if a.json {
+            println!("{}", serde_json::to_string_pretty(&f)?);
+        } else {
+            print_maps(&f, a.batch_ticks);
+        }
+        if a.dir.is_none() {
+            let _ = std::fs::remove_dir_all(&dir);
+        }
+        return Ok(());
+    }
     let f = measure(&plan, &dir, &std::env::current_exe()?)?;
     if a.json {
         println!("{}", serde_json::to_string_pretty(&f)?);
@@ -113,6 +131,37 @@ pub fn run(a: Args) -> Result<()> {
         let _ = std::fs::remove_dir_all(&dir);
     }
     Ok(())
+}
+
+/// `soda bench --maps`' figures as text: every round, the medians, and the costs over the first map.
+fn print_maps(f: &MapFigures, ticks: u64) {
+    println!(
+        "in-process runner, {} slots x {} threads of {}, {ticks} ticks, on {} in turn:",
+        f.batched_slots,
+        f.batched_pipelines,
+        f.batched_agents.join(", "),
+        f.maps.join(", ")
+    );
+    for (r, rates) in f.rounds.iter().enumerate() {
+        let each: Vec<String> = f.maps.iter().zip(rates).map(|(m, x)| format!("{m} {x:.0}")).collect();
+        println!("  round {}: {} trial-steps/s", r + 1, each.join(", "));
+    }
+    for (m, map) in f.maps.iter().enumerate() {
+        let st = f.stage_us[m];
+        println!(
+            "{map}: median {:.0} trial-steps/s; µs of one thread a trial-step: sim {:.2}, perception {:.2}, agent {:.2}",
+            f.trial_steps_per_s[m], st.sim, st.perception, st.agent
+        );
+    }
+    for (m, map) in f.maps.iter().enumerate().skip(1) {
+        let each: Vec<String> = f.cost_over_first[m].iter().map(|c| format!("{c:.2}")).collect();
+        println!(
+            "{map}: a trial-step costs {:.2}x one on {} (median; round by round {})",
+            f.median_cost_over_first[m],
+            f.maps[0],
+            each.join(", ")
+        );
+    }
 }
 
 /// One process of the bare ring (internal).
