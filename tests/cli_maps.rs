@@ -236,3 +236,15 @@ fn map_import_names_the_bad_line_and_refuses_bad_thresholds() {
     let a = soda(dir.path()).args(["map", "import", "missing.log", "--out", "m"]).assert().code(1);
     assert!(stderr_of(&a).contains("cannot read log missing.log"));
 }
+
+/// `soda map check` on a grid map shows its bounds as the grid's cell sides add up, not with the
+/// rounding of the sums (-47.2, not -47.199999999999996), and takes the traced grid by name.
+#[test]
+fn map_check_shows_a_grids_bounds_to_the_micrometre() {
+    let dir = tempfile::tempdir().unwrap();
+    soda(dir.path())
+        .args(["map", "check", "aces3-traced"])
+        .assert()
+        .success()
+        .stdout(contains("1202 wall segments; bounds [-26.1, 30.3] × [-47.2, 8.9] m (56.4 m × 56.1 m)"));
+}

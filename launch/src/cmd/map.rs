@@ -119,7 +119,10 @@ fn region_text(g: &Region) -> String {
 
 /// A one-paragraph summary of a valid map.
 pub fn summary(m: &Map, radius: f64) -> String {
+    // A grid's bounds are sums of cell sides: shown to the micrometre, not to the last bit.
+    let um = |x: f64| (x * 1e6).round() / 1e6;
     let (x0, y0, x1, y1) = m.bounds();
+    let (x0, y0, x1, y1) = (um(x0), um(y0), um(x1), um(y1));
     let mut s = format!(
         "map `{}` ({}): {} wall segments; bounds [{x0}, {x1}] × [{y0}, {y1}] m ({:.1} m × {:.1} m); free space {:.1} m², {:.1} m² of it open to the centre of a {radius} m robot; ",
         m.name,
