@@ -163,7 +163,8 @@ fn bench_maps_compares_each_map_with_the_first_round_by_round() {
     for (r, rates) in rounds.iter().enumerate() {
         assert!(rates.len() == 2 && rates.iter().all(|x| x.is_finite() && *x > 0.0), "round {r}: {rates:?}");
         assert_eq!(cost[0][r], 1.0);
-        assert_eq!(cost[1][r], rates[0] / rates[1]);
+        // JSON's decimal text round-trips to within a few ulps, not always to the bit.
+        assert!((cost[1][r] - rates[0] / rates[1]).abs() < 1e-12 * cost[1][r], "round {r}: {cost:?}");
     }
     let mut c = cost[1].clone();
     c.sort_by(f64::total_cmp);
