@@ -101,6 +101,16 @@ pub fn box_segment_dist(lo: P2, hi: P2, a: P2, b: P2) -> f64 {
     corners.iter().map(|&c| point_segment_dist_sq(c, a, b).sqrt()).fold(to_box(a).min(to_box(b)), f64::min)
 }
 
+/// Whether the segment `[a, b]` lies more than `r` from every point of the box `lo..hi`, by a
+/// test on the axes alone: its bounding box and `lo..hi`, each widened by `r`, are disjoint in `x`
+/// or in `y`. A gap `g` along one axis bounds the Euclidean distance below (`|u − v| ≥ |u.x −
+/// v.x|`), so a `true` is sure; a `false` decides nothing. Four comparisons: the cheap rejection
+/// before an exact distance.
+#[inline(always)]
+pub fn segment_beyond_box(a: P2, b: P2, lo: P2, hi: P2, r: f64) -> bool {
+    a.x.max(b.x) < lo.x - r || a.x.min(b.x) > hi.x + r || a.y.max(b.y) < lo.y - r || a.y.min(b.y) > hi.y + r
+}
+
 /// Whether the closed segments `[p, q]` and `[a, b]` share a point.
 ///
 /// Orientation test: with `o(u, v, w) = sign((v − u) × (w − u))`, proper crossings have
@@ -443,6 +453,20 @@ mod tests {
             };
             let d = box_segment_dist(lo, hi, a, b);
             prop_assert!((d - expected).abs() <= 1e-12, "{d} vs {expected}");
+        }
+
+        #[test]
+        fn a_segment_beyond_a_box_is_farther_than_r_from_all_of_it(
+            x0 in -2.0f64..2.0, y0 in -2.0f64..2.0, w in 0.0f64..1.0, h in 0.0f64..1.0,
+            ax in -4.0f64..4.0, ay in -4.0f64..4.0, bx in -4.0f64..4.0, by in -4.0f64..4.0,
+            r in 0.0f64..1.0,
+        ) {
+            let (lo, hi, a, b) = (P2::new(x0, y0), P2::new(x0 + w, y0 + h), P2::new(ax, ay), P2::new(bx, by));
+            if segment_beyond_box(a, b, lo, hi, r) {
+                prop_assert!(box_segment_dist(lo, hi, a, b) > r);
+            }
+            // Touching the box (an end inside it) is never beyond it.
+            prop_assert!(!segment_beyond_box(lo, b, lo, hi, r));
         }
 
         #[test]

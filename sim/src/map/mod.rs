@@ -22,7 +22,7 @@ pub use builtin::{BUILTIN_NAMES, builtin_files};
 pub use place::{GoalFlag, MAP_FILE, PlaceError, Placement, StartPose, parse_goal, parse_start};
 
 use crate::error::{At, MapError};
-use crate::geom::{P2, Pose2, point_segment_dist_sq, segment_segment_dist_sq, segments_intersect};
+use crate::geom::{P2, Pose2, point_segment_dist_sq, segment_beyond_box, segment_segment_dist_sq, segments_intersect};
 use crate::index::SegmentGrid;
 use crate::sectors::{CellLists, SectorIndex};
 use rand::{Rng, RngExt};
@@ -38,6 +38,11 @@ const NATIVE_RASTER: f64 = 0.1;
 /// building's grid, exact and simplified (`launch/doc/speed.md`); smaller cells cull more
 /// finely but cost more to visit than they save.
 const INDEX_CELL: f64 = 3.0;
+
+/// The widening of the collision tests' cheap rejection ([`segment_beyond_box`]), m: far above
+/// the rounding of a squared distance, so a wall it passes over is farther than the radius in
+/// floating point too, and the tests decide as the exact distances alone would.
+const BEYOND: f64 = 1e-6;
 
 /// A goal region.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize, schemars::JsonSchema)]
@@ -371,10 +376,12 @@ impl Map {
         let mid = P2::new((a.x + b.x) / 2.0, (a.y + b.y) / 2.0);
         let reach = (b - a).norm() / 2.0 + radius;
         let r_sq = radius * radius;
+        let (lo, hi) = (P2::new(a.x.min(b.x), a.y.min(b.y)), P2::new(a.x.max(b.x), a.y.max(b.y)));
         let mut free = true;
         self.index.for_each_near(mid, reach, |w| {
             let (p, q) = self.walls[w as usize];
-            if free && segment_segment_dist_sq(a, b, p, q) <= r_sq {
+            if free && !segment_beyond_box(p, q, lo, hi, radius + BEYOND) && segment_segment_dist_sq(a, b, p, q) <= r_sq
+            {
                 free = false;
             }
         });
@@ -445,7 +452,7 @@ impl Map {
         let mut clear = true;
         self.index.for_each_near(p, radius, |w| {
             let (a, b) = self.walls[w as usize];
-            if clear && point_segment_dist_sq(p, a, b) <= r_sq {
+            if clear && !segment_beyond_box(a, b, p, p, radius + BEYOND) && point_segment_dist_sq(p, a, b) <= r_sq {
                 clear = false;
             }
         });
