@@ -103,7 +103,7 @@ pub fn box_segment_dist(lo: P2, hi: P2, a: P2, b: P2) -> f64 {
 
 /// Whether the segment `[a, b]` lies more than `r` from every point of the box `lo..hi`, by a
 /// test on the axes alone: its bounding box and `lo..hi`, each widened by `r`, are disjoint in `x`
-/// or in `y`. A gap `g` along one axis bounds the Euclidean distance below (`|u − v| ≥ |u.x −
+/// or in `y`. A gap along one axis bounds the Euclidean distance below (`|u − v| ≥ |u.x −
 /// v.x|`), so a `true` is sure; a `false` decides nothing. Four comparisons: the cheap rejection
 /// before an exact distance.
 #[inline(always)]
