@@ -2,14 +2,14 @@
 //! comparison of maps, printed.
 
 use anyhow::{Result, anyhow};
-use soda_pipeline::bench::{MapFigures, Plan, Ring, measure, measure_maps};
+use soda_pipeline::bench::{Figures, MapFigures, Plan, Ring, measure, measure_maps};
 use soda_shared::names::RunId;
 use std::path::PathBuf;
 
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// The map of every run: a built-in name (tmaze, aces, aces3, aces3-traced) or the path of a .toml or
-    /// map_server .yaml file; the T-maze's set-up (speed, laser) whatever the map.
+    /// The map of every run: a built-in name (tmaze, aces, aces3, aces3-traced) or the path of a
+    /// .toml or map_server .yaml file; the T-maze's set-up (speed, laser) whatever the map.
     #[arg(long, default_value = "tmaze")]
     pub map: String,
     /// Compare maps instead (two or more, comma-separated): the in-process batched run of the
@@ -75,57 +75,12 @@ pub fn run(a: Args) -> Result<()> {
         rounds: a.rounds,
         repeats: a.repeats as usize,
     };
-    if !a.maps.is_empty() {
-        let f = measure_maps(&a.maps, &plan, &dir)?;
-        if a.json {
-            println!("{}", serde_json::to_string_pretty(&f)?);
-        } else {
-            print_maps(&f, a.batch_ticks);
-        }
-        if a.dir.is_none() {
-            let _ = std::fs::remove_dir_all(&dir);
-        }
-        return Ok(());
-    }
-    let f = measure(&plan, &dir, &std::env::current_exe()?)?;
-    if a.json {
-        println!("{}", serde_json::to_string_pretty(&f)?);
+    if a.maps.is_empty() {
+        let f = measure(&plan, &dir, &std::env::current_exe()?)?;
+        emit(&f, a.json, |f| print_figures(f, &a))?;
     } else {
-        println!("map: {}", f.map);
-        println!("single-slot lockstep through the pipeline: {:>10.0} ticks/s", f.single_slot_ticks_per_s);
-        println!("batched runs: {} slots x {} pipelines, agents {}", a.slots, a.pipelines, f.batched_agents.join(", "));
-        println!("  medians of {} repeats ({} trial-steps a run):", f.repeats.len(), f.batched_trial_steps);
-        println!(
-            "  through the pipeline, a core each:     {:>10.0} trial-steps/s ({:.2} µs a trial-step)",
-            f.batched_trial_steps_per_s, f.batched_us_per_trial_step
-        );
-        println!("  through the pipeline, kernel-placed:   {:>10.0} trial-steps/s", f.batched_free_trial_steps_per_s);
-        println!(
-            "  in-process runner ({} threads):         {:>10.0} trial-steps/s ({:.2} µs a trial-step)",
-            a.pipelines, f.in_process_trial_steps_per_s, f.in_process_us_per_trial_step
-        );
-        let st = f.in_process_stage_us;
-        println!(
-            "  in-process stages, µs of one thread a trial-step: sim {:.2}, perception {:.2}, agent {:.2}",
-            st.sim, st.perception, st.agent
-        );
-        println!(
-            "batched pipeline / in-process:           {:>10.2} (kernel-placed {:.2})",
-            f.batched_over_in_process, f.batched_free_over_in_process
-        );
-        for (i, r) in f.repeats.iter().enumerate() {
-            println!(
-                "  repeat {}: pipeline {:.0} (kernel-placed {:.0}), in-process {:.0} trial-steps/s",
-                i + 1,
-                r.pipeline,
-                r.pipeline_free,
-                r.in_process
-            );
-        }
-        println!(
-            "bare iceoryx2 ring of three processes:   {:>10.0} round trips/s ({:.1} µs a round)",
-            f.ring_round_trips_per_s, f.ring_us_per_round
-        );
+        let f = measure_maps(&a.maps, &plan, &dir)?;
+        emit(&f, a.json, |f| print_maps(f, a.batch_ticks))?;
     }
     if a.dir.is_none() {
         let _ = std::fs::remove_dir_all(&dir);
@@ -133,7 +88,57 @@ pub fn run(a: Args) -> Result<()> {
     Ok(())
 }
 
-/// `soda bench --maps`' figures as text: every round, the medians, and the costs over the first map.
+/// The figures as JSON, or as `text` prints them.
+fn emit<T: serde::Serialize>(f: &T, json: bool, text: impl FnOnce(&T)) -> Result<()> {
+    if json {
+        println!("{}", serde_json::to_string_pretty(f)?);
+    } else {
+        text(f);
+    }
+    Ok(())
+}
+
+/// `soda bench`'s figures as text.
+fn print_figures(f: &Figures, a: &Args) {
+    println!("map: {}", f.map);
+    println!("single-slot lockstep through the pipeline: {:>10.0} ticks/s", f.single_slot_ticks_per_s);
+    println!("batched runs: {} slots x {} pipelines, agents {}", a.slots, a.pipelines, f.batched_agents.join(", "));
+    println!("  medians of {} repeats ({} trial-steps a run):", f.repeats.len(), f.batched_trial_steps);
+    println!(
+        "  through the pipeline, a core each:     {:>10.0} trial-steps/s ({:.2} µs a trial-step)",
+        f.batched_trial_steps_per_s, f.batched_us_per_trial_step
+    );
+    println!("  through the pipeline, kernel-placed:   {:>10.0} trial-steps/s", f.batched_free_trial_steps_per_s);
+    println!(
+        "  in-process runner ({} threads):         {:>10.0} trial-steps/s ({:.2} µs a trial-step)",
+        a.pipelines, f.in_process_trial_steps_per_s, f.in_process_us_per_trial_step
+    );
+    let st = f.in_process_stage_us;
+    println!(
+        "  in-process stages, µs of one thread a trial-step: sim {:.2}, perception {:.2}, agent {:.2}",
+        st.sim, st.perception, st.agent
+    );
+    println!(
+        "batched pipeline / in-process:           {:>10.2} (kernel-placed {:.2})",
+        f.batched_over_in_process, f.batched_free_over_in_process
+    );
+    for (i, r) in f.repeats.iter().enumerate() {
+        println!(
+            "  repeat {}: pipeline {:.0} (kernel-placed {:.0}), in-process {:.0} trial-steps/s",
+            i + 1,
+            r.pipeline,
+            r.pipeline_free,
+            r.in_process
+        );
+    }
+    println!(
+        "bare iceoryx2 ring of three processes:   {:>10.0} round trips/s ({:.1} µs a round)",
+        f.ring_round_trips_per_s, f.ring_us_per_round
+    );
+}
+
+/// `soda bench --maps`' figures as text: every round, the medians, and the costs over the first
+/// map.
 fn print_maps(f: &MapFigures, ticks: u64) {
     println!(
         "in-process runner, {} slots x {} threads of {}, {ticks} ticks, on {} in turn:",

@@ -1,5 +1,5 @@
-//! The maps embedded in the library (`tmaze`, `aces`, `aces3`, `aces3-traced`), opening a map by name or path,
-//! and the error for a name that is neither.
+//! The maps embedded in the library (`tmaze`, `aces`, `aces3`, `aces3-traced`), opening a map by
+//! name or path, and the error for a name that is neither.
 
 use super::{Map, native};
 use crate::error::{At, MapError};
