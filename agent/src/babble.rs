@@ -19,8 +19,9 @@ pub enum BabbleKind {
     /// `babble.min_hold..=babble.max_hold`; draw a new one at once on a stalled step.
     Primitive,
     /// ACES (§4.4): pick a uniformly random TF option of the current winner (a random
-    /// progress action) and run it to termination, learning; repeat. While the network has
-    /// no winner yet, walk as `Primitive` does.
+    /// progress action) and run it to termination (or, with `babble.stall_ends_option`, to a
+    /// stalled step), learning; repeat. While the network has no winner yet, walk as
+    /// `Primitive` does.
     TfOptions,
 }
 
@@ -38,6 +39,8 @@ pub(crate) struct Babble {
     running: Option<(usize, u16)>,
     /// The next frame starts an episode.
     fresh: bool,
+    /// `babble.stall_ends_option`.
+    stall_ends_option: bool,
 }
 
 impl Babble {
@@ -54,6 +57,7 @@ impl Babble {
             },
             running: None,
             fresh: true,
+            stall_ends_option: cfg.babble.stall_ends_option,
         }
     }
 
@@ -98,7 +102,10 @@ impl Babble {
             return Tick::End(Outcome::Timeout, ResetKind::Start, [0.0; 3]);
         }
         if let (Some(bank), Some((i, j))) = (&mut self.tf_option, self.running) {
-            if let Some(action) = bank.get_mut(i, j).step(f, rng) {
+            if self.stall_ends_option && f.stall != 0 {
+                // Cut off, not terminated by Eq. 1: its learner bootstraps.
+                bank.get_mut(i, j).interrupt(f, rng);
+            } else if let Some(action) = bank.get_mut(i, j).step(f, rng) {
                 return Tick::Drive { action, label: option_label(i, j), new_decision: false };
             }
             self.running = None;

@@ -6,7 +6,7 @@
 use crate::actions::{A0, Action, TF_ACTIONS, hc_action, inverse, tf_actions};
 use crate::sarsa::{End, Sarsa};
 use crate::skill::Skill;
-use soda_shared::config::{HcConfig, TfConfig};
+use soda_shared::config::{HcConfig, HcStopRule, HcWindowFill, TfConfig};
 use soda_shared::msg::{FeatureFrame, MAX_TOP_N, NO_UNIT};
 use soda_shared::seed::SodaRng;
 
@@ -42,46 +42,72 @@ pub fn hc_pseudo_reward(f_now: f64, delta: f64, terminal: bool, c_r1: f64, c_r2:
     if terminal { f_now } else { c_r1 * delta - c_r2 }
 }
 
-/// The k-Markov termination test of Eq. 4: the last `c_w` values of `|Δf_i|`.
+/// The k-Markov termination test of Eq. 4 over the last `c_w` changes `Δf_i`.
 ///
-/// `β = 1` when the window is full and `Σ|Δf| / c_w < c_stop`. The window fills one step at
-/// a time from the option's start (the first Δ is the change over the first step), and
-/// until it holds `c_w` values the option cannot terminate: an HC option runs at least
-/// `c_w` steps. The sum is recomputed over the window each step, so it never drifts.
+/// `β = 1` when the window's statistic ([`HcStopRule`]) is below `c_stop`. The window fills
+/// one step at a time from the option's start (the first Δ is the change over the first
+/// step). With [`HcWindowFill::Full`] the option cannot terminate until it holds `c_w`
+/// changes, so an HC option runs at least `c_w` steps, and the sum is divided by `c_w`;
+/// with [`HcWindowFill::Partial`] it is tested from the first step, divided by what it
+/// holds. The sum is recomputed over the window each step, so it never drifts.
 #[derive(Debug, Clone, PartialEq)]
 pub struct HcWindow {
     deltas: Box<[f64]>,
     len: usize,
     head: usize,
+    rule: HcStopRule,
+    fill: HcWindowFill,
 }
 
 impl HcWindow {
+    /// The printed reading: [`HcStopRule::MeanAbs`] on a full window.
+    ///
     /// # Panics
     /// If `c_w` is 0.
     pub fn new(c_w: usize) -> Self {
+        Self::with_rule(c_w, HcStopRule::MeanAbs, HcWindowFill::Full)
+    }
+    /// # Panics
+    /// If `c_w` is 0.
+    pub fn with_rule(c_w: usize, rule: HcStopRule, fill: HcWindowFill) -> Self {
         assert!(c_w > 0, "HcWindow: c_w must be at least 1");
-        Self { deltas: vec![0.0; c_w].into_boxed_slice(), len: 0, head: 0 }
+        Self { deltas: vec![0.0; c_w].into_boxed_slice(), len: 0, head: 0, rule, fill }
     }
     pub fn clear(&mut self) {
         self.len = 0;
         self.head = 0;
     }
-    /// Adds `|Δf|` of the latest step.
+    /// Adds `Δf` of the latest step (signed; the rule takes magnitudes where it needs them).
     pub fn push(&mut self, delta: f64) {
-        self.deltas[self.head] = delta.abs();
+        self.deltas[self.head] = delta;
         self.head = (self.head + 1) % self.deltas.len();
         self.len = (self.len + 1).min(self.deltas.len());
     }
     pub fn is_full(&self) -> bool {
         self.len == self.deltas.len()
     }
-    /// `Σ|Δf| / c_w` over what the window holds.
+    /// The rule's average over what the window holds: the sum over `c_w` on a full-window
+    /// test, over the changes held on a partial one (0 when empty).
     pub fn mean(&self) -> f64 {
-        self.deltas[..self.len].iter().sum::<f64>() / self.deltas.len() as f64
+        let held = &self.deltas[..self.len];
+        let sum = match self.rule {
+            HcStopRule::MeanAbs => held.iter().map(|d| d.abs()).sum::<f64>(),
+            HcStopRule::AbsMean => held.iter().sum::<f64>().abs(),
+            HcStopRule::Mean => held.iter().sum::<f64>(),
+        };
+        let over = match self.fill {
+            HcWindowFill::Full => self.deltas.len(),
+            HcWindowFill::Partial => self.len.max(1),
+        };
+        sum / over as f64
     }
     /// Eq. 4.
     pub fn terminates(&self, c_stop: f64) -> bool {
-        self.is_full() && self.mean() < c_stop
+        let ready = match self.fill {
+            HcWindowFill::Full => self.is_full(),
+            HcWindowFill::Partial => self.len > 0,
+        };
+        ready && self.mean() < c_stop
     }
 }
 
@@ -170,7 +196,7 @@ impl HcOption {
             feature,
             cfg: cfg.clone(),
             learner: Sarsa::new(cfg.sarsa.clone(), A0.len()),
-            window: HcWindow::new(cfg.c_w),
+            window: HcWindow::with_rule(cfg.c_w, cfg.stop_rule, cfg.window_fill),
             prev: 0.0,
             max_feature: 0.0,
             last: 0,
@@ -204,7 +230,8 @@ impl Skill<FeatureFrame> for HcOption {
         self.prev = now;
         self.max_feature = self.max_feature.max(now);
         self.window.push(delta);
-        let terminal = self.window.terminates(self.cfg.c_stop);
+        let terminal =
+            self.window.terminates(self.cfg.c_stop) || (self.cfg.ends_outside && f.winner != self.feature);
         let r = hc_pseudo_reward(now, delta, terminal, self.cfg.c_r1, self.cfg.c_r2);
         if terminal {
             self.learner.end(r, 1, End::Terminal, rng);
@@ -412,6 +439,47 @@ mod tests {
         w.push(0.001); // 0.003, 0.001, 0.001
         assert!((w.mean() - 0.005 / 3.0).abs() < 1e-15);
         assert!(w.terminates(0.005));
+    }
+
+    #[test]
+    fn hc_window_readings_differ_at_a_peak_and_on_the_way_down() {
+        // An oscillation about a peak: up and down by 4 × c_stop.
+        let peak = [0.02, -0.02, 0.02, -0.02];
+        let on = |rule, fill, deltas: &[f64]| {
+            let mut w = HcWindow::with_rule(4, rule, fill);
+            deltas.iter().for_each(|&d| w.push(d));
+            w.terminates(0.005)
+        };
+        use HcStopRule::*;
+        use HcWindowFill::*;
+        assert!(!on(MeanAbs, Full, &peak), "Σ|Δf|/c_w = 0.02: the printed reading climbs on");
+        assert!(on(AbsMean, Full, &peak), "|ΣΔf|/c_w = 0: stops at the top");
+        assert!(on(Mean, Full, &peak));
+        let down = [-0.02, -0.02, -0.02, -0.02];
+        assert!(!on(AbsMean, Full, &down), "falling fast is a change: |−0.02| ≥ c_stop");
+        assert!(on(Mean, Full, &down), "the signed mean stops on the way down");
+        assert!(!on(Mean, Full, &down[..3]), "not full yet");
+        assert!(on(Mean, Partial, &down[..1]), "a partial window is tested from the first step");
+        let mut w = HcWindow::with_rule(4, Mean, Partial);
+        w.push(0.03);
+        w.push(-0.02);
+        assert!((w.mean() - 0.005).abs() < 1e-15, "the partial mean divides by what it holds");
+        assert!(!w.terminates(0.005));
+        w.push(-0.02);
+        assert!(w.terminates(0.005));
+    }
+
+    #[test]
+    fn hc_option_ends_outside_its_neighbourhood_only_when_asked() {
+        let mut rng = stream(4, 0, Purpose::Agent);
+        for ends_outside in [false, true] {
+            let cfg = HcConfig { ends_outside, ..HcConfig::default() };
+            let mut hc = HcOption::new(0, &cfg);
+            hc.start(&frame(&[0.50, 0.2], false), &mut rng);
+            // Unit 1 wins now, with f_0 still climbing: Eq. 4 alone does not end the option.
+            let out = hc.step(&frame(&[0.55, 0.9], false), &mut rng);
+            assert_eq!(out.is_none(), ends_outside);
+        }
     }
 
     #[test]

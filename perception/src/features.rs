@@ -43,7 +43,7 @@ pub enum FeatureMapError {
 impl FeatureMap {
     /// Freezes `g`: its prototypes and σ = its mean edge length.
     pub fn from_gng(g: &Gng) -> FeatureMap {
-        FeatureMap { prototypes: g.prototypes().into(), dim: g.dim(), sigma: g.mean_edge_length() as f32 }
+        FeatureMap { prototypes: g.prototypes().into(), dim: g.dim(), sigma: g.feature_sigma() as f32 }
     }
 
     /// A map from row-major prototypes and a σ of your choosing.
@@ -328,6 +328,10 @@ mod tests {
         assert!((map.sigma() as f64 - mean).abs() < 1e-6 * mean);
         assert_eq!(map.units(), g.units());
         assert_eq!(map.prototype(3), g.prototype(3));
+        let mut half = Gng::new(GngParams { link_initial: true, feature_width: 0.5, ..GngParams::default() }, 2);
+        half.train_one(&[0.0, 0.0]);
+        half.train_one(&[3.0, 4.0]);
+        assert_eq!(FeatureMap::from_gng(&half).sigma(), 2.5, "PLASTK's width: half the mean edge length");
     }
 
     #[test]

@@ -247,7 +247,12 @@ impl Gng {
         bits(self.nbr[i])
     }
 
-    /// The mean Euclidean length of the graph's edges, `σ` of the features (§3.1); 0 without edges.
+    /// `σ` of the features (§3.1): `feature_width` × [`Gng::mean_edge_length`].
+    pub fn feature_sigma(&self) -> f64 {
+        self.params().feature_width * self.mean_edge_length()
+    }
+
+    /// The mean Euclidean length of the graph's edges; 0 without edges.
     ///
     /// Each length is `sqrt(‖w_i − w_j‖²)` with the square from the f32 lane kernel (relative
     /// error ~1e-7), cached and updated when an end moves; the sum is in f64, in edge order,

@@ -24,7 +24,7 @@ use std::path::{Path, PathBuf};
 /// The first eight bytes of every model file.
 pub const MAGIC: [u8; 8] = *b"SODAGNG\0";
 /// The format this build writes and reads.
-pub const FORMAT_VERSION: u32 = 1;
+pub const FORMAT_VERSION: u32 = 2;
 const HEADER_LEN: usize = 8 + 4 + 4 + 8 + 8;
 /// The largest body this build will decode (a 256-unit, 100 000-wide network fits).
 pub const MAX_BODY: usize = 256 << 20;
@@ -46,6 +46,11 @@ pub enum ModelError {
     BadMagic { path: PathBuf, found: Vec<u8> },
     #[error("model {path} has format version {found}, newer than this build's {supported}: update soda")]
     FutureVersion { path: PathBuf, found: u32, supported: u32 },
+    #[error(
+        "model {path} has format version {found}, older than this build's {supported} (version 2 added the GNG \
+         parameter feature_width): babble the network again with this build"
+    )]
+    OldVersion { path: PathBuf, found: u32, supported: u32 },
     #[error("model {path} has format version {found}, which no build of soda wrote")]
     UnknownVersion { path: PathBuf, found: u32 },
     #[error("model {path} is corrupted: checksum {computed:016x} of the body, {stored:016x} in the header")]
@@ -162,6 +167,9 @@ pub fn from_bytes(bytes: &[u8], path: &Path, expect_dim: Option<usize>) -> Resul
     }
     if version == 0 {
         return Err(ModelError::UnknownVersion { path: p(), found: version });
+    }
+    if version < FORMAT_VERSION {
+        return Err(ModelError::OldVersion { path: p(), found: version, supported: FORMAT_VERSION });
     }
     let dim = u32_at(12) as usize;
     if let Some(expected) = expect_dim
@@ -327,7 +335,12 @@ mod tests {
         let mut f = good.clone();
         f[8..12].copy_from_slice(&(FORMAT_VERSION + 1).to_le_bytes());
         let p = write(&d, &f);
-        assert!(matches!(load_model(&p), Err(ModelError::FutureVersion { found: 2, supported: 1, .. })));
+        assert!(matches!(load_model(&p), Err(ModelError::FutureVersion { found: 3, supported: 2, .. })));
+        f[8..12].copy_from_slice(&1u32.to_le_bytes());
+        let p = write(&d, &f);
+        let e = load_model(&p).unwrap_err();
+        assert!(matches!(e, ModelError::OldVersion { found: 1, supported: 2, .. }), "{e}");
+        assert!(e.to_string().contains("babble the network again"), "{e}");
         f[8..12].copy_from_slice(&0u32.to_le_bytes());
         let p = write(&d, &f);
         assert!(matches!(load_model(&p), Err(ModelError::UnknownVersion { .. })));

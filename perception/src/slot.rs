@@ -61,7 +61,7 @@ impl PerceptionSlot {
                     out.top_n_len = 0;
                     out.activations.fill(0.0);
                 } else {
-                    let sigma = gng.mean_edge_length() as f32;
+                    let sigma = gng.feature_sigma() as f32;
                     compute_features(gng.prototypes(), gng.dim(), sigma, &scan.ranges, out);
                 }
             }

@@ -6,7 +6,8 @@
 //!
 //! A tick (`step`) per slot: apply the command — a reset ([`ResetKind`]) or a drive of
 //! `(v, ω)` with Eq. 6 noise for one Euler step; a drive whose swept disc would touch a wall
-//! is undone entirely (pose unchanged) and raises `stall`, as Stage does — then set the
+//! is undone entirely (pose unchanged) and raises `stall`, as Stage does (or keeps only its
+//! turn: [`Collision`]) — then set the
 //! slot's episode to the command's, then scan where the robot now is: `Scan[tick]`. A robot
 //! whose pose has not changed by a bit since its last scan (a stalled drive) is not cast again:
 //! the exact ranges are a function of the pose, so its last ones are the same bits, and only
@@ -17,7 +18,7 @@ use crate::geom::Pose2;
 use crate::laser::{Laser, LaserScratch, NoiseScratch};
 use crate::map::Map;
 use crate::motion::{compass_sector, euler, noisy_command};
-use soda_shared::config::{SimConfig, Validate};
+use soda_shared::config::{Collision, SimConfig, Validate};
 use soda_shared::msg::{BEAMS, MotorCommand, PoseFrame, ResetKind, ScanFrame, Tile};
 use soda_shared::seed::{Purpose, SodaRng, stream};
 use std::sync::Arc;
@@ -206,6 +207,9 @@ impl World {
                 if map.path_is_free(slot.pose.position(), next.position(), radius) {
                     slot.pose = next;
                 } else {
+                    if self.cfg.collision == Collision::KeepTurn {
+                        slot.pose.theta = next.theta;
+                    }
                     slot.stall = true;
                 }
             }
@@ -242,14 +246,15 @@ impl World {
         out.halted = 0;
     }
 
-    /// The position tile: `⌊(x − min_x)/size⌋`, `⌊(y − min_y)/size⌋`.
+    /// The position tile: `⌊(x − min_x)/size + s⌋`, `⌊(y − min_y)/size + s⌋`, s = `tile_shift`.
     fn tile_of(&self, p: Pose2) -> Tile {
         match self.tile_size {
             None => Tile::default(),
             Some(size) => {
                 let (x0, y0, _, _) = self.map.bounds();
-                let ix = ((p.x - x0) / size).floor().clamp(0.0, u16::MAX as f64) as u16;
-                let iy = ((p.y - y0) / size).floor().clamp(0.0, u16::MAX as f64) as u16;
+                let s = self.cfg.tile_shift;
+                let ix = ((p.x - x0) / size + s).floor().clamp(0.0, u16::MAX as f64) as u16;
+                let iy = ((p.y - y0) / size + s).floor().clamp(0.0, u16::MAX as f64) as u16;
                 Tile { present: 1, _pad: 0, x: ix, y: iy }
             }
         }

@@ -17,6 +17,8 @@ use crate::plot::{BarChart, BarPanel, BarSeries, Written, bar_chart};
 use crate::stats::{Summary, summarize};
 use serde::{Deserialize, Serialize};
 use soda_runner::results::read_rows;
+use soda_sim::Placement;
+use soda_sim::map::{parse_goal, parse_start};
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -32,6 +34,29 @@ pub struct Sweep {
     pub vary: Vec<Vary>,
     /// `--set` flags every cell takes, before its variant's.
     pub sets: Vec<String>,
+    /// `--map`, as `soda experiment` takes it (absent: the experiment's own).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub map: Option<String>,
+    /// `--start` and `--goal`, as typed (`X,Y,THETA_DEG`; `X0,Y0,X1,Y1` or `X,Y,R`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub start: Option<String>,
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub goals: Vec<String>,
+}
+
+impl Sweep {
+    /// `--start` and `--goal` parsed again, naming the flag that does not parse.
+    pub fn placement(&self) -> Result<Placement, ExperimentError> {
+        let bad = |flag: &str, e: String| ExperimentError::Invalid {
+            experiment: self.experiment,
+            problem: format!("sweep.json's {flag} does not parse: {e}"),
+            fix: format!("give {flag} as `soda experiment` takes it"),
+        };
+        Ok(Placement {
+            start: self.start.as_deref().map(parse_start).transpose().map_err(|e| bad("--start", e))?,
+            goals: self.goals.iter().map(|g| parse_goal(g)).collect::<Result<_, _>>().map_err(|e| bad("--goal", e))?,
+        })
+    }
 }
 
 /// `--vary PATH=V1|V2|…`: one config field and the values it takes.
@@ -151,8 +176,9 @@ pub fn run(s: &SweepSettings) -> Result<SweepOutcome, ExperimentError> {
     let cells = sw.cells(&s.out);
     // Every cell's config resolves before anything runs, so a bad --vary fails at once.
     let mut configs = Vec::with_capacity(cells.len());
+    let place = sw.placement()?;
     for c in &cells {
-        let config = RunConfig::resolve(sw.experiment, sw.scale, c.seed, None, &Default::default(), &c.sets)?;
+        let config = RunConfig::resolve(sw.experiment, sw.scale, c.seed, sw.map.as_deref(), &place, &c.sets)?;
         configs.push(config);
     }
     let def = s.out.join(SWEEP);
@@ -165,7 +191,7 @@ pub fn run(s: &SweepSettings) -> Result<SweepOutcome, ExperimentError> {
         if old != *sw {
             return Err(ExperimentError::Mismatch {
                 path: def.clone(),
-                problem: "it holds another sweep (experiment, scale, seeds, --vary or --set differ)".into(),
+                problem: "it holds another sweep (experiment, scale, seeds, --vary, --set, --map, --start or --goal differ)".into(),
             });
         }
         if !s.resume && s.shard.is_none() {
@@ -397,7 +423,29 @@ mod tests {
             seeds,
             vary: vary.iter().map(|v| parse_vary(v).unwrap()).collect(),
             sets: vec!["protocol.episodes=3".into()],
+            map: None,
+            start: None,
+            goals: vec![],
         }
+    }
+
+    #[test]
+    fn a_sweep_keeps_its_placement_as_typed_and_reads_it_back() {
+        let mut sw = sweep(&["gng.max_units=35"], 1);
+        sw.experiment = Kind::Aces;
+        sw.start = Some("23.5,-18.6,180".into());
+        sw.goals = vec!["-0.5,-17.6,1.2".into()];
+        let json = serde_json::to_string(&sw).unwrap();
+        assert_eq!(serde_json::from_str::<Sweep>(&json).unwrap(), sw);
+        let place = sw.placement().unwrap();
+        assert_eq!(place.goals.len(), 1);
+        assert_eq!(place.start.map(|s| s.to_string()).as_deref(), Some("23.5,-18.6,180"));
+        // A sweep.json written before these fields existed still reads.
+        let old = r#"{"experiment":"tf","scale":"test","seeds":1,"vary":[],"sets":[]}"#;
+        assert!(serde_json::from_str::<Sweep>(old).unwrap().placement().unwrap().is_empty());
+        sw.goals = vec!["1,2".into()];
+        let e = sw.placement().unwrap_err().to_string();
+        assert!(e.contains("--goal") && e.contains("fix"), "{e}");
     }
 
     #[test]

@@ -21,6 +21,11 @@ pub struct Args {
     /// quick or paper, as `soda experiment` takes it.
     #[arg(long, value_enum, default_value = "quick")]
     pub scale: Scale,
+    /// The map every cell runs on, as `soda experiment --map` takes it.
+    #[arg(long, value_name = "MAP")]
+    pub map: Option<String>,
+    #[command(flatten)]
+    pub place: soda_sim::Placement,
     /// A config change every cell takes before its variant's (as `soda experiment --set`).
     #[arg(long = "set", value_name = "PATH=VALUE")]
     pub set: Vec<String>,
@@ -41,7 +46,16 @@ pub struct Args {
 
 pub fn run(a: Args) -> Result<()> {
     let settings = SweepSettings {
-        sweep: Sweep { experiment: a.which, scale: a.scale, seeds: a.seeds, vary: a.vary, sets: a.set },
+        sweep: Sweep {
+            experiment: a.which,
+            scale: a.scale,
+            seeds: a.seeds,
+            vary: a.vary,
+            sets: a.set,
+            map: a.map,
+            start: a.place.start.map(|s| s.to_string()),
+            goals: a.place.goals.iter().map(|g| soda_sim::map::GoalFlag(g).to_string()).collect(),
+        },
         out: a.out,
         resume: a.resume,
         shard: a.shard,

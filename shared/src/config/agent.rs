@@ -154,6 +154,43 @@ pub struct HcConfig {
     /// T-maze's 250 mm/s while TF keeps 500 mm/s: a diagnostic of whether Eq. 4 can end an HC
     /// option there.
     pub forward_factor: Option<f64>,
+    /// Which average of the window's step-to-step changes Eq. 4 compares with c_stop. The
+    /// printed equation is garbled (its summation index is not in the summand), so each
+    /// reading is a setting.
+    pub stop_rule: HcStopRule,
+    /// When Eq. 4 may first end an option: once the window holds c_w changes (the equation's
+    /// y_{t−c_w} … y_t), or from the first step on a window that fills from the option's start.
+    pub window_fill: HcWindowFill,
+    /// Also end a learned HC option (β = 1, terminal) on a step where its unit no longer wins,
+    /// as the options framework ends an option outside its initiation set. Not in the paper,
+    /// whose Eq. 4 is the only HC termination: `false` (the default) is the paper's rule.
+    pub ends_outside: bool,
+}
+
+/// The statistic of Eq. 4 over the window's last c_w changes Δf = f_t − f_{t−1}.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum HcStopRule {
+    /// `Σ|Δf| / c_w`: the bars on each change, as printed. An option oscillating about a peak
+    /// changes f by several c_stop a step and so does not stop there.
+    #[default]
+    MeanAbs,
+    /// `|Σ Δf| / c_w = |f_t − f_{t−c_w}| / c_w`: the magnitude of "the average step-to-step
+    /// change"; steps up and down about a peak cancel, so the option stops at the top.
+    AbsMean,
+    /// `Σ Δf / c_w = (f_t − f_{t−c_w}) / c_w`: the signed average; also stops on the way down.
+    Mean,
+}
+
+/// When the window of Eq. 4 is tested.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum HcWindowFill {
+    /// Only once it holds c_w changes: an HC option runs at least c_w steps.
+    #[default]
+    Full,
+    /// From the first step, averaging the changes since the option started (at most c_w).
+    Partial,
 }
 
 impl Default for HcConfig {
@@ -168,6 +205,9 @@ impl Default for HcConfig {
             macro_min_gain: 0.0,
             max_steps: None,
             forward_factor: None,
+            stop_rule: HcStopRule::default(),
+            window_fill: HcWindowFill::Full,
+            ends_outside: false,
         }
     }
 }
@@ -238,11 +278,15 @@ pub struct BabbleConfig {
     /// The longest hold of a primitive, ticks: 30 (0.75 m forward or 60° of turn at the T-maze's
     /// motor basis).
     pub max_hold: u32,
+    /// The walk over TF options (ACES) also ends the running option on a stalled step, as the
+    /// primitive walk draws a new primitive: without it a robot pinned to a wall feeds the GNG
+    /// the same scan until its option's prototype stops winning, which it may never do.
+    pub stall_ends_option: bool,
 }
 
 impl Default for BabbleConfig {
     fn default() -> Self {
-        Self { min_hold: 1, max_hold: 30 }
+        Self { min_hold: 1, max_hold: 30, stall_ends_option: false }
     }
 }
 

@@ -50,6 +50,10 @@ pub struct GngParams {
     /// Stop inserting while the mean error per unit is below this (PLASTK's rule); none: never.
     /// In the error's unit: m² for laser scans with the squared error, m with the plain one.
     pub error_threshold: Option<f64>,
+    /// σ of the Gaussian features f = exp(−d²/2σ²), as a multiple of the network's mean edge
+    /// length (no unit). Not in the paper ("based on the distance to the prototype", §2.1);
+    /// PLASTK's Gaussian activations take half the mean edge length (`gaussian(x, radii/2)`).
+    pub feature_width: f64,
 }
 
 /// Error decay after every signal.
@@ -130,6 +134,7 @@ impl Default for GngParams {
             remove_isolated: true,
             max_units: 100,
             error_threshold: None,
+            feature_width: 1.0,
         }
     }
 }
@@ -266,6 +271,7 @@ impl Validate for GngParams {
                 "use a_max ≥ 2, or edge_removal = older_than",
             ));
         }
+        positive("feature_width", self.feature_width)?;
         match self.decay {
             Decay::Multiply { d } => within("decay.multiply.d", d, 0.0, 1.0)?,
             Decay::Subtract { beta } => within("decay.subtract.beta", beta, 0.0, 1.0)?,

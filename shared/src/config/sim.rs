@@ -23,6 +23,25 @@ pub struct SimConfig {
     pub laser: LaserConfig,
     /// Side of the square position tiles given to the agent, m (ACES: 10 m, §4.4); none by default.
     pub tile_size: Option<f64>,
+    /// Where the tiling starts, in tiles: the grid's lines lie at the walls' lower-left corner
+    /// minus this fraction of a tile, on both axes (0 to 1, no unit). §4.4 gives only the
+    /// tiles' size: 0 (the default) starts them at the corner.
+    pub tile_shift: f64,
+    /// What a drive whose swept disc would touch a wall does.
+    pub collision: Collision,
+}
+
+/// The response to a colliding drive. Either way the step is flagged stalled.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum Collision {
+    /// The whole move is undone, turn included, as Stage reverts a colliding move
+    /// (`model_position.cc`).
+    #[default]
+    Undo,
+    /// The translation is undone and the turn kept, so a robot touching a wall can turn away
+    /// even when Eq. 6's noise gives its pure turn some forward speed.
+    KeepTurn,
 }
 
 impl Default for SimConfig {
@@ -35,6 +54,8 @@ impl Default for SimConfig {
             motor_noise: MotorNoise::default(),
             laser: LaserConfig::default(),
             tile_size: None,
+            tile_shift: 0.0,
+            collision: Collision::Undo,
         }
     }
 }
@@ -59,6 +80,13 @@ impl Validate for SimConfig {
         positive("tick_seconds", self.tick_seconds)?;
         if let Some(t) = self.tile_size {
             positive("tile_size", t)?;
+        }
+        if !(0.0..1.0).contains(&self.tile_shift) {
+            return Err(Invalid::new(
+                "tile_shift",
+                format!("is {}", self.tile_shift),
+                "use a fraction of a tile from 0 (the default) up to, not including, 1 (half a tile: 0.5)",
+            ));
         }
         self.motor_noise.validate()?;
         self.laser.validate()
