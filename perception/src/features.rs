@@ -1,6 +1,6 @@
 //! Gaussian features, the winner and Top-N (paper §3.1, §3.2).
 //!
-//! `f_i(y) = exp(−‖y − w_i‖² / 2σ²)`, σ = the mean edge length of the GNG graph.
+//! `f_i(y) = exp(−‖y − w_i‖² / 2σ²)`, σ = `feature_width` × the mean edge length of the GNG graph.
 //! The winner is `argmax_i f_i(y)`, the nearest prototype; `Topⁿ(y)` lists the indices of
 //! the n largest features, largest first. Both are ranked by the squared distance, which
 //! `f` decreases strictly with: the order is the order of `f`, and it stays informative
@@ -41,7 +41,7 @@ pub enum FeatureMapError {
 }
 
 impl FeatureMap {
-    /// Freezes `g`: its prototypes and σ = its mean edge length.
+    /// Freezes `g`: its prototypes and σ = [`Gng::feature_sigma`].
     pub fn from_gng(g: &Gng) -> FeatureMap {
         FeatureMap { prototypes: g.prototypes().into(), dim: g.dim(), sigma: g.feature_sigma() as f32 }
     }
@@ -304,8 +304,8 @@ mod tests {
     }
 
     #[test]
-    fn sigma_is_the_mean_edge_length() {
-        let mut g = Gng::new(GngParams { link_initial: true, ..GngParams::default() }, 2);
+    fn sigma_is_the_feature_width_times_the_mean_edge_length() {
+        let mut g = Gng::new(GngParams { link_initial: true, feature_width: 1.0, ..GngParams::default() }, 2);
         g.train_one(&[0.0, 0.0]);
         g.train_one(&[3.0, 4.0]);
         assert_eq!(FeatureMap::from_gng(&g).sigma(), 5.0);

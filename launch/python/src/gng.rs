@@ -238,10 +238,10 @@ impl GngCore {
     fn signals(&self) -> PyResult<u64> {
         Ok(self.net()?.signals())
     }
-    /// σ: the mean edge length, the features' width.
+    /// σ, the features' width: `feature_width` × the mean edge length.
     #[getter]
     fn sigma(&self) -> PyResult<f64> {
-        Ok(self.net()?.mean_edge_length())
+        Ok(self.net()?.feature_sigma())
     }
     /// (units, dim), float32.
     #[getter]

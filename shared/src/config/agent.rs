@@ -173,12 +173,14 @@ pub struct HcConfig {
 pub enum HcStopRule {
     /// `Σ|Δf| / c_w`: the bars on each change, as printed. An option oscillating about a peak
     /// changes f by several c_stop a step and so does not stop there.
-    #[default]
     MeanAbs,
     /// `|Σ Δf| / c_w = |f_t − f_{t−c_w}| / c_w`: the magnitude of "the average step-to-step
     /// change"; steps up and down about a peak cancel, so the option stops at the top.
     AbsMean,
     /// `Σ Δf / c_w = (f_t − f_{t−c_w}) / c_w`: the signed average; also stops on the way down.
+    /// The default: the text's "the average step-to-step change … falls below a small fixed
+    /// threshold", which ends the climb where f stops rising, "at the local maximum".
+    #[default]
     Mean,
 }
 
@@ -286,7 +288,7 @@ pub struct BabbleConfig {
 
 impl Default for BabbleConfig {
     fn default() -> Self {
-        Self { min_hold: 1, max_hold: 30, stall_ends_option: false }
+        Self { min_hold: 1, max_hold: 30, stall_ends_option: true }
     }
 }
 

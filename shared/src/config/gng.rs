@@ -52,7 +52,8 @@ pub struct GngParams {
     pub error_threshold: Option<f64>,
     /// σ of the Gaussian features f = exp(−d²/2σ²), as a multiple of the network's mean edge
     /// length (no unit). Not in the paper ("based on the distance to the prototype", §2.1);
-    /// PLASTK's Gaussian activations take half the mean edge length (`gaussian(x, radii/2)`).
+    /// PLASTK's Gaussian activations take half the mean edge length (`gaussian(x, radii/2)`):
+    /// 0.5, the default of both presets.
     pub feature_width: f64,
 }
 
@@ -134,7 +135,7 @@ impl Default for GngParams {
             remove_isolated: true,
             max_units: 100,
             error_threshold: None,
-            feature_width: 1.0,
+            feature_width: 0.5,
         }
     }
 }

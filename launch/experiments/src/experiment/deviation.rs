@@ -11,7 +11,7 @@ use super::{Kind, Protocol, RunConfig, Scale};
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 use soda_shared::NavAgent;
-use soda_shared::config::{GngParams, TraceDecay};
+use soda_shared::config::{Collision, GngParams, HcStopRule, HcWindowFill, TraceDecay};
 
 /// How a choice stands against the paper.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
@@ -86,6 +86,35 @@ pub fn in_force(c: &RunConfig) -> Vec<Deviation> {
             format!("a learned HC option is also cut off after {m} primitive steps (a truncation for its learner)"),
             Stance::Contradicts,
         ));
+    }
+    if c.experiment == Kind::Hc || options {
+        let hc = &c.agent.hc;
+        let stat = match hc.stop_rule {
+            HcStopRule::MeanAbs => "Σ|Δf|/c_w, the mean size of the window's steps (the bars as printed)",
+            HcStopRule::AbsMean => "|Σ Δf|/c_w = |f_t − f_{t−c_w}|/c_w, the size of the window's mean step",
+            HcStopRule::Mean => "Σ Δf/c_w = (f_t − f_{t−c_w})/c_w, the window's signed mean step",
+        };
+        let fill = match hc.window_fill {
+            HcWindowFill::Full => "once the window holds c_w steps",
+            HcWindowFill::Partial => "from the first step, over the steps since the option began",
+        };
+        out.push(dev(
+            "hc_stop_rule",
+            "agent.hc.stop_rule, agent.hc.window_fill",
+            "§3.4, Eq. 4: an HC option ends when \"the average step-to-step change in the feature value over a finite \
+             moving window\" falls below c_stop; the printed sum is garbled (its index is not in the summand)",
+            format!("Eq. 4 compares {stat} with c_stop, tested {fill}"),
+            Stance::Open,
+        ));
+        if hc.ends_outside {
+            out.push(dev(
+                "hc_ends_outside",
+                "agent.hc.ends_outside",
+                "§3.4: Eq. 4 is a learned HC option's only termination",
+                "a learned HC option also ends (terminally) on a step where its unit no longer wins".into(),
+                Stance::Contradicts,
+            ));
+        }
     }
     // HC options and the HC macro run in the HC experiment and in the options and macros agents.
     let hc_runs = c.experiment == Kind::Hc || options || has(NavAgent::Macros);
@@ -223,8 +252,23 @@ pub fn in_force(c: &RunConfig) -> Vec<Deviation> {
         format!("{preset}, at most {} units", c.gng.max_units),
         Stance::Open,
     ));
+    out.push(dev(
+        "feature_width",
+        "gng.feature_width",
+        "§2.1, §3.1: Gaussian features of the distance to each prototype; their width is not given",
+        format!(
+            "f = exp(−d²/2σ²) with σ = {} × the network's mean edge length (PLASTK's Gaussian activation: 0.5)",
+            c.gng.feature_width
+        ),
+        Stance::Open,
+    ));
     let walk = if c.protocol.babble_options {
-        "a random walk over TF options (as §4.4 says for ACES)".to_owned()
+        let stall = if c.agent.babble.stall_ends_option {
+            ", each also ended by a stalled step"
+        } else {
+            ", each ended only by its own termination"
+        };
+        format!("a random walk over TF options (as §4.4 says for ACES){stall}")
     } else {
         format!(
             "a random primitive held for {}–{} ticks, a new one at once on a stall",
@@ -238,6 +282,30 @@ pub fn in_force(c: &RunConfig) -> Vec<Deviation> {
         format!("{walk}; {} steps per network", c.protocol.babble_steps),
         Stance::Open,
     ));
+    let m = &c.sim.motor_noise;
+    out.push(dev(
+        "motor_noise",
+        "sim.motor_noise",
+        "§4.1, Eq. 6: v̂ ~ N(v, k_vv|v| + k_vω|ω|), ω̂ ~ N(ω, k_ωv|v| + k_ωω|ω|) with k = (0.1, 0.1, 0.2, 0.1); the units \
+         and whether the second argument is a standard deviation are not given",
+        format!(
+            "standard deviations in SI units (m/s, rad/s), k = ({}, {}, {}, {}), drawn every tick",
+            m.k_vv, m.k_vw, m.k_wv, m.k_ww
+        ),
+        if (m.k_vv, m.k_vw, m.k_wv, m.k_ww) == (0.1, 0.1, 0.2, 0.1) { Stance::Open } else { Stance::Contradicts },
+    ));
+    let response = match c.sim.collision {
+        Collision::Undo => "undone whole, turn included (Stage's rule)",
+        Collision::KeepTurn => "undone but its turn kept",
+    };
+    out.push(dev(
+        "robot_body",
+        "sim.robot_radius, sim.collision",
+        "§4.1: a Pioneer-like robot in Stage (a 0.44 × 0.38 m box, `pioneer.inc`); its footprint and how a collision \
+         is resolved are not given",
+        format!("a disc of radius {} m; a move whose swept disc touches a wall is {response} and stalls", c.sim.robot_radius),
+        Stance::Open,
+    ));
     let noise: Vec<String> =
         c.sim.laser.noise.iter().map(|s| format!("N(0, {} m) then rounding to {} m", s.sigma, s.round_to)).collect();
     out.push(dev(
@@ -248,6 +316,18 @@ pub fn in_force(c: &RunConfig) -> Vec<Deviation> {
         Stance::Open,
     ));
     if c.experiment == Kind::Aces {
+        out.push(dev(
+            "tile_origin",
+            "sim.tile_shift",
+            "§4.4: \"a coarse tiling of the robot's x/y position into 10 m × 10 m squares\"; where the tiling starts is \
+             not given",
+            format!(
+                "{} m tiles from the walls' lower-left corner, shifted by {} of a tile",
+                c.sim.tile_size.unwrap_or(10.0),
+                c.sim.tile_shift
+            ),
+            Stance::Open,
+        ));
         out.push(dev(
             "aces_episodes",
             "protocol.episodes",

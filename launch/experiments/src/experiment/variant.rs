@@ -37,12 +37,28 @@ pub enum Variant {
     /// stall, instead of −6 in place of the step's −1. The paper lists "−1 for taking a step,
     /// −6 for stalling" without saying whether the two add; this is the other reading.
     StallRewardAdds,
+    /// `agent.hc.ends_outside=true`: a learned HC option also ends (terminally) on a step where
+    /// its unit no longer wins, as the options framework ends an option outside its initiation
+    /// set. The paper's only HC termination is Eq. 4, so HC_i may climb on into a neighbour's
+    /// neighbourhood.
+    HcEndsOutside,
+    /// `sim.motor_noise.k_*` halved: Eq. 6's constants (0.1, 0.1, 0.2, 0.1) become (0.05, 0.05,
+    /// 0.1, 0.05). Read as standard deviations in SI units, the paper's heading noise at
+    /// 0.5 m/s (0.1 rad/s) is about three times TF's whole corrective turn (c_TF·u² = 2°/s); a
+    /// sensitivity to that reading, not a reading of its own.
+    MotorNoiseHalf,
 }
 
 impl Variant {
     /// Every variant, in the order `--help` lists them.
-    pub const ALL: [Variant; 4] =
-        [Variant::HcCap50, Variant::TfStallEnds, Variant::TracePerStep, Variant::StallRewardAdds];
+    pub const ALL: [Variant; 6] = [
+        Variant::HcCap50,
+        Variant::TfStallEnds,
+        Variant::TracePerStep,
+        Variant::StallRewardAdds,
+        Variant::HcEndsOutside,
+        Variant::MotorNoiseHalf,
+    ];
 
     /// The name `--variant` takes and the manifest records.
     pub fn name(self) -> &'static str {
@@ -51,6 +67,8 @@ impl Variant {
             Variant::TfStallEnds => "tf-stall-ends",
             Variant::TracePerStep => "trace-per-step",
             Variant::StallRewardAdds => "stall-reward-adds",
+            Variant::HcEndsOutside => "hc-ends-outside",
+            Variant::MotorNoiseHalf => "motor-noise-half",
         }
     }
 
@@ -65,6 +83,13 @@ impl Variant {
                 "agent.hc.sarsa.trace_decay=\"per_step\"",
             ],
             Variant::StallRewardAdds => &["agent.nav.reward_stall=-7"],
+            Variant::HcEndsOutside => &["agent.hc.ends_outside=true"],
+            Variant::MotorNoiseHalf => &[
+                "sim.motor_noise.k_vv=0.05",
+                "sim.motor_noise.k_vw=0.05",
+                "sim.motor_noise.k_wv=0.1",
+                "sim.motor_noise.k_ww=0.05",
+            ],
         }
     }
 
@@ -85,6 +110,10 @@ impl Variant {
             Variant::StallRewardAdds => {
                 "a stalled step is rewarded −7 (−1 for the step, −6 for the stall) instead of −6"
             }
+            Variant::HcEndsOutside => {
+                "a learned HC option also ends where its unit stops winning; the paper's only HC termination is Eq. 4"
+            }
+            Variant::MotorNoiseHalf => "Eq. 6's four noise constants are halved, a sensitivity to their units",
         }
     }
 }

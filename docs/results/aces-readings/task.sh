@@ -1,0 +1,17 @@
+#!/usr/bin/env bash
+# The ACES task itself (59 m, the map's goal) at quick scale, seed 1, both agents, for the
+# readings that helped on the rotunda probe; resumable (run it again to continue).
+#   SODA=target/release/soda OUT=DIR docs/results/aces-readings/task.sh
+set -euo pipefail
+SODA=${SODA:-target/release/soda}
+OUT=${OUT:-results/aces-readings}
+sweep() { # name, then the sweep's flags
+  local name=$1; shift
+  local resume=(); [[ -f "$OUT/$name/sweep.json" ]] && resume=(--resume)
+  [[ -f "$OUT/$name/sweep.md" ]] && return 0
+  local t0=$SECONDS
+  "$SODA" sweep aces --seeds 1 --backend in-process --quiet "$@" --out "$OUT/$name" "${resume[@]}"
+  echo "$name $((SECONDS - t0)) s" >> "$OUT/times.txt"
+}
+sweep task-sign-width --vary 'agent.babble.stall_ends_option=false|true' \
+  --set 'agent.hc.stop_rule="mean"' --set gng.feature_width=0.5
