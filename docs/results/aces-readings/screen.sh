@@ -1,34 +1,38 @@
 #!/usr/bin/env bash
-# Each unstated reading of the ACES task, alone and on top of each reading of Eq. 4's statistic,
-# on the sensitive probe: the goal at the rotunda, 23 m from the start (options agent, quick
-# scale, seed 1: one network, 3 trials × 300 episodes). One sweep per reading, each a grid of
-# the three statistics; resumable (run it again to continue).
+# Each unstated reading of the ACES task on the sensitive probe: the goal at the rotunda, 23 m
+# from the start (options agent, quick scale, seed 1: one network, 3 trials × 300 episodes).
+# First the three readings of Eq. 4's statistic on the old defaults (σ the mean edge length, no
+# stall exit in the TF babbling walk), then with σ halved, then with both chosen defaults; then
+# each other reading on top of the chosen defaults. One sweep per reading; resumable (run it
+# again to continue).
 #   SODA=target/release/soda OUT=DIR docs/results/aces-readings/screen.sh
 set -euo pipefail
 SODA=${SODA:-target/release/soda}
 OUT=${OUT:-results/aces-readings}
-rule='agent.hc.stop_rule="mean_abs"|"abs_mean"|"mean"'
-common=(--seeds 1 --backend in-process --quiet
-  --set 'protocol.agents=["options"]'
-  --goal -0.5,-17.6,1.2)
-sweep() { # name, then the reading's --sets
-  local name=$1; shift
+rules='agent.hc.stop_rule="mean_abs"|"abs_mean"|"mean"'
+common=(--seeds 1 --backend in-process --quiet ${PIPELINES:+--pipelines $PIPELINES}
+  --set 'protocol.agents=["options"]' --goal -0.5,-17.6,1.2)
+sweep() { # name, the --vary, then the reading's --sets
+  local name=$1 vary=$2; shift 2
   local resume=(); [[ -f "$OUT/$name/sweep.json" ]] && resume=(--resume)
   [[ -f "$OUT/$name/sweep.md" ]] && return 0
   local t0=$SECONDS
-  "$SODA" sweep aces --vary "$rule" "${common[@]}" "$@" --out "$OUT/$name" "${resume[@]}"
+  "$SODA" sweep aces --vary "$vary" "${common[@]}" "$@" --out "$OUT/$name" "${resume[@]}"
   echo "$name $((SECONDS - t0)) s" >> "$OUT/times.txt"
 }
-sweep base
-sweep width-half --set gng.feature_width=0.5
-sweep babble-stall --set agent.babble.stall_ends_option=true
-sweep hc-ends-outside --set agent.hc.ends_outside=true
-sweep hc-q0-10 --set agent.hc.sarsa.q0=10
-sweep hc-epsilon --set agent.hc.sarsa.epsilon_0=0.1 --set agent.hc.sarsa.epsilon_inf=0.01 --set agent.hc.sarsa.half_life=100000
-sweep window-partial --set 'agent.hc.window_fill="partial"'
-sweep keep-turn --set 'sim.collision="keep_turn"'
-sweep radius-0.15 --set sim.robot_radius=0.15
-sweep radius-0.25 --set sim.robot_radius=0.25
-sweep tile-shift --set sim.tile_shift=0.5
-sweep noise-half --set sim.motor_noise.k_vv=0.05 --set sim.motor_noise.k_vw=0.05 \
+old=(--set gng.feature_width=1.0 --set agent.babble.stall_ends_option=false)
+sweep base "$rules" "${old[@]}"
+sweep width-half "$rules" --set gng.feature_width=0.5 --set agent.babble.stall_ends_option=false
+sweep defaults "$rules"
+on='agent.hc.stop_rule="mean"'
+sweep hc-ends-outside "$on" --set agent.hc.ends_outside=true
+sweep window-partial "$on" --set 'agent.hc.window_fill="partial"'
+sweep hc-q0-10 "$on" --set agent.hc.sarsa.q0=10
+sweep hc-epsilon "$on" --set agent.hc.sarsa.epsilon_0=0.1 --set agent.hc.sarsa.epsilon_inf=0.01 \
+  --set agent.hc.sarsa.half_life=100000
+sweep keep-turn "$on" --set 'sim.collision="keep_turn"'
+sweep radius-0.15 "$on" --set sim.robot_radius=0.15
+sweep radius-0.25 "$on" --set sim.robot_radius=0.25
+sweep tile-shift "$on" --set sim.tile_shift=0.5
+sweep noise-half "$on" --set sim.motor_noise.k_vv=0.05 --set sim.motor_noise.k_vw=0.05 \
   --set sim.motor_noise.k_wv=0.1 --set sim.motor_noise.k_ww=0.05
