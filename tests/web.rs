@@ -365,7 +365,8 @@ fn soda_view_serves_a_finished_folder_and_nothing_else() {
         }
     }
     std::fs::write(exp.join("episodes.csv"), csv).unwrap();
-    std::fs::write(exp.join("summary.md"), "# tmaze\n").unwrap();
+    let summary = "# tmaze\n\n| agent | steps |\n|---|---|\n| options | 800 |\n";
+    std::fs::write(exp.join("summary.md"), summary).unwrap();
     let svg = r#"<svg xmlns="http://www.w3.org/2000/svg" width="40" height="20"><rect width="40" height="20" fill="red"/></svg>"#;
     std::fs::write(exp.join("fig6_learning_curves.svg"), svg).unwrap();
     std::fs::write(exp.join("gng/gng-0.gng"), "not served").unwrap();
@@ -403,10 +404,14 @@ fn soda_view_serves_a_finished_folder_and_nothing_else() {
         assert!(head.starts_with("HTTP/1.1 404"), "{path}: {head}\n{body}");
     }
     assert_host_checked(&web.addr, "GET", "/files/summary.md", "");
+    // The summary's Markdown arrives as HTML, its table a table.
+    let html = http(&web.addr, "GET", "/api/summary", "");
+    assert!(html.contains("<h1>tmaze</h1>") && html.contains("<table>") && html.contains("<td>options</td>"), "{html}");
+    assert_host_checked(&web.addr, "GET", "/api/summary", "");
     // With --public any name is answered.
     let public = WebObserver::view(&exp, &["--public"]);
     let (head, body) = request(&public.addr, "rebind.example", "GET", "/files/summary.md", "");
-    assert!(head.starts_with("HTTP/1.1 200") && body == "# tmaze\n", "{head}\n{body}");
+    assert!(head.starts_with("HTTP/1.1 200") && body == summary, "{head}\n{body}");
     public.stop();
     if let Some(chromium) = cdp::find() {
         let mut b = cdp::Browser::start(&chromium, 1200, 800);
@@ -422,6 +427,12 @@ fn soda_view_serves_a_finished_folder_and_nothing_else() {
             std::thread::sleep(Duration::from_millis(100));
         };
         assert_eq!(state["rows"], 15);
+        assert_eq!(state["summaryTables"], 1, "{state}");
+        assert_eq!(b.eval("document.querySelector('#summary td').textContent"), "options");
+        // Steps from 600 to 1000 on a log axis of 100 to 1000 ticked 1-2-5; episodes 0 to 4.
+        assert_eq!(state["axis"]["y"], "log", "{state}");
+        assert_eq!(state["axis"]["yTicks"], serde_json::json!(["100", "200", "500", "1k"]), "{state}");
+        assert_eq!(state["axis"]["xTicks"], serde_json::json!(["0", "1", "2", "3", "4"]), "{state}");
         check_replay(&mut b, &poses);
         std::fs::write(std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("web-view.png"), b.screenshot()).unwrap();
     }

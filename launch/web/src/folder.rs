@@ -62,6 +62,7 @@ pub fn serve(
         )
         .route("/canvas.js", get(crate::canvas_js))
         .route("/api/files", get(files))
+        .route("/api/summary", get(summary))
         .route("/files/{name}", get(file))
         .with_state(Folder { dir: Arc::new(dir.to_owned()) });
     let rt = tokio::runtime::Builder::new_current_thread().enable_all().build()?;
@@ -77,6 +78,31 @@ pub fn serve(
 async fn files(State(f): State<Folder>) -> Response {
     match listing(&f.dir) {
         Ok(names) => axum::Json(serde_json::json!({ "dir": *f.dir, "files": names })).into_response(),
+        Err(e) => (StatusCode::INTERNAL_SERVER_ERROR, e.to_string()).into_response(),
+    }
+}
+
+/// `summary.md` rendered as HTML (tables included); raw HTML in it is shown as text, since a
+/// folder may come from anyone.
+pub fn summary_html(markdown: &str) -> String {
+    use pulldown_cmark::{Event, Options, Parser};
+    let events = Parser::new_ext(markdown, Options::ENABLE_TABLES | Options::ENABLE_STRIKETHROUGH).map(|e| match e {
+        Event::Html(t) | Event::InlineHtml(t) => Event::Text(t),
+        e => e,
+    });
+    let mut html = String::with_capacity(markdown.len() * 3 / 2);
+    pulldown_cmark::html::push_html(&mut html, events);
+    html
+}
+
+async fn summary(State(f): State<Folder>) -> Response {
+    let listed = listing(&f.dir).is_ok_and(|l| l.iter().any(|n| n == "summary.md"));
+    if !listed {
+        return (StatusCode::NOT_FOUND, "no summary.md in this folder").into_response();
+    }
+    match std::fs::read_to_string(f.dir.join("summary.md")) {
+        Ok(md) => ([(header::CONTENT_TYPE, "text/html; charset=utf-8"), (header::CACHE_CONTROL, "no-store")], summary_html(&md))
+            .into_response(),
         Err(e) => (StatusCode::INTERNAL_SERVER_ERROR, e.to_string()).into_response(),
     }
 }
@@ -110,5 +136,16 @@ mod tests {
         assert_eq!(content_type("a.gng"), None);
         std::fs::remove_dir_all(&d).unwrap();
         assert!(listing(&d).unwrap_err().to_string().contains("cannot read"));
+    }
+
+    #[test]
+    fn a_summary_becomes_html_with_its_tables_and_no_raw_html() {
+        let md = "# tmaze\n\n| agent | steps |\n|---|---:|\n| options | 2046 ± 639 |\n\n**bold** <script>x</script>\n";
+        let h = summary_html(md);
+        assert!(h.contains("<h1>tmaze</h1>"), "{h}");
+        assert!(h.contains("<table>") && h.contains("<th>agent</th>") && h.contains("<td>options</td>"), "{h}");
+        assert!(h.contains("<td style=\"text-align: right\">2046 ± 639</td>"), "{h}");
+        assert!(h.contains("<strong>bold</strong>"), "{h}");
+        assert!(!h.contains("<script>") && h.contains("&lt;script&gt;"), "{h}");
     }
 }

@@ -4,7 +4,8 @@
 
 // The page's state, read by the browser test; `replay.frame` is the pose index drawn.
 window.sodaView = {
-  files: 0, figures: 0, figuresLoaded: 0, curves: 0, rows: 0,
+  files: 0, figures: 0, figuresLoaded: 0, curves: 0, rows: 0, summaryTables: 0,
+  axis: null,
   replay: { steps: 0, frame: 0, playing: false, x: null, y: null, startsShown: 0, action: null, draws: 0 },
 };
 const COLORS = ["#d62728", "#1f77b4", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b", "#e377c2", "#17becf"];
@@ -34,23 +35,78 @@ function curvesOf(rows) {
   }));
 }
 
+// Ticks of a log axis over [lo, hi] (both > 0): the decades, and 2 and 5 of each while the range
+// spans few enough decades for them to fit.
+function logTicks(lo, hi) {
+  const d0 = Math.floor(Math.log10(lo)), d1 = Math.ceil(Math.log10(hi));
+  const steps = d1 - d0 <= 3 ? [1, 2, 5] : [1];
+  const ticks = [];
+  for (let d = d0; d <= d1; d++) {
+    for (const m of steps) {
+      const v = m * Math.pow(10, d);
+      if (v >= lo * (1 - 1e-9) && v <= hi * (1 + 1e-9)) ticks.push(Number(v.toPrecision(6)));
+    }
+  }
+  return ticks;
+}
+
+// Ticks of a linear axis from 0 to `max`: a 1-2-5 step giving at most about eight of them.
+function linearTicks(max) {
+  const raw = Math.max(1, max / 8), p = Math.pow(10, Math.floor(Math.log10(raw)));
+  const step = [1, 2, 5, 10].map((m) => m * p).find((s) => s >= raw);
+  const ticks = [];
+  for (let v = 0; v <= max + 1e-9; v += step) ticks.push(v);
+  return ticks;
+}
+
+// A tick's label: 1, 20, 500, 1k, 20k.
+function tickLabel(v) {
+  return v >= 1000 ? v / 1000 + "k" : String(v);
+}
+
+// Mean steps per episode against the episode, steps on a log scale (as Figs. 6 and 9).
 function drawCurves(curves) {
   const c = $("curve"), g = c.getContext("2d");
   g.clearRect(0, 0, c.width, c.height);
   const pts = curves.flatMap((cv) => cv.points);
   if (!pts.length) { g.fillText("no episodes.csv rows", 20, 30); return; }
-  const maxE = Math.max(1, ...pts.map((p) => p[0])), maxS = Math.max(1, ...pts.map((p) => p[1]));
-  const L = 50, B = c.height - 30, W = c.width - L - 160, H = B - 10;
-  g.strokeStyle = "#000"; g.beginPath(); g.moveTo(L, 10); g.lineTo(L, B); g.lineTo(L + W, B); g.stroke();
-  g.fillStyle = "#333"; g.font = "11px sans-serif";
-  g.fillText(String(Math.round(maxS)), 4, 16); g.fillText("0", 30, B); g.fillText("episode " + maxE, L + W - 70, B + 20);
+  // An episode of 0 steps (an HC case with no run) is drawn at the axis' foot.
+  const pos = pts.map((p) => p[1]).filter((v) => v > 0);
+  const maxE = Math.max(1, ...pts.map((p) => p[0]));
+  const top = Math.max(1, ...pos), bottom = Math.min(top, ...pos);
+  let lo = Math.pow(10, Math.floor(Math.log10(bottom))), hi = Math.pow(10, Math.ceil(Math.log10(top)));
+  if (hi <= lo) hi = lo * 10;
+  const L = 56, T = 12, B = c.height - 40, W = c.width - L - 170, H = B - T;
+  const X = (e) => L + (e / maxE) * W;
+  const Y = (v) => B - ((Math.log10(Math.max(v, lo)) - Math.log10(lo)) / (Math.log10(hi) - Math.log10(lo))) * H;
+  const yTicks = logTicks(lo, hi), xTicks = linearTicks(maxE);
+  g.font = "11px sans-serif"; g.lineWidth = 1;
+  g.textAlign = "right"; g.textBaseline = "middle";
+  for (const v of yTicks) {
+    const y = Y(v), decade = Number.isInteger(Math.log10(v));
+    g.strokeStyle = decade ? "#ccc" : "#eee"; g.beginPath(); g.moveTo(L, y); g.lineTo(L + W, y); g.stroke();
+    g.strokeStyle = "#000"; g.beginPath(); g.moveTo(L - 4, y); g.lineTo(L, y); g.stroke();
+    g.fillStyle = "#333"; g.fillText(tickLabel(v), L - 6, y);
+  }
+  g.textAlign = "center"; g.textBaseline = "top";
+  for (const e of xTicks) {
+    const x = X(e);
+    g.strokeStyle = "#000"; g.beginPath(); g.moveTo(x, B); g.lineTo(x, B + 4); g.stroke();
+    g.fillStyle = "#333"; g.fillText(tickLabel(e), x, B + 6);
+  }
+  g.fillText("episode", L + W / 2, B + 22);
+  g.save(); g.translate(12, T + H / 2); g.rotate(-Math.PI / 2); g.textBaseline = "middle";
+  g.fillText("steps per episode (log scale)", 0, 0); g.restore();
+  g.strokeStyle = "#000"; g.beginPath(); g.moveTo(L, T); g.lineTo(L, B); g.lineTo(L + W, B); g.stroke();
+  g.textAlign = "left"; g.textBaseline = "alphabetic";
   curves.forEach((cv, i) => {
     const col = COLORS[i % COLORS.length];
     g.strokeStyle = col; g.lineWidth = 1.5; g.beginPath();
-    cv.points.forEach((p, k) => { const x = L + (p[0] / maxE) * W, y = B - (p[1] / maxS) * H; k ? g.lineTo(x, y) : g.moveTo(x, y); });
+    cv.points.forEach((p, k) => { k ? g.lineTo(X(p[0]), Y(p[1])) : g.moveTo(X(p[0]), Y(p[1])); });
     g.stroke();
-    g.fillStyle = col; g.fillText(cv.name, L + W + 10, 20 + 14 * i);
+    g.fillStyle = col; g.fillText(cv.name, L + W + 10, T + 10 + 14 * i);
   });
+  window.sodaView.axis = { y: "log", yTicks: yTicks.map(tickLabel), xTicks: xTicks.map(tickLabel) };
 }
 
 // The route replay: the map, the path so far, a triangle where each high-level action began (as
@@ -137,7 +193,11 @@ async function start() {
     window.sodaView.curves = curves.length;
     $("curve-note").textContent = rows.length + " episodes in " + curves.length + " curves.";
   }
-  if (names.has("summary.md")) $("summary").textContent = await (await fetch("/files/summary.md")).text();
+  if (names.has("summary.md")) {
+    // Rendered by the server from its Markdown; raw HTML in it arrives as text.
+    $("summary").innerHTML = await (await fetch("/api/summary")).text();
+    window.sodaView.summaryTables = $("summary").querySelectorAll("table").length;
+  }
   if (names.has("fig7_route.json")) {
     const d = await (await fetch("/files/fig7_route.json")).json();
     if (d.poses && d.poses.length) startReplay(d);
