@@ -35,7 +35,7 @@ use std::path::{Path, PathBuf};
 const NATIVE_RASTER: f64 = 0.1;
 /// Side of the wall-index cells, m: a laser query (8 m) visits at most 7 × 7 of them. Of the
 /// sides from 1.5 to 4 m, the fastest in time on the hand-drawn floor and on the real
-/// building's grid, exact and simplified (`launch/doc/speed.md`); smaller cells cull more
+/// building's grid, exact and simplified (`docs/speed.md`); smaller cells cull more
 /// finely but cost more to visit than they save.
 const INDEX_CELL: f64 = 3.0;
 
