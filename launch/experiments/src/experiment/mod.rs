@@ -214,7 +214,7 @@ impl RunConfig {
         // Eq. 1 is a TF option's only termination: the stall rule (`TfConfig::stall_terminates`,
         // on by default in the agent) is the variant `tf-stall-ends`, on only where a scale
         // names it (`scale_variants`). A learned HC option ends only by Eq. 4 (`HcConfig::
-        // max_steps` is none; the cap is the variant `hc-cap-50`). Why: the README's deviations.
+        // max_steps` is none; the cap is the variant `hc-cap-50`). Why: `docs/deviations.md`.
         agent.tf.stall_terminates = false;
         // The test scale shortens navigation episodes to 400 steps.
         if nav && scale == Scale::Test {
@@ -245,7 +245,7 @@ impl RunConfig {
 
     /// The variants a scale applies by default (`summary.md` and the README say so): the quick
     /// navigation runs end a TF option on a stall (`tf-stall-ends`). Measured on the quick T-maze
-    /// (seed 1): with Eq. 1 alone, see the README's deviations table.
+    /// (seed 1): with Eq. 1 alone, see `docs/deviations.md`.
     pub fn scale_variants(kind: Kind, scale: Scale) -> &'static [Variant] {
         match (kind, scale) {
             (Kind::Tmaze | Kind::Aces, Scale::Quick) => &[Variant::TfStallEnds],
