@@ -101,7 +101,10 @@ async fn summary(State(f): State<Folder>) -> Response {
         return (StatusCode::NOT_FOUND, "no summary.md in this folder").into_response();
     }
     match std::fs::read_to_string(f.dir.join("summary.md")) {
-        Ok(md) => ([(header::CONTENT_TYPE, "text/html; charset=utf-8"), (header::CACHE_CONTROL, "no-store")], summary_html(&md))
+        Ok(md) => (
+            [(header::CONTENT_TYPE, "text/html; charset=utf-8"), (header::CACHE_CONTROL, "no-store")],
+            summary_html(&md),
+        )
             .into_response(),
         Err(e) => (StatusCode::INTERNAL_SERVER_ERROR, e.to_string()).into_response(),
     }
