@@ -25,6 +25,9 @@ sweep base "$rules" "${old[@]}"
 sweep width-half "$rules" --set gng.feature_width=0.5 --set agent.babble.stall_ends_option=false
 sweep defaults "$rules"
 on='agent.hc.stop_rule="mean"'
+# Under Eq. 1 alone (the paper's TF rule, `--scale paper`'s), where a TF option pinned against a
+# wall ends only if its scan changes: Stage's collision response against one that keeps the turn.
+sweep eq1-collision 'sim.collision="undo"|"keep_turn"' --set agent.tf.stall_terminates=false
 sweep hc-ends-outside "$on" --set agent.hc.ends_outside=true
 sweep window-partial "$on" --set 'agent.hc.window_fill="partial"'
 sweep hc-q0-10 "$on" --set agent.hc.sarsa.q0=10
