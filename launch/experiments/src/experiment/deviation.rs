@@ -103,7 +103,7 @@ pub fn in_force(c: &RunConfig) -> Vec<Deviation> {
             "agent.hc.stop_rule, agent.hc.window_fill",
             "§3.4, Eq. 4: an HC option ends when \"the average step-to-step change in the feature value over a finite \
              moving window\" falls below c_stop; the printed sum is garbled (its index is not in the summand)",
-            format!("Eq. 4 compares {stat} with c_stop, tested {fill}"),
+            format!("Eq. 4 compares c_stop with {stat}, tested {fill}"),
             Stance::Open,
         ));
         if hc.ends_outside {
