@@ -29,6 +29,8 @@ use soda_shared::msg::Outcome;
 use std::path::{Path, PathBuf};
 
 fn settings(kind: Kind, out: &Path, pipelines: usize, resume: bool) -> Settings {
+    // The launcher starts its workers as the built `soda`: this test binary has no `worker`.
+    soda_launch::worker::set_worker_command(soda_launch::worker::WorkerCommand::soda(env!("CARGO_BIN_EXE_soda")));
     Settings {
         kind,
         scale: Scale::Test,

@@ -386,7 +386,8 @@ fn a_clock_paced_fast_never_blocks_on_a_tick_due_within_a_microsecond() {
 fn killing_any_worker_stops_the_run_and_leaves_nothing() {
     let dir = tempfile::tempdir().unwrap();
     let model = small_gng(dir.path(), 3000);
-    for victim in soda_launch::run::WORKERS {
+    for role in soda_launch::worker::Role::ALL {
+        let victim = role.name();
         let out = dir.path().join(format!("run-{victim}"));
         let mut launcher = endless_train(&model, &out, "1", Stdio::piped());
         let run = wait_run_id(&out);
@@ -397,7 +398,7 @@ fn killing_any_worker_stops_the_run_and_leaves_nothing() {
         let workers = children_of(launcher.id());
         let (pid, _) = *workers
             .iter()
-            .find(|(_, c)| victim.starts_with(c.as_str()) || c.starts_with(&victim[..victim.len().min(15)]))
+            .find(|(p, _)| cmdline(*p).contains(&format!("\0worker\0{}\0", role.arg())))
             .expect("the victim runs");
         let killed = Instant::now();
         // SAFETY: a plain kill of a child of our child.
@@ -506,9 +507,8 @@ fn a_worker_with_another_message_layout_is_refused() {
     let names = soda_shared::names::PipelineNames::new(soda_shared::names::RunId(spec.run_id), 0);
     let node = soda_launch::ipc::node(&names, "old-sim").unwrap();
     let old = soda_launch::ipc::batch_service::<OldScan>(&node, &names.scan()).unwrap();
-    let bins = soda_launch::run::bin_dir().unwrap();
-    let out = Command::new(bins.join("soda-perception"))
-        .arg("--spec")
+    let out = Command::new(soda())
+        .args(["worker", "perception", "--spec"])
         .arg(&spec_path)
         .args(["--pipeline", "0"])
         .output()

@@ -21,7 +21,8 @@ if [ ! -x "$bins/soda" ]; then
   [ -d "$src" ] || git worktree add --detach "$src" "$commit" || exit 1
   (cd "$src" && nice -n 19 cargo build --release -p soda-launch --bins) || exit 1
   mkdir -p "$bins"
-  for b in soda soda-sim soda-perception soda-agent; do cp "$src/target/release/$b" "$bins/"; done
+  # Older commits built the workers as binaries of their own; later ones are `soda worker`.
+  for b in soda soda-sim soda-perception soda-agent; do [ ! -e "$src/target/release/$b" ] || cp "$src/target/release/$b" "$bins/"; done
 fi
 "$bins/soda" --version | grep -q "${commit}" || { echo "$bins/soda is not commit $commit" >&2; exit 1; }
 

@@ -1,4 +1,5 @@
-//! The `soda` command and the three worker binaries: parsing and dispatch only.
+//! The `soda` command (and its hidden `soda worker`, the pipeline's processes): parsing and
+//! dispatch only.
 //!
 //! Each subcommand ([`cmd`]) parses its flags and calls a library: `soda-experiments` for the
 //! experiments and figures, `soda-pipeline` for runs, clocks and observers, `soda-runner` for

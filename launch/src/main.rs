@@ -55,13 +55,20 @@ enum Command {
     /// One process of `soda bench`'s bare ring (internal).
     #[command(hide = true)]
     BenchRing(cmd::bench::RingArgs),
+    /// One worker process of a pipeline, started by the launcher (internal).
+    #[command(hide = true)]
+    Worker(soda_launch::worker::WorkerArgs),
 }
 
 /// Runs the command; a user's error is one line (its causes after colons) and exit code 1,
 /// never a backtrace: `RUST_BACKTRACE` is for bugs, and bugs panic.
 fn main() -> ExitCode {
     let command = Cli::parse().command;
-    match cmd::workers::build_under_cargo().and_then(|()| dispatch(command)) {
+    // A worker reports its own errors (prefixed with its name and pipeline) in its log.
+    if let Command::Worker(a) = &command {
+        return ExitCode::from(soda_launch::worker::main(a));
+    }
+    match dispatch(command) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: {}", cmd::output::one_line(e));
@@ -88,5 +95,6 @@ fn dispatch(command: Command) -> Result<()> {
         Command::Bench(a) => cmd::bench::run(a),
         Command::BenchRing(a) => cmd::bench::ring(a),
         Command::Map(a) => cmd::map::run(a),
+        Command::Worker(_) => unreachable!("dispatched in main"),
     }
 }

@@ -15,6 +15,17 @@ pub fn soda() -> &'static str {
     env!("CARGO_BIN_EXE_soda")
 }
 
+/// A launcher in this test binary starts its workers as the built `soda` (`soda worker …`):
+/// the test binary itself has no `worker` subcommand.
+pub fn use_built_soda() {
+    soda_launch::worker::set_worker_command(soda_launch::worker::WorkerCommand::soda(soda()));
+}
+
+/// The command line of process `pid`, its arguments joined by NUL.
+pub fn cmdline(pid: u32) -> String {
+    String::from_utf8_lossy(&std::fs::read(format!("/proc/{pid}/cmdline")).unwrap_or_default()).into_owned()
+}
+
 /// Babbles a small network in-process and saves it: the pipeline tests serve it.
 pub fn small_gng(dir: &Path, steps: u64) -> PathBuf {
     let map = Arc::new(soda_sim::Map::open("tmaze").unwrap());
@@ -57,6 +68,7 @@ pub fn train_spec(
     episodes: u32,
     timeout: u64,
 ) -> RunSpec {
+    use_built_soda();
     let all = (0..trials)
         .map(|t| SlotSpec {
             trial: t,

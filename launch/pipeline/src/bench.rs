@@ -22,7 +22,7 @@ use crate::ipc::{self, Received, Receiver, Sender};
 use crate::run::{Placement, run_pipeline_placed};
 use anyhow::{Context, Result, anyhow};
 use iceoryx2::service::port_factory::PortFactory as _;
-use soda_runner::spec::{AgentSpec, ClockStart, PerceptionSpec, RunSpec, SlotSpec};
+use soda_runner::spec::{Layout, RunSpec, Setting};
 use soda_shared::NavAgent;
 use soda_shared::config::{AgentConfig, GngParams, SimConfig};
 use soda_shared::msg::{BatchHeader, MotorCommand};
@@ -109,27 +109,9 @@ pub fn spec(
     anyhow::ensure!(!agents.is_empty(), "bench: no agent kinds");
     let mut agent = AgentConfig::default();
     agent.nav.timeout = ticks;
-    let slots = (0..trials)
-        .map(|t| SlotSpec {
-            trial: t,
-            agent: AgentSpec::Nav(agents[t as usize % agents.len()]),
-            perception: PerceptionSpec::Serve { model: model.to_owned() },
-        })
-        .collect();
-    Ok(RunSpec {
-        run_id: 0,
-        seed: 1,
-        map: map.into(),
-        sim: SimConfig::default(),
-        agent,
-        gng: GngParams::soda_laser(),
-        episodes: 1,
-        max_ticks: None,
-        pipelines: RunSpec::layout(slots, pipelines, None)?,
-        out: dir.to_owned(),
-        trace: None,
-        clock: ClockStart::Headless,
-    })
+    let setting = Setting { map: map.into(), seed: 1, sim: SimConfig::default(), agent, gng: GngParams::soda_laser() };
+    let layout = Layout { pipelines, max_slots: None };
+    Ok(RunSpec::train(setting, agents, &[model.to_owned()], trials, 1, layout, dir.to_owned())?)
 }
 
 /// Trial-steps and running time of a pipeline run with its workers placed by `placement`.

@@ -3,7 +3,8 @@
 //! - [`ipc`]: typed batch senders and receivers, events, the error classes of iceoryx2.
 //! - [`clock`]: the clock service that grants ticks (headless, paced, paused, stepped).
 //! - [`run`]: the launcher: starts three workers per pipeline, supervises, collects episodes.
-//! - [`worker`]: what the worker binaries share (arguments, logs, lockstep checks).
+//! - [`worker`]: the worker processes (`soda worker`), each one stage of `soda-runner` behind
+//!   its ports, and what they share (arguments, logs, lockstep checks).
 //! - [`registry`], [`cleanup`]: the live runs on this machine, and what dead ones left behind;
 //!   [`progress`]: how far each has got.
 //! - [`control`], [`observer`]: requests to a live run's clocks; watching one of its robots.

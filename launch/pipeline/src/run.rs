@@ -8,6 +8,7 @@
 
 use crate::ipc::{self, Ipc, Receiver, signals};
 use crate::progress::ProgressWriter;
+use crate::worker::{Role, WorkerCommand, worker_command};
 use crate::{cleanup, registry};
 use anyhow::{Context, Result, anyhow, bail};
 use iceoryx2::port::publisher::Publisher;
@@ -52,9 +53,6 @@ pub enum Placement {
     Free,
 }
 
-/// The three worker binaries, in chain order.
-pub const WORKERS: [&str; 3] = ["soda-sim", "soda-perception", "soda-agent"];
-
 /// How long workers may take to connect before the run is given up.
 const CONNECT_TIMEOUT: Duration = Duration::from_secs(30);
 /// How long a stopping worker may take before it is killed.
@@ -65,26 +63,6 @@ pub fn fresh_run_id() -> RunId {
     let t = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).unwrap_or_default().as_nanos() as u64;
     let x = soda_shared::seed::stream_seed(t, std::process::id() as u64, soda_shared::seed::Purpose::Experiment);
     RunId(x.max(1))
-}
-
-/// The folder holding the worker binaries: `$SODA_BIN_DIR`, else the folder of the running
-/// executable (or its parent, for test binaries in `target/*/deps`).
-pub fn bin_dir() -> Result<PathBuf> {
-    if let Some(d) = std::env::var_os("SODA_BIN_DIR") {
-        return Ok(PathBuf::from(d));
-    }
-    let exe = std::env::current_exe().context("cannot locate the running executable")?;
-    let dir = exe.parent().ok_or_else(|| anyhow!("executable {} has no folder", exe.display()))?;
-    for d in [Some(dir), dir.parent()].into_iter().flatten() {
-        if d.join(WORKERS[0]).exists() {
-            return Ok(d.to_owned());
-        }
-    }
-    bail!(
-        "cannot find the worker binary `{}` next to {}: build them with `cargo build -p soda-launch` (or set SODA_BIN_DIR)",
-        WORKERS[0],
-        exe.display()
-    )
 }
 
 /// One supervised worker process.
@@ -243,7 +221,7 @@ pub fn run_pipeline_placed(
         .with_context(|| format!("cannot create run folder {}", spec.out.display()))?;
     let spec_path = spec.out.join(SPEC_FILE);
     let quit = signals::install();
-    let bins = bin_dir()?;
+    let workers = worker_command()?;
 
     cleanup::remove_dead_runs();
     let entry = registry::RunEntry {
@@ -267,7 +245,7 @@ pub fn run_pipeline_placed(
     let result = spec
         .save(&spec_path)
         .map_err(anyhow::Error::from)
-        .and_then(|()| launch_and_supervise(&spec, &spec_path, &bins, placement, quit, &mut on_record));
+        .and_then(|()| launch_and_supervise(&spec, &spec_path, &workers, placement, quit, &mut on_record));
     registry::remove(&entry.run_id);
     let (episodes, running) = result?;
     Ok(RunOutcome { run_id, out: spec.out.clone(), episodes, wall: started.elapsed(), running })
@@ -276,7 +254,7 @@ pub fn run_pipeline_placed(
 fn launch_and_supervise(
     spec: &RunSpec,
     spec_path: &Path,
-    bins: &Path,
+    command: &WorkerCommand,
     placement: Placement,
     quit: &std::sync::atomic::AtomicBool,
     on_record: &mut dyn FnMut(&EpisodeRecord),
@@ -287,7 +265,7 @@ fn launch_and_supervise(
         .collect::<Result<_>>()?;
     let mut csv = CsvWriter::append_rows::<EpisodeRecord>(&spec.out.join(EPISODES_FILE))?;
     let mut workers = Vec::new();
-    let spawned = spawn_all(spec, spec_path, bins, placement, &mut workers);
+    let spawned = spawn_all(spec, spec_path, command, placement, &mut workers);
     let outcome = spawned.and_then(|_| supervise(spec, &ends, &mut workers, &mut csv, quit, on_record));
     // Whatever happened, no worker outlives the launcher, and nothing of the run stays in
     // shared memory.
@@ -334,18 +312,19 @@ fn core_sets(placement: Placement, pipelines: usize) -> Vec<Option<libc::cpu_set
 fn spawn_all(
     spec: &RunSpec,
     spec_path: &Path,
-    bins: &Path,
+    command: &WorkerCommand,
     placement: Placement,
     workers: &mut Vec<Worker>,
 ) -> Result<()> {
     use std::os::unix::process::CommandExt;
     let sets = core_sets(placement, spec.pipelines.len());
     for (p, set) in sets.into_iter().enumerate() {
-        for w in WORKERS {
+        for role in Role::ALL {
+            let w = role.name();
             let log = spec.out.join("logs").join(format!("p{p}-{w}.log"));
             let file = std::fs::File::create(&log).with_context(|| format!("cannot create {}", log.display()))?;
-            let mut cmd = Command::new(bins.join(w));
-            cmd.arg("--spec").arg(spec_path).arg("--pipeline").arg(p.to_string());
+            let mut cmd = Command::new(&command.program);
+            cmd.args(&command.args).arg(role.arg()).arg("--spec").arg(spec_path).arg("--pipeline").arg(p.to_string());
             cmd.stdin(Stdio::null()).stdout(Stdio::null()).stderr(Stdio::from(file));
             // SAFETY: only async-signal-safe calls between fork and exec.
             unsafe {
@@ -361,7 +340,7 @@ fn spawn_all(
                     Ok(())
                 });
             }
-            let child = cmd.spawn().with_context(|| format!("cannot start {}", bins.join(w).display()))?;
+            let child = cmd.spawn().with_context(|| format!("cannot start {w} ({})", command.program.display()))?;
             workers.push(Worker { name: format!("{w} (pipeline {p})"), child, log, status: None });
         }
     }

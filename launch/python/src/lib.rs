@@ -3,7 +3,8 @@
 //! - [`nav::NavCore`]: `N` robots of the navigation task stepped in Rust with the GIL released,
 //!   numpy arrays out; the Gymnasium environments wrap it.
 //! - [`gng::GngCore`]: the Growing Neural Gas with `soda gng fit`'s parameters and model file.
-//! - `experiment`: `soda experiment` itself, its flags parsed by the CLI's own parser.
+//! - `experiment`: `soda experiment` itself, its flags parsed by the CLI's own parser; its
+//!   pipeline's workers are this interpreter running `soda_rs._worker` (`worker_main`).
 //! - `load_episodes`: an experiment's `episodes.csv`, as numpy columns.
 //!
 //! Errors become `soda_rs.SodaError` with the CLI's one-line message.
@@ -68,10 +69,27 @@ fn bench_in_process(py: Python<'_>, slots: u64, ticks: u64, model: &str, dir: &s
     Ok((steps, t.as_secs_f64()))
 }
 
-/// The worker binaries the pipeline starts.
+/// The pipeline's workers' names (their logs are `logs/p<P>-<name>.log`).
 #[pyfunction]
 fn worker_names() -> Vec<&'static str> {
-    soda_launch::run::WORKERS.to_vec()
+    soda_launch::worker::Role::ALL.iter().map(|r| r.name()).collect()
+}
+
+/// Has this process's pipelines start their workers as `python -m soda_rs._worker ROLE …`
+/// (`python` the interpreter given), so the package needs no other executable.
+#[pyfunction]
+fn use_python_workers(python: std::path::PathBuf) {
+    soda_launch::worker::set_worker_command(soda_launch::worker::WorkerCommand {
+        program: python,
+        args: vec!["-m".into(), "soda_rs._worker".into()],
+    });
+}
+
+/// One worker process of a pipeline (`soda worker`'s entry point): `args` are `ROLE --spec
+/// FILE --pipeline P`. Returns the exit code. The GIL is released while it runs.
+#[pyfunction]
+fn worker_main(py: Python<'_>, args: Vec<String>) -> u8 {
+    py.detach(|| soda_launch::worker::main_from(args.into_iter().map(Into::into)))
 }
 
 /// The built-in map names.
@@ -141,6 +159,8 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(experiment, m)?)?;
     m.add_function(wrap_pyfunction!(load_episodes, m)?)?;
     m.add_function(wrap_pyfunction!(worker_names, m)?)?;
+    m.add_function(wrap_pyfunction!(use_python_workers, m)?)?;
+    m.add_function(wrap_pyfunction!(worker_main, m)?)?;
     m.add_function(wrap_pyfunction!(bench_in_process, m)?)?;
     m.add_function(wrap_pyfunction!(builtin_maps, m)?)?;
     m.add_function(wrap_pyfunction!(source_dir, m)?)?;

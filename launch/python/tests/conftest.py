@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import shutil
 from pathlib import Path
 
 import pytest
@@ -12,14 +13,15 @@ import soda_rs
 
 @pytest.fixture(scope="session")
 def soda_bin() -> Path:
-    """The `soda` binary beside the worker binaries (`soda_rs.find_workers`); the checkout's
-    `cargo build -p soda-launch` (or `cargo test --workspace`) builds them all."""
-    d = soda_rs.find_workers()
-    assert d is not None and (d / "soda").is_file(), (
-        "no `soda` binary found (SODA_BIN_DIR, PATH, target/release, target/debug): "
-        "build it with `cargo build -p soda-launch`"
-    )
-    return d / "soda"
+    """The `soda` binary of the checkout this package was built from (`target/debug`, which
+    `cargo test --workspace` builds, else `target/release`), else the one on PATH."""
+    root = Path(soda_rs._native.source_dir()).parent.parent
+    for p in (root / "target" / "debug" / "soda", root / "target" / "release" / "soda"):
+        if p.is_file() and os.access(p, os.X_OK):
+            return p
+    found = shutil.which("soda")
+    assert found is not None, "no `soda` binary found (target/debug, target/release, PATH): build it with `cargo build -p soda-launch`"
+    return Path(found)
 
 
 @pytest.fixture()

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -44,15 +45,24 @@ def test_errors_cross_with_the_cli_messages(soda_bin, tmp_path):
         soda_rs.experiment("maze")
     with pytest.raises(soda_rs.SodaError, match="no such file"):
         soda_rs.load_episodes(tmp_path / "nowhere")
-    # Workers that are not where they are said to be: the launcher's own message.
-    (tmp_path / "empty").mkdir()
-    with pytest.raises(soda_rs.SodaError, match="soda-sim"):
-        soda_rs.experiment("tmaze", scale="test", out=tmp_path / "y", bin_dir=tmp_path / "empty", quiet=True)
 
 
-def test_missing_workers_are_named_with_the_fix(tmp_path, monkeypatch):
-    monkeypatch.setenv("SODA_BIN_DIR", "")
-    monkeypatch.setenv("PATH", "")
-    monkeypatch.setattr(soda_rs._experiment, "find_workers", lambda: None)
-    with pytest.raises(soda_rs.SodaError, match="cannot find the worker binaries .*backend='in-process'"):
-        soda_rs.experiment("tmaze", scale="test", out=tmp_path / "y", quiet=True)
+def test_the_pipeline_needs_nothing_but_the_package(tmp_path):
+    # A bare environment: no `soda` on PATH, no checkout in reach. The workers are this
+    # interpreter running `soda_rs._worker`.
+    env = {"PATH": "/usr/bin:/bin", "HOME": str(tmp_path)}
+    script = "import soda_rs; soda_rs.experiment('tmaze', scale='test', out='exp', quiet=True)"
+    subprocess.run([sys.executable, "-c", script], cwd=tmp_path, env=env, check=True, capture_output=True)
+    logs = {p.name.split("-", 1)[1] for p in (tmp_path / "exp" / "runs" / "babble" / "logs").iterdir()}
+    assert logs == {f"{w}.log" for w in soda_rs._native.worker_names()}
+    soda_rs.experiment("tmaze", scale="test", out=tmp_path / "inproc", backend="in-process", quiet=True)
+    assert (tmp_path / "exp" / "episodes.csv").read_bytes() == (tmp_path / "inproc" / "episodes.csv").read_bytes()
+
+
+def test_a_worker_runs_as_soda_worker_does(tmp_path):
+    # The module's command line is `soda worker`'s; a spec that is not there is its error.
+    r = subprocess.run([sys.executable, "-m", "soda_rs._worker", "sim", "--spec", str(tmp_path / "none.json"),
+                        "--pipeline", "0"], capture_output=True, text=True)
+    assert r.returncode == 1 and "soda-sim (pipeline 0): error: cannot read run spec" in r.stderr, r.stderr
+    r = subprocess.run([sys.executable, "-m", "soda_rs._worker", "nobody"], capture_output=True, text=True)
+    assert r.returncode == 2 and "invalid value 'nobody'" in r.stderr, r.stderr

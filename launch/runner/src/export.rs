@@ -75,7 +75,7 @@ impl Format {
 pub struct Walk {
     pub map: Arc<Map>,
     pub sim: SimConfig,
-    /// `nav.timeout` is set to `steps` (a babbling walk is one episode of that many steps).
+    /// Run as a babbling walk of `steps` steps (`spec::babble_walk`).
     pub agent: AgentConfig,
     pub kind: BabbleKind,
     /// The run seed (trial 0's streams).
@@ -163,8 +163,7 @@ fn export(
     if !folder.is_dir() {
         return Err(ExportError::NoFolder { path: out.to_owned(), folder });
     }
-    let mut agent = walk.agent.clone();
-    agent.nav.timeout = walk.steps;
+    let agent = crate::spec::babble_walk(&walk.agent, walk.steps);
     let slot = SlotSpec { trial: 0, kind: AgentKind::Babble(walk.kind), perception };
     let mut slots = Slots::new(walk.map.clone(), &walk.sim, &agent, 0, walk.seed, vec![slot], 1)?;
 
@@ -357,8 +356,7 @@ mod tests {
                 self.0.push(st.scans[0].ranges);
             }
         }
-        let mut agent = w.agent.clone();
-        agent.nav.timeout = w.steps;
+        let agent = crate::spec::babble_walk(&w.agent, w.steps);
         let slot = SlotSpec {
             trial: 0,
             kind: AgentKind::Babble(w.kind),

@@ -4,41 +4,11 @@
 //! Each pipeline of the spec is one world stepped by [`Slots::run`] in a thread of its own, as
 //! the pipeline steps it in three processes of its own; records are handed on as they come.
 
-use crate::run::{Records, RunError, SlotSpec, Slots, StageTimes};
-use crate::spec::{self, PerceptionSpec, RunSpec};
-use soda_perception::{FeatureMap, PerceptionSlot};
-use soda_shared::msg::{BEAMS, EpisodeRecord};
+use crate::run::{Records, RunError, Slots, StageTimes};
+use crate::spec::{self, RunSpec};
+use soda_shared::msg::EpisodeRecord;
 use soda_sim::Map;
-use std::collections::BTreeMap;
-use std::path::PathBuf;
 use std::sync::Arc;
-
-/// Training slots' networks: the slot index and the file to save it to.
-pub type Saves = Vec<(usize, PathBuf)>;
-
-/// The in-process slots of `slots` (a pipeline of `spec`, or any selection of its slots), and
-/// for each training slot where its network is to be saved. Each model file is read once.
-pub fn slot_specs(spec: &RunSpec, slots: &[spec::SlotSpec]) -> Result<(Vec<SlotSpec>, Saves), RunError> {
-    let mut models: BTreeMap<&PathBuf, FeatureMap> = BTreeMap::new();
-    let mut out = Vec::with_capacity(slots.len());
-    let mut saves = Vec::new();
-    for (k, s) in slots.iter().enumerate() {
-        let perception = match &s.perception {
-            PerceptionSpec::Train { save_to } => {
-                saves.push((k, save_to.clone()));
-                PerceptionSlot::train(spec.gng.clone())
-            }
-            PerceptionSpec::Serve { model } => {
-                if !models.contains_key(model) {
-                    models.insert(model, FeatureMap::from_gng(&soda_perception::load_model_expecting(model, BEAMS)?));
-                }
-                PerceptionSlot::serve(models[model].clone())
-            }
-        };
-        out.push(SlotSpec { trial: s.trial, kind: s.agent.kind()?, perception });
-    }
-    Ok((out, saves))
-}
 
 /// Runs `slots` in one world to the end; saves what training slots learned.
 pub fn run_slots(
@@ -58,13 +28,9 @@ pub fn run_slots_timed(
     on_record: impl FnMut(&EpisodeRecord),
     times: &mut StageTimes,
 ) -> Result<u64, RunError> {
-    let (specs, saves) = slot_specs(spec, slots)?;
-    let mut world = Slots::new(map, &spec.sim, &spec.agent, spec.run_id, spec.seed, specs, spec.episodes)?;
-    let ticks = world.run_timed(&mut Records(on_record), times);
-    for (k, path) in saves {
-        let g = world.perception()[k].gng().ok_or(RunError::Untrained { slot: k })?;
-        soda_perception::save_model(&path, g)?;
-    }
+    let mut stages = Slots::from_spec(spec, map, slots)?;
+    let ticks = stages.run_timed(&mut Records(on_record), times);
+    stages.save()?;
     Ok(ticks)
 }
 

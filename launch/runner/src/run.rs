@@ -18,11 +18,13 @@
 //! steps slots in one process (the in-process runner, the route replay, the diagnostics, the
 //! bench) goes through [`Slots::run`]; what differs is only what watches it ([`Watch`]).
 
+use crate::spec::RunSpec;
+use crate::stage::{AgentStage, PerceptionStage, SimStage};
 use soda_agent::{AgentError, AgentKind, BabbleKind, SlotAgent};
-use soda_perception::{Gng, PerceptionSlot, PerceptionStage};
+use soda_perception::{Gng, PerceptionSlot};
 use soda_shared::config::{AgentConfig, GngParams, SimConfig};
 use soda_shared::msg::{EpisodeRecord, FeatureFrame, MotorCommand, PoseFrame, ScanFrame};
-use soda_sim::{Map, SimError, World};
+use soda_sim::{Map, SimError};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
@@ -37,6 +39,8 @@ pub enum RunError {
     Agent { slot: usize, source: AgentError },
     #[error(transparent)]
     Model(#[from] soda_perception::ModelError),
+    #[error("trial {trial}: {source}")]
+    Network { trial: u64, source: soda_perception::ModelError },
     #[error(transparent)]
     Spec(#[from] crate::spec::SpecError),
     #[error("slot {slot} was to train a network but holds none; fix: give it `PerceptionSpec::Train`")]
@@ -84,15 +88,14 @@ impl<F: FnMut(&EpisodeRecord)> Watch for Records<F> {
     }
 }
 
-/// A world and its slots, with the buffers of one tick: everything [`Slots::run`] steps.
+/// The three stages of one pipeline and the buffers between them: everything [`Slots::run`]
+/// steps.
 pub struct Slots {
-    world: World,
+    sim: SimStage,
     perception: PerceptionStage,
-    agents: Vec<SlotAgent>,
-    scans: Vec<ScanFrame>,
+    agents: AgentStage,
     features: Vec<FeatureFrame>,
     commands: Vec<MotorCommand>,
-    poses: Vec<PoseFrame>,
 }
 
 impl Slots {
@@ -108,25 +111,30 @@ impl Slots {
         episodes: u32,
     ) -> Result<Self, RunError> {
         let trials: Vec<u64> = slots.iter().map(|s| s.trial).collect();
-        let world = World::new(map, sim, run_id, run_seed, &trials)?;
-        let mut agents = Vec::with_capacity(slots.len());
-        let mut perception = Vec::with_capacity(slots.len());
-        for (k, s) in slots.into_iter().enumerate() {
-            let a = SlotAgent::try_new(s.kind, agent, sim, run_seed, s.trial, episodes)
-                .map_err(|source| RunError::Agent { slot: k, source })?;
-            agents.push(a);
-            perception.push(s.perception);
-        }
-        let n = agents.len();
-        Ok(Self {
-            world,
-            perception: PerceptionStage::new(perception),
+        let sim_stage = SimStage::new(map, sim, run_id, run_seed, &trials)?;
+        let agents = AgentStage::new(slots.iter().map(|s| (s.trial, s.kind)), agent, sim, run_seed, episodes)?;
+        let perception = PerceptionStage::new(slots.into_iter().map(|s| s.perception).collect());
+        Ok(Self::chain(sim_stage, perception, agents))
+    }
+
+    /// The stages of `slots` (a pipeline of `spec`, or any selection of its slots), as the
+    /// pipeline's three processes build them.
+    pub fn from_spec(spec: &RunSpec, map: Arc<Map>, slots: &[crate::spec::SlotSpec]) -> Result<Self, RunError> {
+        let sim = SimStage::from_spec(spec, map, slots)?;
+        let agents = AgentStage::from_spec(spec, slots)?;
+        let perception = PerceptionStage::from_spec(spec, slots)?;
+        Ok(Self::chain(sim, perception, agents))
+    }
+
+    fn chain(sim: SimStage, perception: PerceptionStage, agents: AgentStage) -> Self {
+        let n = agents.agents().len();
+        Self {
+            sim,
+            perception,
             agents,
-            scans: vec![ScanFrame::default(); n],
             features: vec![FeatureFrame::default(); n],
             commands: vec![MotorCommand::default(); n],
-            poses: vec![PoseFrame::default(); n],
-        })
+        }
     }
 
     /// Steps every slot until every agent is done; returns the last tick stepped.
@@ -142,7 +150,7 @@ impl Slots {
     // Every slot's perception, then every slot's agent: slot k's agent reads only slot k's
     // features, so the records are those of one pass slot by slot, in the same order.
     fn run_inner<const TIMED: bool>(&mut self, watch: &mut impl Watch, times: &mut StageTimes) -> u64 {
-        let Self { world, perception, agents, scans, features, commands, poses } = self;
+        let Self { sim, perception, agents, features, commands } = self;
         let lap = |clock: &mut Option<Instant>, into: &mut Duration| {
             if TIMED {
                 let now = Instant::now();
@@ -153,27 +161,36 @@ impl Slots {
         };
         let mut clock = None;
         lap(&mut clock, &mut times.sim);
-        world.observe(scans);
-        world.write_poses(poses);
+        sim.start();
         lap(&mut clock, &mut times.sim);
         loop {
-            perception.process(scans, features);
+            perception.process(sim.scans(), features);
             lap(&mut clock, &mut times.perception);
-            for k in 0..agents.len() {
-                if let Some(rec) = agents[k].act(&features[k], &poses[k], &mut commands[k]) {
-                    watch.record(&rec);
-                }
-            }
-            watch.tick(&TickState { tick: world.tick(), scans, features, commands, poses, agents });
+            agents.act(features, sim.poses(), commands, |_, rec| watch.record(&rec));
+            watch.tick(&TickState {
+                tick: sim.tick(),
+                scans: sim.scans(),
+                features,
+                commands,
+                poses: sim.poses(),
+                agents: agents.agents(),
+            });
             lap(&mut clock, &mut times.agent);
-            if !watch.go_on() || agents.iter().all(SlotAgent::done) {
+            if !watch.go_on() || agents.done() {
                 break;
             }
-            world.step(commands, scans);
-            world.write_poses(poses);
+            if let Err(e) = sim.step(commands) {
+                // The agents make every command: one the world refuses is a bug here.
+                panic!("World::step: {e}");
+            }
             lap(&mut clock, &mut times.sim);
         }
-        world.tick()
+        sim.tick()
+    }
+
+    /// Saves each training slot's network, for slots built by [`Slots::from_spec`].
+    pub fn save(&self) -> Result<(), RunError> {
+        self.perception.save()
     }
 
     /// The perception slots (a training slot holds its network).
@@ -183,7 +200,7 @@ impl Slots {
 
     /// The agents (their learned tables, their episode counters).
     pub fn agents(&self) -> &[SlotAgent] {
-        &self.agents
+        self.agents.agents()
     }
 }
 
@@ -250,8 +267,7 @@ pub fn babble(
     trial: u64,
     steps: u64,
 ) -> Result<Gng, RunError> {
-    let mut cfg = agent.clone();
-    cfg.nav.timeout = steps.max(1);
+    let cfg = crate::spec::babble_walk(agent, steps);
     let spec = SlotSpec { trial, kind: AgentKind::Babble(kind), perception: PerceptionSlot::train(gng) };
     let end = run(map, sim, &cfg, 0, run_seed, vec![spec], 1, |_| {})?;
     end.perception.into_iter().next().and_then(|p| p.gng().cloned()).ok_or(RunError::Untrained { slot: 0 })

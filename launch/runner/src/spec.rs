@@ -107,7 +107,7 @@ pub struct RunSpec {
     pub agent: AgentConfig,
     /// GNG parameters for slots whose perception trains.
     pub gng: GngParams,
-    /// Episodes each trial runs (a babbling walk is one episode of `agent.nav.timeout` steps).
+    /// Episodes each trial runs (a babbling walk is one episode: [`babble_walk`]).
     pub episodes: u32,
     /// Stop after this many ticks even if the agents are not done (a safety bound; none by default).
     pub max_ticks: Option<u64>,
@@ -137,7 +137,120 @@ fn invalid(problem: impl Into<String>, fix: impl Into<String>) -> SpecError {
     SpecError::Invalid { problem: problem.into(), fix: fix.into() }
 }
 
+/// The agent config of a babbling walk of `steps` primitive steps (at least 1): a walk is one
+/// episode, and an episode ends at `nav.timeout` steps.
+pub fn babble_walk(agent: &AgentConfig, steps: u64) -> AgentConfig {
+    let mut agent = agent.clone();
+    agent.nav.timeout = steps.max(1);
+    agent
+}
+
+/// What a run is set on: the map, the run seed and the configs.
+#[derive(Debug, Clone)]
+pub struct Setting {
+    /// A built-in map name or a map file path.
+    pub map: String,
+    pub seed: u64,
+    pub sim: SimConfig,
+    pub agent: AgentConfig,
+    pub gng: GngParams,
+}
+
+/// How a run's trials are spread over pipelines ([`RunSpec::layout`]).
+#[derive(Debug, Clone, Copy)]
+pub struct Layout {
+    /// At most this many pipelines.
+    pub pipelines: usize,
+    /// At most this many slots a pipeline (none: as many as it takes).
+    pub max_slots: Option<usize>,
+}
+
 impl RunSpec {
+    /// A headless run of `slots` on `setting` with a fresh run id, no tick bound and no trace;
+    /// every trial runs `episodes` episodes.
+    fn headless(
+        setting: Setting,
+        episodes: u32,
+        slots: Vec<SlotSpec>,
+        layout: Layout,
+        out: PathBuf,
+    ) -> Result<Self, SpecError> {
+        let Setting { map, seed, sim, agent, gng } = setting;
+        Ok(Self {
+            run_id: 0,
+            seed,
+            map,
+            sim,
+            agent,
+            gng,
+            episodes,
+            max_ticks: None,
+            pipelines: Self::layout(slots, layout.pipelines, layout.max_slots)?,
+            out,
+            trace: None,
+            clock: ClockStart::Headless,
+        })
+    }
+
+    /// Babbling: for each `(trial, file)` of `networks` a robot walks `steps` primitive steps
+    /// (`walk` says how) while a fresh GNG learns its scans; the GNG is saved to `file`.
+    pub fn babble(
+        setting: Setting,
+        walk: soda_agent::BabbleKind,
+        steps: u64,
+        networks: impl IntoIterator<Item = (u64, PathBuf)>,
+        layout: Layout,
+        out: PathBuf,
+    ) -> Result<Self, SpecError> {
+        let agent = match walk {
+            soda_agent::BabbleKind::Primitive => AgentSpec::BabblePrimitive,
+            soda_agent::BabbleKind::TfOptions => AgentSpec::BabbleOptions,
+        };
+        let slots = networks
+            .into_iter()
+            .map(|(trial, save_to)| SlotSpec { trial, agent: agent.clone(), perception: PerceptionSpec::Train { save_to } })
+            .collect();
+        let setting = Setting { agent: babble_walk(&setting.agent, steps), ..setting };
+        Self::headless(setting, 1, slots, layout, out)
+    }
+
+    /// Training navigation agents: trials `0..trials`, trial t running `agents[t mod a]` on the
+    /// network `models[t mod m]`, each for `episodes` episodes.
+    #[allow(clippy::too_many_arguments)]
+    pub fn train(
+        setting: Setting,
+        agents: &[NavAgent],
+        models: &[PathBuf],
+        trials: u64,
+        episodes: u32,
+        layout: Layout,
+        out: PathBuf,
+    ) -> Result<Self, SpecError> {
+        if agents.is_empty() || models.is_empty() {
+            return Err(invalid("no agent kind or no network", "name at least one of each"));
+        }
+        let slots = (0..trials)
+            .map(|t| SlotSpec {
+                trial: t,
+                agent: AgentSpec::Nav(agents[t as usize % agents.len()]),
+                perception: PerceptionSpec::Serve { model: models[t as usize % models.len()].clone() },
+            })
+            .collect();
+        Self::headless(setting, episodes, slots, layout, out)
+    }
+
+    /// One stage of an experiment: its `slots` (units with their trial ids, agents and
+    /// networks) over at most `pipelines` pipelines, each trial `episodes` episodes.
+    pub fn experiment(
+        setting: Setting,
+        slots: Vec<SlotSpec>,
+        episodes: u32,
+        pipelines: usize,
+        out: PathBuf,
+    ) -> Result<Self, SpecError> {
+        Self::headless(setting, episodes, slots, Layout { pipelines, max_slots: None }, out)
+    }
+
     /// Spreads `slots` over at most `pipelines` pipelines of at most `max_slots` slots each,
     /// round-robin, so that the pipelines carry equal loads. Returns the layout, or an error if
     /// the slots do not fit.

@@ -18,4 +18,3 @@ pub mod sweep;
 pub mod trace_report;
 pub mod view;
 pub mod web;
-pub mod workers;

@@ -6,7 +6,8 @@ use super::args::{
 use super::gng::{GNG_PRESETS, gng_params};
 use super::output::one_line;
 use crate::run::{RunOutcome, run_pipeline};
-use crate::spec::{AgentSpec, ClockStart, PerceptionSpec, RunSpec, SlotSpec};
+use crate::spec::{ClockStart, Layout, RunSpec, Setting};
+use soda_agent::BabbleKind;
 use anyhow::{Context, Result, bail};
 use soda_shared::NavAgent;
 use soda_shared::config::{AgentConfig, GngParams, SimConfig};
@@ -141,6 +142,16 @@ fn configs(c: &Common) -> Result<(SimConfig, AgentConfig)> {
     Ok((sim, agent))
 }
 
+fn layout(c: &Common) -> Layout {
+    Layout { pipelines: c.pipelines, max_slots: c.slots }
+}
+
+/// The options of `c` a constructed spec leaves at their defaults: the tick bound, the trace
+/// folder and how the clock starts.
+fn with_common(spec: RunSpec, c: &Common) -> RunSpec {
+    RunSpec { max_ticks: c.max_ticks, trace: c.trace.clone(), clock: clock_start(c), ..spec }
+}
+
 fn clock_start(c: &Common) -> ClockStart {
     match (c.paused, c.rtf) {
         (true, _) => ClockStart::Paused,
@@ -193,9 +204,7 @@ pub fn babble_spec(a: &BabbleArgs) -> Result<Prepared> {
     if a.gngs == 0 {
         bail!("--gngs 0: babble at least one network");
     }
-    let (sim, mut agent) = configs(&a.common)?;
-    // A babbling walk is one episode of `steps` steps (the in-process `runner::babble` too).
-    agent.nav.timeout = a.steps.max(1);
+    let (sim, agent) = configs(&a.common)?;
     let gng = gng_params(&a.gng_preset, a.gng_config.as_deref(), &[])?;
     for k in 0..a.gngs {
         let p = gng_path(&a.out, k, a.gngs);
@@ -211,39 +220,20 @@ pub fn babble_spec(a: &BabbleArgs) -> Result<Prepared> {
         );
     }
     let walk = match a.walk {
-        Walk::Primitive => AgentSpec::BabblePrimitive,
-        Walk::Options => AgentSpec::BabbleOptions,
+        Walk::Primitive => BabbleKind::Primitive,
+        Walk::Options => BabbleKind::TfOptions,
     };
-    let slots: Vec<SlotSpec> = (0..a.gngs)
-        .map(|k| SlotSpec {
-            trial: k as u64,
-            agent: walk.clone(),
-            perception: PerceptionSpec::Train { save_to: gng_path(&a.out, k, a.gngs) },
-        })
-        .collect();
+    let networks = (0..a.gngs).map(|k| (k as u64, gng_path(&a.out, k, a.gngs)));
     let mut run_dir = a.out.clone().into_os_string();
     run_dir.push(".run");
-    let spec = RunSpec {
-        run_id: 0,
-        seed: a.common.seed,
-        map: a.common.map.clone(),
-        sim,
-        agent,
-        gng,
-        episodes: 1,
-        max_ticks: a.common.max_ticks,
-        pipelines: RunSpec::layout(slots, a.common.pipelines, a.common.slots)?,
-        out: PathBuf::from(run_dir),
-        trace: a.common.trace.clone(),
-        clock: clock_start(&a.common),
-    };
-    Ok(Prepared { spec, place: a.common.place.clone() })
+    let setting = Setting { map: a.common.map.clone(), seed: a.common.seed, sim, agent, gng };
+    let spec = RunSpec::babble(setting, walk, a.steps, networks, layout(&a.common), PathBuf::from(run_dir))?;
+    Ok(Prepared { spec: with_common(spec, &a.common), place: a.common.place.clone() })
 }
 
 /// The spec of `soda train`.
 pub fn train_spec(a: &TrainArgs) -> Result<Prepared> {
     let (sim, agent) = configs(&a.common)?;
-    let kind = AgentSpec::Nav(a.agent);
     let mut models = Vec::with_capacity(a.gng.len());
     for g in &a.gng {
         if g.as_os_str().is_empty() {
@@ -270,28 +260,9 @@ pub fn train_spec(a: &TrainArgs) -> Result<Prepared> {
             a.common.map
         );
     }
-    let slots: Vec<SlotSpec> = (0..a.trials)
-        .map(|t| SlotSpec {
-            trial: t,
-            agent: kind.clone(),
-            perception: PerceptionSpec::Serve { model: models[t as usize % models.len()].clone() },
-        })
-        .collect();
-    let spec = RunSpec {
-        run_id: 0,
-        seed: a.common.seed,
-        map: a.common.map.clone(),
-        sim,
-        agent,
-        gng: GngParams::soda_laser(),
-        episodes: a.episodes,
-        max_ticks: a.common.max_ticks,
-        pipelines: RunSpec::layout(slots, a.common.pipelines, a.common.slots)?,
-        out: a.out.clone(),
-        trace: a.common.trace.clone(),
-        clock: clock_start(&a.common),
-    };
-    Ok(Prepared { spec, place: a.common.place.clone() })
+    let setting = Setting { map: a.common.map.clone(), seed: a.common.seed, sim, agent, gng: GngParams::soda_laser() };
+    let spec = RunSpec::train(setting, &[a.agent], &models, a.trials, a.episodes, layout(&a.common), a.out.clone())?;
+    Ok(Prepared { spec: with_common(spec, &a.common), place: a.common.place.clone() })
 }
 
 /// Runs a spec with a progress bar of episodes on stderr.

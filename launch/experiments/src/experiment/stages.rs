@@ -4,8 +4,8 @@
 use super::rows::ExpRow;
 use super::{Backend, ExperimentError, RunConfig, Settings, Unit, invocation, io_err};
 use soda_runner::results::{CsvWriter, read_rows};
-use soda_runner::spec::{AgentSpec, ClockStart, PerceptionSpec, RunSpec, SlotSpec};
-use soda_shared::config::AgentConfig;
+use soda_agent::BabbleKind;
+use soda_runner::spec::{Layout, PerceptionSpec, RunSpec, Setting, SlotSpec};
 use soda_shared::msg::EpisodeRecord;
 use std::collections::{BTreeMap, HashMap};
 use std::path::{Path, PathBuf};
@@ -25,20 +25,18 @@ pub(super) fn babble(config: &RunConfig, settings: &Settings, which: &[u32]) -> 
     if missing.is_empty() {
         return Ok(());
     }
-    let agent = if p.babble_options { AgentSpec::BabbleOptions } else { AgentSpec::BabblePrimitive };
-    let slots: Vec<SlotSpec> = missing
-        .iter()
-        .map(|&g| SlotSpec {
-            trial: u64::from(g),
-            agent: agent.clone(),
-            perception: PerceptionSpec::Train { save_to: network_path(&settings.out, g) },
-        })
-        .collect();
-    let bar = spinner(settings, format!("babbling {} network(s) for {} steps", slots.len(), p.babble_steps));
-    // A babbling walk is one episode of `nav.timeout` steps.
-    let mut agent = config.agent.clone();
-    agent.nav.timeout = p.babble_steps;
-    run_stage(config, &agent, settings, "babble", slots, 1, |_| {})?;
+    let walk = if p.babble_options { BabbleKind::TfOptions } else { BabbleKind::Primitive };
+    let bar = spinner(settings, format!("babbling {} network(s) for {} steps", missing.len(), p.babble_steps));
+    let networks = missing.iter().map(|&g| (u64::from(g), network_path(&settings.out, g)));
+    let spec = RunSpec::babble(
+        setting(config),
+        walk,
+        p.babble_steps,
+        networks,
+        Layout { pipelines: settings.pipelines.max(1), max_slots: None },
+        stage_folder(settings, "babble"),
+    )?;
+    run_stage(config, settings, "babble", &spec, |_| {})?;
     bar.finish_and_clear();
     if let Some(g) = missing.iter().find(|&&g| !network_path(&settings.out, g).exists()) {
         return Err(ExperimentError::Pipeline {
@@ -50,46 +48,45 @@ pub(super) fn babble(config: &RunConfig, settings: &Settings, which: &[u32]) -> 
     Ok(())
 }
 
-/// Runs one stage's slots. The one place that knows how a stage is executed.
+/// What every stage of the experiment is set on.
+fn setting(config: &RunConfig) -> Setting {
+    Setting {
+        map: config.map.clone(),
+        seed: config.seed,
+        sim: config.sim.clone(),
+        agent: config.agent.clone(),
+        gng: config.gng.clone(),
+    }
+}
+
+fn stage_folder(settings: &Settings, stage: &str) -> PathBuf {
+    settings.out.join("runs").join(stage)
+}
+
+/// Runs one stage's spec. The one place that knows how a stage is executed.
 fn run_stage(
     config: &RunConfig,
-    agent: &AgentConfig,
     settings: &Settings,
     stage: &str,
-    slots: Vec<SlotSpec>,
-    episodes: u32,
+    spec: &RunSpec,
     on_record: impl FnMut(&EpisodeRecord),
 ) -> Result<(), ExperimentError> {
-    let folder = settings.out.join("runs").join(stage);
+    let folder = spec.out.clone();
     // The stage folder is scratch: its own episodes.csv would otherwise keep an interrupted
     // attempt's rows beside the rerun's.
     if folder.exists() {
         std::fs::remove_dir_all(&folder).map_err(io_err(&folder))?;
     }
-    let spec = RunSpec {
-        run_id: 0,
-        seed: config.seed,
-        map: config.map.clone(),
-        sim: config.sim.clone(),
-        agent: agent.clone(),
-        gng: config.gng.clone(),
-        episodes,
-        max_ticks: None,
-        pipelines: RunSpec::layout(slots, settings.pipelines.max(1), None)?,
-        out: folder.clone(),
-        trace: None,
-        clock: ClockStart::Headless,
-    };
     let failed = |message: String| ExperimentError::Pipeline { stage: stage.into(), folder: folder.clone(), message };
     match settings.backend {
         Backend::Pipeline => {
             // `soda runs` shows the stage as `<experiment>/<stage>`.
             let label = format!("{}/{stage}", config.experiment.name());
-            soda_pipeline::run::run_pipeline_labelled(&spec, &label, on_record)
+            soda_pipeline::run::run_pipeline_labelled(spec, &label, on_record)
                 .map(|_| ())
                 .map_err(|e| failed(format!("{e:#}")))
         }
-        Backend::InProcess => soda_runner::run_spec(&spec, on_record).map_err(|e| failed(e.to_string())),
+        Backend::InProcess => soda_runner::run_spec(spec, on_record).map_err(|e| failed(e.to_string())),
     }
 }
 
@@ -188,7 +185,14 @@ pub(super) fn run_units(
             .collect();
         let mut failure: Option<ExperimentError> = None;
         let stage = format!("units-{episodes}");
-        run_stage(config, &config.agent, settings, &stage, slots, episodes, |rec| {
+        let spec = RunSpec::experiment(
+            setting(config),
+            slots,
+            episodes,
+            settings.pipelines.max(1),
+            stage_folder(settings, &stage),
+        )?;
+        run_stage(config, settings, &stage, &spec, |rec| {
             if failure.is_some() {
                 return;
             }

@@ -16,7 +16,7 @@ from __future__ import annotations
 import gymnasium
 
 from . import _native
-from ._experiment import experiment, find_workers, load_episodes
+from ._experiment import experiment, load_episodes
 from ._gng import PRESETS, Gng
 from ._native import BEAMS, MAX_TOP_N, SodaError, builtin_maps, simulate_scans
 from .env import ACTIONS, NavEnv, NavVecEnv
@@ -34,7 +34,6 @@ __all__ = [
     "SodaError",
     "builtin_maps",
     "experiment",
-    "find_workers",
     "load_episodes",
     "simulate_scans",
 ]

@@ -1,6 +1,6 @@
 """Type stubs of ``soda_rs`` (the Python modules beside them carry their own annotations)."""
 
-from ._experiment import experiment as experiment, find_workers as find_workers, load_episodes as load_episodes
+from ._experiment import experiment as experiment, load_episodes as load_episodes
 from ._gng import PRESETS as PRESETS, Gng as Gng
 from ._native import (
     BEAMS as BEAMS,

@@ -3,30 +3,11 @@
 from __future__ import annotations
 
 import os
-import shutil
+import sys
 from pathlib import Path
 from typing import Any
 
 from . import _native
-
-
-def find_workers() -> Path | None:
-    """The folder of the worker binaries ``soda-sim``, ``soda-perception`` and ``soda-agent``:
-    ``$SODA_BIN_DIR``; else the folder on ``PATH`` that holds them (``cargo install --path
-    launch``); else the checkout this package was built from, ``target/release`` then
-    ``target/debug`` (``cargo build --release -p soda-launch``). ``None`` if none holds all three."""
-    names = _native.worker_names()
-    env = os.environ.get("SODA_BIN_DIR")
-    if env:
-        return Path(env)
-    found = shutil.which(names[0])
-    candidates = [Path(found).parent] if found else []
-    root = Path(_native.source_dir()).parent.parent
-    candidates += [root / "target" / "release", root / "target" / "debug"]
-    for d in candidates:
-        if all((d / n).is_file() and os.access(d / n, os.X_OK) for n in names):
-            return d
-    return None
 
 
 def _flag(name: str) -> str:
@@ -47,16 +28,15 @@ def experiment(
     goal: str | None = None,
     sets: dict[str, Any] | list[str] | None = None,
     quiet: bool = False,
-    bin_dir: str | os.PathLike[str] | None = None,
 ) -> Path:
     """Runs ``soda experiment WHICH`` (``tf``, ``hc``, ``tmaze`` or ``aces``) in this process, with
     the CLI's flags (``sets`` are its ``--set PATH=VALUE``, as a dict or ``PATH=VALUE`` strings)
     and its progress bar on stderr. Returns the experiment folder (``out``, default
     ``results/<which>-<scale>-seed<seed>``).
 
-    The pipeline backend starts the three worker binaries: from ``bin_dir`` if given, else
-    where ``find_workers`` finds them; ``backend="in-process"`` runs the reference runner in
-    this process (the same numbers) and needs none.
+    The pipeline backend's worker processes are this interpreter running ``soda_rs._worker``
+    (the same Rust workers as ``soda worker``), so the package needs nothing else installed;
+    ``backend="in-process"`` runs the reference runner in this process (the same numbers).
     """
     args = [which, "--scale", scale, "--seed", str(seed), "--backend", backend]
     if out is not None:
@@ -73,25 +53,8 @@ def experiment(
     for s in sets or []:
         args += ["--set", s]
     if backend == "pipeline":
-        d = Path(bin_dir) if bin_dir is not None else find_workers()
-        if d is None:
-            names = ", ".join(_native.worker_names())
-            raise _native.SodaError(
-                f"cannot find the worker binaries ({names}) on PATH, in $SODA_BIN_DIR or in the checkout's "
-                "target/release or target/debug: build them with `cargo install --locked --path launch` "
-                "(or `cargo build --release -p soda-launch`), or set SODA_BIN_DIR, or pass backend='in-process'"
-            )
-        before = os.environ.get("SODA_BIN_DIR")
-        os.environ["SODA_BIN_DIR"] = os.fspath(d)
-        try:
-            _native.experiment(args)
-        finally:
-            if before is None:
-                del os.environ["SODA_BIN_DIR"]
-            else:
-                os.environ["SODA_BIN_DIR"] = before
-    else:
-        _native.experiment(args)
+        _native.use_python_workers(sys.executable)
+    _native.experiment(args)
     return Path(out) if out is not None else Path(f"results/{which}-{scale}-seed{seed}")
 
 
