@@ -181,12 +181,13 @@ impl GngCore {
         &self,
         py: Python<'py>,
         x: PyReadonlyArray2<'py, f32>,
-        n: usize,
+        n: i64,
     ) -> PyResult<Bound<'py, PyArray2<i64>>> {
         let units = self.net()?.units();
-        if !(1..=MAX_TOP_N.min(units)).contains(&n) {
-            return Err(err(format!("n {n}: fix: 1 to {} (the network's units, at most {MAX_TOP_N})", units)));
+        if !(1..=MAX_TOP_N.min(units) as i64).contains(&n) {
+            return Err(err(format!("n {n}: fix: 1 to {} (the network's units, at most {MAX_TOP_N})", MAX_TOP_N.min(units))));
         }
+        let n = n as usize;
         let Frames { top, .. } = self.frames(&x, n)?;
         let rows = top.len() / n;
         Ok(Array2::from_shape_vec((rows, n), top).expect("shape").into_pyarray(py))

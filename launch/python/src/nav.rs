@@ -22,6 +22,7 @@ use std::path::Path;
 use std::sync::Arc;
 
 /// One robot: its world, its last frames and its episode's steps.
+#[derive(Clone)]
 struct Robot {
     world: Option<World>,
     scan: [ScanFrame; 1],
@@ -33,6 +34,7 @@ struct Robot {
 }
 
 /// The numbers of one step or reset, per robot, written in place.
+#[derive(Clone)]
 struct Out {
     ranges: Vec<f32>,
     stall: Vec<i64>,
@@ -50,6 +52,7 @@ struct Out {
 
 /// `N` robots in one map: the core of `soda_rs.NavEnv` (N = 1) and `soda_rs.NavVecEnv`.
 #[pyclass(module = "soda_rs._native")]
+#[derive(Clone)]
 pub struct NavCore {
     map: Arc<Map>,
     sim: SimConfig,
@@ -189,6 +192,20 @@ fn err(msg: String) -> PyErr {
 
 #[pymethods]
 impl NavCore {
+    /// A copy that goes on exactly as this one would: the worlds with their random streams,
+    /// the network, the episodes' counts.
+    fn __deepcopy__(&self, _memo: &Bound<'_, PyAny>) -> Self {
+        self.clone()
+    }
+
+    /// Refused: the worlds' state (robots, random streams, the laser's caches) lives in Rust
+    /// and has no stable serial form.
+    fn __reduce__(&self) -> PyResult<()> {
+        Err(pyo3::exceptions::PyTypeError::new_err(
+            "a soda_rs environment cannot be pickled: its worlds live in Rust; fix: make a new one with the same arguments and reset(seed=...), or copy.deepcopy it within this process",
+        ))
+    }
+
     /// `map`: a built-in name or a map file; `gng`: a model file (`soda gng fit`, `soda babble`);
     /// `sim_config`: a TOML file as `soda config defaults sim` prints.
     #[new]
@@ -197,8 +214,8 @@ impl NavCore {
         map: &str,
         num_envs: usize,
         gng: Option<&str>,
-        timeout: Option<u64>,
-        top_n: Option<usize>,
+        timeout: Option<i64>,
+        top_n: Option<i64>,
         sim_config: Option<&str>,
         autoreset: bool,
     ) -> PyResult<Self> {
@@ -210,10 +227,10 @@ impl NavCore {
             soda_shared::config::load_or_default(sim_config.map(Path::new)).map_err(|e| soda_err(e.into()))?;
         let mut nav = NavConfig::default();
         if let Some(t) = timeout {
-            if t == 0 {
-                return Err(err("timeout 0: fix: at least 1 step".into()));
+            if t < 1 {
+                return Err(err(format!("timeout {t}: fix: at least 1 step")));
             }
-            nav.timeout = t;
+            nav.timeout = t as u64;
         }
         let (perception, units) = match gng {
             Some(p) => {
@@ -226,11 +243,17 @@ impl NavCore {
             }
             None => (None, 0),
         };
-        let top_n = top_n.unwrap_or(MAX_TOP_N.min(units));
-        if units > 0 && !(1..=MAX_TOP_N.min(units)).contains(&top_n) {
-            return Err(err(format!("top_n {top_n}: fix: 1 to {} (the network's units, at most {MAX_TOP_N})", units)));
-        }
-        let top_n = if units > 0 { top_n } else { 0 };
+        // As the CLI's counts: one out of range is refused, never clamped or ignored.
+        let top_n = match top_n {
+            Some(t) if units == 0 => {
+                return Err(err(format!("top_n {t} without a network: fix: pass gng=MODEL, or leave top_n out")));
+            }
+            Some(t) if !(1..=MAX_TOP_N.min(units) as i64).contains(&t) => {
+                return Err(err(format!("top_n {t}: fix: 1 to {} (the network's units, at most {MAX_TOP_N})", MAX_TOP_N.min(units))));
+            }
+            Some(t) => t as usize,
+            None => MAX_TOP_N.min(units),
+        };
         let tiles = sim.tile_size.or(map.tile_size).map(|size| {
             let (x0, y0, x1, y1) = map.bounds();
             let cells = |span: f64| ((span / size).floor() + 1.0).clamp(1.0, f64::from(u16::MAX)) as u16;
