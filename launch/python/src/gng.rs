@@ -185,7 +185,10 @@ impl GngCore {
     ) -> PyResult<Bound<'py, PyArray2<i64>>> {
         let units = self.net()?.units();
         if !(1..=MAX_TOP_N.min(units) as i64).contains(&n) {
-            return Err(err(format!("n {n}: fix: 1 to {} (the network's units, at most {MAX_TOP_N})", MAX_TOP_N.min(units))));
+            return Err(err(format!(
+                "n {n}: fix: 1 to {} (the network's units, at most {MAX_TOP_N})",
+                MAX_TOP_N.min(units)
+            )));
         }
         let n = n as usize;
         let Frames { top, .. } = self.frames(&x, n)?;

@@ -249,7 +249,10 @@ impl NavCore {
                 return Err(err(format!("top_n {t} without a network: fix: pass gng=MODEL, or leave top_n out")));
             }
             Some(t) if !(1..=MAX_TOP_N.min(units) as i64).contains(&t) => {
-                return Err(err(format!("top_n {t}: fix: 1 to {} (the network's units, at most {MAX_TOP_N})", MAX_TOP_N.min(units))));
+                return Err(err(format!(
+                    "top_n {t}: fix: 1 to {} (the network's units, at most {MAX_TOP_N})",
+                    MAX_TOP_N.min(units)
+                )));
             }
             Some(t) => t as usize,
             None => MAX_TOP_N.min(units),

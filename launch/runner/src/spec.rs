@@ -208,7 +208,11 @@ impl RunSpec {
         };
         let slots = networks
             .into_iter()
-            .map(|(trial, save_to)| SlotSpec { trial, agent: agent.clone(), perception: PerceptionSpec::Train { save_to } })
+            .map(|(trial, save_to)| SlotSpec {
+                trial,
+                agent: agent.clone(),
+                perception: PerceptionSpec::Train { save_to },
+            })
             .collect();
         let setting = Setting { agent: babble_walk(&setting.agent, steps), ..setting };
         Self::headless(setting, 1, slots, layout, out)

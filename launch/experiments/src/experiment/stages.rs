@@ -3,8 +3,8 @@
 
 use super::rows::ExpRow;
 use super::{Backend, ExperimentError, RunConfig, Settings, Unit, invocation, io_err};
-use soda_runner::results::{CsvWriter, read_rows};
 use soda_agent::BabbleKind;
+use soda_runner::results::{CsvWriter, read_rows};
 use soda_runner::spec::{Layout, PerceptionSpec, RunSpec, Setting, SlotSpec};
 use soda_shared::msg::EpisodeRecord;
 use std::collections::{BTreeMap, HashMap};
