@@ -230,8 +230,7 @@ impl Skill<FeatureFrame> for HcOption {
         self.prev = now;
         self.max_feature = self.max_feature.max(now);
         self.window.push(delta);
-        let terminal =
-            self.window.terminates(self.cfg.c_stop) || (self.cfg.ends_outside && f.winner != self.feature);
+        let terminal = self.window.terminates(self.cfg.c_stop) || (self.cfg.ends_outside && f.winner != self.feature);
         let r = hc_pseudo_reward(now, delta, terminal, self.cfg.c_r1, self.cfg.c_r2);
         if terminal {
             self.learner.end(r, 1, End::Terminal, rng);

@@ -191,7 +191,9 @@ pub fn run(s: &SweepSettings) -> Result<SweepOutcome, ExperimentError> {
         if old != *sw {
             return Err(ExperimentError::Mismatch {
                 path: def.clone(),
-                problem: "it holds another sweep (experiment, scale, seeds, --vary, --set, --map, --start or --goal differ)".into(),
+                problem:
+                    "it holds another sweep (experiment, scale, seeds, --vary, --set, --map, --start or --goal differ)"
+                        .into(),
             });
         }
         if !s.resume && s.shard.is_none() {
@@ -399,10 +401,17 @@ fn write_tables(s: &SweepSettings, cells: &[Cell]) -> Result<(PathBuf, PathBuf, 
         }
     }
     let vary: String = sw.vary.iter().map(|v| format!(" --vary '{}={}'", v.path, v.values.join("|"))).collect();
-    let sets: String = sw.sets.iter().map(|x| format!(" --set {x}")).collect();
+    let sets: String = sw.sets.iter().map(|x| format!(" --set '{x}'")).collect();
+    let place: String = sw
+        .map
+        .iter()
+        .map(|m| format!(" --map {m}"))
+        .chain(sw.start.iter().map(|s| format!(" --start {s}")))
+        .chain(sw.goals.iter().map(|g| format!(" --goal {g}")))
+        .collect();
     let _ = write!(
         md,
-        "\nRows: `sweep.csv`; figure: `sweep.svg`, `sweep.png`.\nRepeat with: `soda sweep {} --scale {} --seeds {}{vary}{sets}`.\n",
+        "\nRows: `sweep.csv`; figure: `sweep.svg`, `sweep.png`.\nRepeat with: `soda sweep {} --scale {} --seeds {}{place}{vary}{sets}`.\n",
         sw.experiment,
         sw.scale.name(),
         sw.seeds

@@ -259,7 +259,8 @@ impl NavCore {
         };
         let tiles = sim.tile_size.or(map.tile_size).map(|size| {
             let (x0, y0, x1, y1) = map.bounds();
-            let cells = |span: f64| ((span / size + sim.tile_shift).floor() + 1.0).clamp(1.0, f64::from(u16::MAX)) as u16;
+            let cells =
+                |span: f64| ((span / size + sim.tile_shift).floor() + 1.0).clamp(1.0, f64::from(u16::MAX)) as u16;
             (cells(x1 - x0), cells(y1 - y0))
         });
         let robots = (0..num_envs)

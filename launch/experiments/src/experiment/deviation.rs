@@ -303,7 +303,10 @@ pub fn in_force(c: &RunConfig) -> Vec<Deviation> {
         "sim.robot_radius, sim.collision",
         "§4.1: a Pioneer-like robot in Stage (a 0.44 × 0.38 m box, `pioneer.inc`); its footprint and how a collision \
          is resolved are not given",
-        format!("a disc of radius {} m; a move whose swept disc touches a wall is {response} and stalls", c.sim.robot_radius),
+        format!(
+            "a disc of radius {} m; a move whose swept disc touches a wall is {response} and stalls",
+            c.sim.robot_radius
+        ),
         Stance::Open,
     ));
     let noise: Vec<String> =
