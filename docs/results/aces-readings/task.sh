@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# The ACES task itself (59 m, the map's goal) at quick scale, seed 1, both agents, for the
-# readings that helped on the rotunda probe; resumable (run it again to continue).
+# The ACES task itself (59 m, the map's goal) at quick scale, seed 1, both agents, 1000
+# episodes (the paper's count), for Eq. 4's readings on the version-3 defaults; resumable (run
+# it again to continue).
 #   SODA=target/release/soda OUT=DIR docs/results/aces-readings/task.sh
 set -euo pipefail
 SODA=${SODA:-target/release/soda}
@@ -13,5 +14,4 @@ sweep() { # name, then the sweep's flags
   "$SODA" sweep aces --seeds 1 --backend in-process --quiet "$@" --out "$OUT/$name" "${resume[@]}"
   echo "$name $((SECONDS - t0)) s" >> "$OUT/times.txt"
 }
-sweep task-sign-width --vary 'agent.babble.stall_ends_option=false|true' \
-  --set 'agent.hc.stop_rule="mean"' --set gng.feature_width=0.5
+sweep task-1000 --vary 'agent.hc.stop_rule="mean_abs"|"mean"' --set protocol.episodes=1000
