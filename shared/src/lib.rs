@@ -18,7 +18,7 @@ pub use error::{ConfigError, LockstepError};
 /// The version of what a seed produces. It goes up with every change that alters the results'
 /// bits on purpose (a sampler, a default), so no folder is resumed across the change and mixes
 /// two kinds of numbers. 1: the founding code; 2: the laser noise drawn in batches by
-/// Box–Muller; 3: the readings of the paper's unstated details settled by measurement
-/// (Eq. 4's statistic, the feature width, the TF babbling walk's stall rule).
+/// Box–Muller; 3: Eq. 4 read as the window's signed mean change, the features' σ half the
+/// mean edge length.
 pub const RESULTS_VERSION: u32 = 3;
 pub use kind::NavAgent;

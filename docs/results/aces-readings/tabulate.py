@@ -4,8 +4,8 @@ cell's summary.md (steps in the last 10 % and over all episodes, ± 1 s.e. over 
 in the last 10 %, decisions per episode in the last 10 %)."""
 import json, pathlib, sys
 
-print("| sweep | cell | agent | steps, last 10 % | steps, all | goals, last 10 % | decisions, last 10 % |")
-print("|---|---|---|---|---|---|---|")
+print("| sweep | cell | seed | agent | steps, last 10 % | steps, all | goals, last 10 % | decisions, last 10 % |")
+print("|---|---|---|---|---|---|---|---|")
 for root in map(pathlib.Path, sys.argv[1:]):
     for summary in sorted(root.glob("*/seed-*/summary.md")):
         common = json.loads((root / "sweep.json").read_text())["sets"]
@@ -15,4 +15,4 @@ for root in map(pathlib.Path, sys.argv[1:]):
             parts = [p.strip() for p in line.strip("|").split("|")]
             if len(parts) == 7 and parts[0] in ("options", "primitive", "macros") and parts[1].isdigit():
                 strip = lambda s: s.split(" (n")[0]
-                print(f"| {root.name} | `{cell}` | {parts[0]} | {strip(parts[3])} | {strip(parts[4])} | {parts[5]} | {parts[6]} |")
+                print(f"| {root.name} | `{cell}` | {summary.parent.name.removeprefix('seed-')} | {parts[0]} | {strip(parts[3])} | {strip(parts[4])} | {parts[5]} | {parts[6]} |")

@@ -280,15 +280,17 @@ pub struct BabbleConfig {
     /// The longest hold of a primitive, ticks: 30 (0.75 m forward or 60° of turn at the T-maze's
     /// motor basis).
     pub max_hold: u32,
-    /// The walk over TF options (ACES) also ends the running option on a stalled step, as the
-    /// primitive walk draws a new primitive: without it a robot pinned to a wall feeds the GNG
-    /// the same scan until its option's prototype stops winning, which it may never do.
+    /// The walk over TF options (ACES) also ends the running option on a stalled step (a
+    /// truncation for its learner), as the primitive walk draws a new primitive. Off by default,
+    /// as in PLASTK, whose options end only by their own termination: with the exit, the TF
+    /// learners bootstrap from the stalled state instead of ending at Eq. 2's terminal 0, and
+    /// on the ACES probe every one of three networks learned worse.
     pub stall_ends_option: bool,
 }
 
 impl Default for BabbleConfig {
     fn default() -> Self {
-        Self { min_hold: 1, max_hold: 30, stall_ends_option: true }
+        Self { min_hold: 1, max_hold: 30, stall_ends_option: false }
     }
 }
 
