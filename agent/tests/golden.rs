@@ -66,7 +66,7 @@ fn configs() -> [AgentConfig; 2] {
     b.hc.c_w = 3;
     b.hc.max_steps = Some(5);
     b.hc.macro_min_gain = 0.01;
-    b.babble = BabbleConfig { min_hold: 2, max_hold: 6 };
+    b.babble = BabbleConfig { min_hold: 2, max_hold: 6, ..Default::default() };
     [a, b]
 }
 

@@ -179,7 +179,7 @@ fn tf_experiment_places_then_follows_until_the_winner_changes() {
 fn babbling_holds_actions_and_redraws_on_a_stall() {
     let sim = SimConfig::default();
     let mut c = cfg(10_000);
-    c.babble = soda_shared::config::BabbleConfig { min_hold: 50, max_hold: 50 };
+    c.babble = soda_shared::config::BabbleConfig { min_hold: 50, max_hold: 50, ..Default::default() };
     let mut a = SlotAgent::new(AgentKind::Babble(BabbleKind::Primitive), &c, &sim, 3, 0, 1);
     let pose = PoseFrame::default();
     let mut cmd = MotorCommand::default();
