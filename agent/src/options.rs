@@ -459,13 +459,14 @@ mod tests {
         assert!(on(Mean, Full, &down), "the signed mean stops on the way down");
         assert!(!on(Mean, Full, &down[..3]), "not full yet");
         assert!(on(Mean, Partial, &down[..1]), "a partial window is tested from the first step");
+        // Binary fractions, so the means are exact.
         let mut w = HcWindow::with_rule(4, Mean, Partial);
-        w.push(0.03);
-        w.push(-0.02);
-        assert!((w.mean() - 0.005).abs() < 1e-15, "the partial mean divides by what it holds");
-        assert!(!w.terminates(0.005));
-        w.push(-0.02);
-        assert!(w.terminates(0.005));
+        w.push(0.5);
+        w.push(-0.25);
+        assert_eq!(w.mean(), 0.125, "the partial mean divides by what it holds");
+        assert!(!w.terminates(0.125));
+        w.push(-0.25);
+        assert!(w.terminates(0.125));
     }
 
     #[test]

@@ -159,5 +159,5 @@ fn every_kind_gives_the_recorded_bits() {
         std::fs::write(path, lines.join("\n") + "\n").unwrap();
     }
     let h = lines.iter().fold(0xcbf2_9ce4_8422_2325, |h, l| fnv(fnv(h, l.as_bytes()), b"\n"));
-    assert_eq!(h, 0x382f_5754_6435_c66c, "the agents' bits changed: {h:#018x}");
+    assert_eq!(h, 0x72c5_7239_300b_985d, "the agents' bits changed: {h:#018x}");
 }

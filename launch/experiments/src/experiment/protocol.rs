@@ -171,7 +171,8 @@ mod tests {
     /// print the new ones with `SODA_PRINT_CONFIG_HASHES=1` and say why in the commit. (ACES moved
     /// to the real building, `aces3`, on purpose; every scale dropped the HC step cap and the TF
     /// stall rule, which the paper's Eqs. 1 and 4 do not have, on purpose: they are variants; the
-    /// quick navigation runs keep the stall rule as their default variant. A field added unset,
+    /// quick navigation runs keep the stall rule as their default variant; results version 3 read
+    /// Eq. 4 as the signed mean change and halved σ, on purpose, and added the readings' fields. A field added unset,
     /// as `agent.hc.forward_factor` was, changes the JSON and so the hashes, not the results.)
     #[test]
     fn each_scale_resolves_to_the_configs_it_always_had() {
@@ -210,17 +211,17 @@ mod tests {
     }
 
     const PINNED: [(Kind, Scale, u64); 12] = [
-        (Kind::Tf, Scale::Test, 0xfd5a_8eeb_cbcb_f052),
-        (Kind::Tf, Scale::Quick, 0xfd5a_8eeb_cbcb_f052),
-        (Kind::Tf, Scale::Paper, 0xfd5a_8eeb_cbcb_f052),
-        (Kind::Hc, Scale::Test, 0xfd5a_8eeb_cbcb_f052),
-        (Kind::Hc, Scale::Quick, 0xfd5a_8eeb_cbcb_f052),
-        (Kind::Hc, Scale::Paper, 0xfd5a_8eeb_cbcb_f052),
-        (Kind::Tmaze, Scale::Test, 0x23a9_9aa5_1825_7e3f),
-        (Kind::Tmaze, Scale::Quick, 0xd563_ad1e_e760_1c96),
-        (Kind::Tmaze, Scale::Paper, 0xfd5a_8eeb_cbcb_f052),
-        (Kind::Aces, Scale::Test, 0x213b_3850_fe51_36aa),
-        (Kind::Aces, Scale::Quick, 0x0119_cff7_0100_332e),
-        (Kind::Aces, Scale::Paper, 0x57dc_79f8_3daf_b56b),
+        (Kind::Tf, Scale::Test, 0x0b15_5b99_a979_0623),
+        (Kind::Tf, Scale::Quick, 0x0b15_5b99_a979_0623),
+        (Kind::Tf, Scale::Paper, 0x0b15_5b99_a979_0623),
+        (Kind::Hc, Scale::Test, 0x0b15_5b99_a979_0623),
+        (Kind::Hc, Scale::Quick, 0x0b15_5b99_a979_0623),
+        (Kind::Hc, Scale::Paper, 0x0b15_5b99_a979_0623),
+        (Kind::Tmaze, Scale::Test, 0xeaf1_af68_7661_c91c),
+        (Kind::Tmaze, Scale::Quick, 0x50ff_9506_8351_367d),
+        (Kind::Tmaze, Scale::Paper, 0x0b15_5b99_a979_0623),
+        (Kind::Aces, Scale::Test, 0xae63_5c02_eeb4_bd7d),
+        (Kind::Aces, Scale::Quick, 0x2fef_bb5a_cfbf_9a4b),
+        (Kind::Aces, Scale::Paper, 0x8824_8c94_fd8f_045e),
     ];
 }

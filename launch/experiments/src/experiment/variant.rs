@@ -42,8 +42,8 @@ pub enum Variant {
     /// set. The paper's only HC termination is Eq. 4, so HC_i may climb on into a neighbour's
     /// neighbourhood.
     HcEndsOutside,
-    /// `sim.motor_noise.k_*` halved: Eq. 6's constants (0.1, 0.1, 0.2, 0.1) become (0.05, 0.05,
-    /// 0.1, 0.05). Read as standard deviations in SI units, the paper's heading noise at
+    /// `sim.motor_noise.k_vv`, `k_vw`, `k_wv` and `k_ww` halved: Eq. 6's constants (0.1, 0.1,
+    /// 0.2, 0.1) become (0.05, 0.05, 0.1, 0.05). Read as standard deviations in SI units, the paper's heading noise at
     /// 0.5 m/s (0.1 rad/s) is about three times TF's whole corrective turn (c_TF·u² = 2°/s); a
     /// sensitivity to that reading, not a reading of its own.
     MotorNoiseHalf,
