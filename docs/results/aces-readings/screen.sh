@@ -2,9 +2,9 @@
 # Each unstated reading of the ACES task on the sensitive probe: the goal at the rotunda, 23 m
 # from the start (options agent, quick scale, seed 1: one network, 3 trials × 300 episodes).
 # First the three readings of Eq. 4's statistic on the old defaults (σ the mean edge length, no
-# stall exit in the TF babbling walk), then with σ halved, then with both chosen defaults; then
-# each other reading on top of the chosen defaults. One sweep per reading; resumable (run it
-# again to continue).
+# stall exit in the TF babbling walk), then with σ halved, then with σ halved and the stall exit;
+# then each other reading on top of that last base (Eq. 4 as the signed mean). One sweep per
+# reading; resumable (run it again to continue).
 #   SODA=target/release/soda OUT=DIR docs/results/aces-readings/screen.sh
 set -euo pipefail
 SODA=${SODA:-target/release/soda}
@@ -23,19 +23,20 @@ sweep() { # name, the --vary, then the reading's --sets
 old=(--set gng.feature_width=1.0 --set agent.babble.stall_ends_option=false)
 sweep base "$rules" "${old[@]}"
 sweep width-half "$rules" --set gng.feature_width=0.5 --set agent.babble.stall_ends_option=false
-sweep defaults "$rules"
+exit=(--set agent.babble.stall_ends_option=true)
+sweep defaults "$rules" "${exit[@]}"
 on='agent.hc.stop_rule="mean"'
 # Under Eq. 1 alone (the paper's TF rule, `--scale paper`'s), where a TF option pinned against a
 # wall ends only if its scan changes: Stage's collision response against one that keeps the turn.
-sweep eq1-collision 'sim.collision="undo"|"keep_turn"' --set agent.tf.stall_terminates=false
-sweep hc-ends-outside "$on" --set agent.hc.ends_outside=true
-sweep window-partial "$on" --set 'agent.hc.window_fill="partial"'
-sweep hc-q0-10 "$on" --set agent.hc.sarsa.q0=10
-sweep hc-epsilon "$on" --set agent.hc.sarsa.epsilon_0=0.1 --set agent.hc.sarsa.epsilon_inf=0.01 \
+sweep eq1-collision 'sim.collision="undo"|"keep_turn"' --set agent.tf.stall_terminates=false "${exit[@]}"
+sweep hc-ends-outside "$on" --set agent.hc.ends_outside=true "${exit[@]}"
+sweep window-partial "$on" --set 'agent.hc.window_fill="partial"' "${exit[@]}"
+sweep hc-q0-10 "$on" --set agent.hc.sarsa.q0=10 "${exit[@]}"
+sweep hc-epsilon "$on" --set agent.hc.sarsa.epsilon_0=0.1 --set agent.hc.sarsa.epsilon_inf=0.01 "${exit[@]}" \
   --set agent.hc.sarsa.half_life=100000
-sweep keep-turn "$on" --set 'sim.collision="keep_turn"'
-sweep radius-0.15 "$on" --set sim.robot_radius=0.15
-sweep radius-0.25 "$on" --set sim.robot_radius=0.25
-sweep tile-shift "$on" --set sim.tile_shift=0.5
-sweep noise-half "$on" --set sim.motor_noise.k_vv=0.05 --set sim.motor_noise.k_vw=0.05 \
+sweep keep-turn "$on" --set 'sim.collision="keep_turn"' "${exit[@]}"
+sweep radius-0.15 "$on" --set sim.robot_radius=0.15 "${exit[@]}"
+sweep radius-0.25 "$on" --set sim.robot_radius=0.25 "${exit[@]}"
+sweep tile-shift "$on" --set sim.tile_shift=0.5 "${exit[@]}"
+sweep noise-half "$on" --set sim.motor_noise.k_vv=0.05 --set sim.motor_noise.k_vw=0.05 "${exit[@]}" \
   --set sim.motor_noise.k_wv=0.1 --set sim.motor_noise.k_ww=0.05
