@@ -144,9 +144,10 @@ pub struct HcConfig {
     pub macro_min_gain: f64,
     /// Cut a learned HC option off after this many primitive steps (a truncation: its learner
     /// bootstraps). Not in the paper, whose Eq. 4 is the only termination: `None` (the
-    /// default) is the paper's rule. Why a cap can be needed: turning changes a feature by
-    /// about 0.02 a step (4 × c_stop) on the T-maze, so an untrained HC that spins in place
-    /// never meets Eq. 4 and can run for a thousand steps inside one navigation decision.
+    /// default) is the paper's rule. Why a cap can be needed under `stop_rule = "mean_abs"`:
+    /// turning changes a feature by about 0.02 a step (4 × c_stop) on the T-maze, so an
+    /// untrained HC that spins in place never meets Eq. 4 and can run for a thousand steps
+    /// inside one navigation decision.
     pub max_steps: Option<u32>,
     /// Multiplies a¹ (the forward part) of every action the HC options and the HC macro take,
     /// no unit. Not in the paper, whose one motor interface (§4.4: 500 mm/s in ACES) serves

@@ -17,9 +17,10 @@ use serde::{Deserialize, Serialize};
 #[serde(rename_all = "kebab-case")]
 pub enum Variant {
     /// `agent.hc.max_steps=50`: a learned HC option is cut off after 50 primitive steps (a
-    /// truncation: its learner bootstraps). The paper's only HC termination is Eq. 4; an
-    /// untrained HC that spins in place changes its feature by about 4 × c_stop a step and so
-    /// never meets Eq. 4, holding one navigation decision for hundreds of steps.
+    /// truncation: its learner bootstraps). The paper's only HC termination is Eq. 4; read as the
+    /// mean of |Δf| (`agent.hc.stop_rule = "mean_abs"`), an untrained HC that spins in place
+    /// changes its feature by about 4 × c_stop a step and so never meets it, holding one
+    /// navigation decision for hundreds of steps.
     #[value(name = "hc-cap-50")]
     #[serde(rename = "hc-cap-50")]
     HcCap50,
