@@ -143,7 +143,7 @@ fn gng_fit_takes_the_babble_flag_names_and_keeps_the_old_ones() {
     assert_eq!(default, fit(d.path(), "s1.gng", &with(&shuffled, &["--seed", "1"])));
     assert_ne!(default, fit(d.path(), "s0.gng", &with(&shuffled, &["--seed", "0"])));
     let help = stdout_of(&soda(d.path()).args(["gng", "fit", "--help"]).assert().success());
-    for want in ["--gng-config", "--set <NAME=VALUE>"] {
+    for want in ["--gng-config", "--set <PATH=VALUE>"] {
         assert!(help.contains(want), "`{want}` not in gng fit --help:\n{help}");
     }
     let preset = flag_help(&help, "--gng-preset");
@@ -303,7 +303,11 @@ fn wrong_inputs_get_one_clear_line_each() {
         (with(&fit_("sq.csv", "adir"), &["--header"]), 1, "--out adir: a folder"),
         (with(&fit_("sq.csv", "sq.csv"), &["--header"]), 1, "--out sq.csv is the --input file"),
         (with(&fit_("sq.csv", "afile/n.gng"), &["--header"]), 1, "afile is a file, not a folder"),
-        (with(&fit_("sq.csv", "n.gng"), &["--header", "--set", "lamda=3"]), 1, "no GNG parameter `lamda`"),
+        (
+            with(&fit_("sq.csv", "n.gng"), &["--header", "--set", "lamda=3"]),
+            1,
+            "--set lamda: the config has no field `lamda`; fix: valid fields here: a_max, alpha, decay, ",
+        ),
         (vec!["gng", "eval", "--model", "sq.csv", "--input", "sq.csv"], 1, "sq.csv is not a SODA GNG model"),
         (vec!["gng", "eval", "--model", "m.gng", "--input", "three.csv"], 1, "three.csv has 3 columns"),
         (vec!["gng", "eval", "--model", "adir", "--input", "sq.csv"], 1, "cannot read model adir: Is a directory"),

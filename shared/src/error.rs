@@ -17,6 +17,23 @@ pub enum ConfigError {
     Invalid { path: PathBuf, field: String, problem: String, fix: String },
 }
 
+/// An error and its causes as one line, each cause after a colon and only once: several errors
+/// already carry their cause in their message (`cannot read X: No such file…`) and also return
+/// it as their `source`. What `soda` prints after `error: `, and the Python package's message.
+pub fn one_line(e: &(dyn std::error::Error + 'static)) -> String {
+    let mut msg = e.to_string();
+    let mut cause = e.source();
+    while let Some(c) = cause {
+        let text = c.to_string();
+        if !msg.contains(&text) {
+            msg.push_str(": ");
+            msg.push_str(&text);
+        }
+        cause = c.source();
+    }
+    msg
+}
+
 /// A violation of the lockstep invariants (`ARCHITECTURE.md`, "The tick"). Always a hard error.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 pub enum LockstepError {

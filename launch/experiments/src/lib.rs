@@ -17,4 +17,5 @@ pub const VERSION_LINE: Option<&str> = option_env!("SODA_VERSION_LINE");
 pub mod experiment;
 pub mod listing;
 pub mod sweep;
+pub use experiment::ExperimentRequest;
 pub use soda_report::{draw, plot, stats};

@@ -6,7 +6,6 @@ use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray2};
 use pyo3::prelude::*;
 use pyo3::types::PyBytes;
-use soda_launch::cmd::gng::gng_params;
 use soda_perception::{FeatureMap, Gng, epoch_order, load_model, read_csv, save_model, to_bytes};
 use soda_shared::config::GngParams;
 use soda_shared::msg::{FeatureFrame, MAX_TOP_N, NO_UNIT};
@@ -85,18 +84,18 @@ fn rows_of(x: &PyReadonlyArray2<'_, f32>) -> Vec<f32> {
 
 #[pymethods]
 impl GngCore {
-    /// `overrides`: `NAME=VALUE` strings as `soda gng fit --set` takes them.
+    /// `overrides`: `PATH=VALUE` strings as `soda gng fit --set` takes them.
     #[new]
     #[pyo3(signature = (preset="fritzke", overrides=Vec::new(), config=None))]
     fn new(preset: &str, overrides: Vec<String>, config: Option<&str>) -> PyResult<Self> {
-        let params = gng_params(preset, config.map(Path::new), &overrides).map_err(soda_err)?;
+        let params = GngParams::from_flags(preset, config.map(Path::new), &overrides).map_err(soda_err)?;
         Ok(Self { params, gng: None })
     }
 
     /// A saved model file.
     #[staticmethod]
     fn load(path: &str) -> PyResult<Self> {
-        let g = load_model(Path::new(path)).map_err(|e| soda_err(e.into()))?;
+        let g = load_model(Path::new(path)).map_err(soda_err)?;
         Ok(Self { params: g.params().clone(), gng: Some(g) })
     }
 
@@ -140,7 +139,7 @@ impl GngCore {
     #[staticmethod]
     #[pyo3(signature = (path, header=false))]
     fn read_csv<'py>(py: Python<'py>, path: &str, header: bool) -> PyResult<Bound<'py, PyArray2<f32>>> {
-        let d = read_csv(Path::new(path), header).map_err(|e| soda_err(e.into()))?;
+        let d = read_csv(Path::new(path), header).map_err(soda_err)?;
         let rows = d.rows();
         let data: Vec<f32> = (0..rows).flat_map(|r| d.row(r).to_vec()).collect();
         Ok(Array2::from_shape_vec((rows, d.dim), data).expect("shape").into_pyarray(py))
@@ -205,7 +204,7 @@ impl GngCore {
 
     /// Writes the model file (the format of `soda gng fit --out`).
     fn save(&self, path: &str) -> PyResult<()> {
-        save_model(Path::new(path), self.net()?).map_err(|e| soda_err(e.into()))
+        save_model(Path::new(path), self.net()?).map_err(soda_err)
     }
 
     /// The bytes `save` writes.

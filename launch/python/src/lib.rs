@@ -3,8 +3,9 @@
 //! - [`nav::NavCore`]: `N` robots of the navigation task stepped in Rust with the GIL released,
 //!   numpy arrays out; the Gymnasium environments wrap it.
 //! - [`gng::GngCore`]: the Growing Neural Gas with `soda gng fit`'s parameters and model file.
-//! - `experiment`: `soda experiment` itself, its flags parsed by the CLI's own parser; its
-//!   pipeline's workers are this interpreter running `soda_rs._worker` (`worker_main`).
+//! - `experiment`: `soda experiment` itself, from a typed request
+//!   ([`soda_experiments::ExperimentRequest`]) as the CLI's flags make; its pipeline's workers
+//!   are this interpreter running `soda_rs._worker` (`worker_main`).
 //! - `load_episodes`: an experiment's `episodes.csv`, as numpy columns.
 //!
 //! Errors become `soda_rs.SodaError` with the CLI's one-line message.
@@ -12,14 +13,15 @@
 pub mod gng;
 pub mod nav;
 
-use clap::{Args as _, FromArgMatches as _};
 use numpy::IntoPyArray;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
+use soda_experiments::ExperimentRequest;
 use soda_experiments::experiment::rows::ExpRow;
-use soda_launch::cmd;
+use soda_experiments::experiment::{MAX_PIPELINES, shard};
+use soda_pipeline::worker;
 use soda_runner::results::{Row, read_rows};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 pyo3::create_exception!(
     soda_rs,
@@ -28,33 +30,78 @@ pyo3::create_exception!(
     "An error of SODA-rs, with the CLI's message."
 );
 
-/// The CLI's one-line form of an error (its causes after colons).
-pub(crate) fn one_line(e: anyhow::Error) -> anyhow::Error {
-    cmd::output::one_line(e)
-}
-
 /// An error as `soda` prints it (without its `error: `), as a Python exception.
-pub(crate) fn soda_err(e: anyhow::Error) -> PyErr {
-    SodaError::new_err(one_line(e).to_string())
+pub(crate) fn soda_err(e: impl std::error::Error + 'static) -> PyErr {
+    SodaError::new_err(soda_shared::error::one_line(&e))
 }
 
-/// Runs `soda experiment ARGS...` in this process: `args` are the CLI's (e.g. `["tmaze",
-/// "--scale", "quick", "--out", "out/tmaze"]`), parsed by its own parser. The GIL is released
-/// while it runs; the progress bar goes to stderr as the CLI's does.
+/// One of a flag's names (`which`, `scale`, `backend`, `variants`), as the CLI takes it.
+fn choice<T: clap::ValueEnum>(what: &str, name: &str) -> PyResult<T> {
+    T::from_str(name, false).map_err(|_| {
+        let names: Vec<String> = T::value_variants()
+            .iter()
+            .filter_map(T::to_possible_value)
+            .filter(|v| !v.is_hide_set())
+            .map(|v| v.get_name().to_owned())
+            .collect();
+        SodaError::new_err(format!("invalid value '{name}' for {what}; fix: use one of {}", names.join(", ")))
+    })
+}
+
+/// A value a parser of the CLI's refuses, as clap words it.
+fn parsed<T>(what: &str, text: &str, parse: impl Fn(&str) -> Result<T, String>) -> PyResult<T> {
+    parse(text).map_err(|e| SodaError::new_err(format!("invalid value '{text}' for {what}: {e}")))
+}
+
+/// Runs `soda experiment WHICH` in this process, with the CLI's flags as arguments (`goals`,
+/// `variants` and `sets` its repeated `--goal`, `--variant` and `--set`; `pipelines` none: one
+/// per core). Returns the experiment folder. The GIL is released while it runs; the progress bar
+/// goes to stderr as the CLI's does.
 #[pyfunction]
-fn experiment(py: Python<'_>, args: Vec<String>) -> PyResult<()> {
-    let command = cmd::experiment::Args::augment_args(clap::Command::new("soda experiment").no_binary_name(true));
-    let matches = command.try_get_matches_from(&args).map_err(clap_err)?;
-    let parsed = cmd::experiment::Args::from_arg_matches(&matches).map_err(clap_err)?;
-    py.detach(|| cmd::experiment::run(parsed)).map_err(soda_err)
-}
-
-/// A flag error as clap words it, without its `error: ` and `--help` lines.
-fn clap_err(e: clap::Error) -> PyErr {
-    let text = e.render().to_string();
-    let text = text.trim_start_matches("error: ");
-    let text = text.split("\n\nFor more information").next().unwrap_or(text);
-    SodaError::new_err(text.trim_end().to_owned())
+#[pyo3(signature = (
+    which, scale="quick", seed=1, out=None, *, backend="pipeline", resume=false, pipelines=None, map=None,
+    start=None, goals=Vec::new(), variants=Vec::new(), sets=Vec::new(), shard=None, quiet=false
+))]
+#[allow(clippy::too_many_arguments)]
+fn experiment(
+    py: Python<'_>,
+    which: &str,
+    scale: &str,
+    seed: u64,
+    out: Option<PathBuf>,
+    backend: &str,
+    resume: bool,
+    pipelines: Option<usize>,
+    map: Option<String>,
+    start: Option<String>,
+    goals: Vec<String>,
+    variants: Vec<String>,
+    sets: Vec<String>,
+    shard: Option<String>,
+    quiet: bool,
+) -> PyResult<PathBuf> {
+    let mut r = ExperimentRequest::new(choice("the experiment", which)?, choice("scale", scale)?, seed);
+    let s = &mut r.settings;
+    if let Some(out) = out {
+        s.out = out;
+    }
+    if let Some(p) = pipelines {
+        if !(1..=MAX_PIPELINES).contains(&p) {
+            return Err(SodaError::new_err(format!("pipelines {p}: fix: 1 to {MAX_PIPELINES}")));
+        }
+        s.pipelines = p;
+    }
+    s.backend = choice("backend", backend)?;
+    s.resume = resume;
+    s.shard = shard.map(|k| parsed("shard", &k, shard::parse_shard)).transpose()?;
+    s.progress = !quiet;
+    s.sets = sets;
+    r.map = map;
+    r.place.start = start.map(|t| parsed("start", &t, soda_sim::map::parse_start)).transpose()?;
+    r.place.goals = goals.iter().map(|g| parsed("goal", g, soda_sim::map::parse_goal)).collect::<PyResult<_>>()?;
+    r.variants = variants.iter().map(|v| choice("variant", v)).collect::<PyResult<_>>()?;
+    py.detach(|| r.run().map(drop).map_err(|e| soda_shared::error::one_line(&e))).map_err(SodaError::new_err)?;
+    Ok(r.settings.out)
 }
 
 /// The Rust in-process runner on the bench's run (`soda bench`): `slots` primitive-action
@@ -64,22 +111,24 @@ fn clap_err(e: clap::Error) -> PyErr {
 fn bench_in_process(py: Python<'_>, slots: u64, ticks: u64, model: &str, dir: &str) -> PyResult<(u64, f64)> {
     let primitive = [soda_shared::NavAgent::Primitive];
     let spec = soda_pipeline::bench::spec(Path::new(dir), "tmaze", Path::new(model), slots, 1, ticks, &primitive)
-        .map_err(soda_err)?;
-    let (steps, t, _) = py.detach(|| soda_pipeline::bench::in_process(&spec)).map_err(soda_err)?;
+        .map_err(|e| SodaError::new_err(soda_shared::error::one_line(e.as_ref())))?;
+    let (steps, t, _) = py
+        .detach(|| soda_pipeline::bench::in_process(&spec))
+        .map_err(|e| SodaError::new_err(soda_shared::error::one_line(e.as_ref())))?;
     Ok((steps, t.as_secs_f64()))
 }
 
 /// The pipeline's workers' names (their logs are `logs/p<P>-<name>.log`).
 #[pyfunction]
 fn worker_names() -> Vec<&'static str> {
-    soda_launch::worker::Role::ALL.iter().map(|r| r.name()).collect()
+    worker::Role::ALL.iter().map(|r| r.name()).collect()
 }
 
 /// Has this process's pipelines start their workers as `python -m soda_rs._worker ROLE …`
 /// (`python` the interpreter given), so the package needs no other executable.
 #[pyfunction]
 fn use_python_workers(python: std::path::PathBuf) {
-    soda_launch::worker::set_worker_command(soda_launch::worker::WorkerCommand {
+    worker::set_worker_command(worker::WorkerCommand {
         program: python,
         args: vec!["-m".into(), "soda_rs._worker".into()],
     });
@@ -89,7 +138,7 @@ fn use_python_workers(python: std::path::PathBuf) {
 /// FILE --pipeline P`. Returns the exit code. The GIL is released while it runs.
 #[pyfunction]
 fn worker_main(py: Python<'_>, args: Vec<String>) -> u8 {
-    py.detach(|| soda_launch::worker::main_from(args.into_iter().map(Into::into)))
+    py.detach(|| worker::main_from(args.into_iter().map(Into::into)))
 }
 
 /// The built-in map names.
@@ -116,7 +165,7 @@ fn load_episodes<'py>(py: Python<'py>, folder: &str) -> PyResult<Bound<'py, PyDi
             path.display()
         )));
     }
-    let rows: Vec<ExpRow> = read_rows(&path).map_err(|e| soda_err(e.into()))?;
+    let rows: Vec<ExpRow> = read_rows(&path).map_err(soda_err)?;
     let d = PyDict::new(py);
     let h = ExpRow::HEADER;
     let strs = |f: fn(&ExpRow) -> String| -> PyResult<Bound<'py, PyAny>> {

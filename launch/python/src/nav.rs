@@ -222,9 +222,8 @@ impl NavCore {
         if num_envs == 0 {
             return Err(err("num_envs 0: fix: at least 1 robot".into()));
         }
-        let map = Map::open(map).map_err(|e| soda_err(e.into()))?;
-        let sim: SimConfig =
-            soda_shared::config::load_or_default(sim_config.map(Path::new)).map_err(|e| soda_err(e.into()))?;
+        let map = Map::open(map).map_err(soda_err)?;
+        let sim: SimConfig = soda_shared::config::load_or_default(sim_config.map(Path::new)).map_err(soda_err)?;
         let mut nav = NavConfig::default();
         if let Some(t) = timeout {
             if t < 1 {
@@ -234,7 +233,7 @@ impl NavCore {
         }
         let (perception, units) = match gng {
             Some(p) => {
-                let g = load_model_expecting(Path::new(p), BEAMS).map_err(|e| soda_err(e.into()))?;
+                let g = load_model_expecting(Path::new(p), BEAMS).map_err(soda_err)?;
                 if g.units() < 2 {
                     return Err(err(format!("{p}: the network has {} units; fix: a trained network", g.units())));
                 }
@@ -413,7 +412,7 @@ pub fn simulate_scans<'py>(
     seed: u64,
     actions: Vec<usize>,
 ) -> PyResult<Bound<'py, numpy::PyArray2<f32>>> {
-    let map = Map::open(map).map_err(|e| soda_err(e.into()))?;
+    let map = Map::open(map).map_err(soda_err)?;
     let sim = SimConfig::default();
     let basis = MotorBasis::from_sim(&sim);
     let mut world = World::new(Arc::new(map), &sim, 0, seed, &[0]).map_err(|e| err(e.to_string()))?;

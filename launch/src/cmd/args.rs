@@ -4,11 +4,6 @@
 /// The default run seed of every command.
 pub const DEFAULT_SEED: u64 = 1;
 
-/// The default number of pipelines: one per core (a speed knob only; results do not depend on it).
-pub fn default_pipelines() -> usize {
-    std::thread::available_parallelism().map_or(1, usize::from)
-}
-
 /// A finite number > 0 (clap value parser): `--radius 0.2`.
 pub fn positive_f64(s: &str) -> Result<f64, String> {
     let v: f64 = s.trim().parse().map_err(|_| format!("`{s}` is not a number"))?;
@@ -36,9 +31,7 @@ pub fn at_least_one(s: &str) -> Result<usize, String> {
     Ok(v)
 }
 
-/// Most pipelines side by side (`--pipelines`): each is three processes and a shared-memory
-/// domain, and more pipelines than cores only take turns.
-pub const MAX_PIPELINES: usize = 256;
+pub use soda_experiments::experiment::{MAX_PIPELINES, default_pipelines};
 
 /// Most robots in one run (`--trials`, `--gngs`, `--slots`): each holds its network, its
 /// learner's tables and its frame buffers, tens of kilobytes to megabytes, allocated at start.

@@ -1,7 +1,7 @@
 //! `soda experiment tf|hc|tmaze|aces`: one of the paper's experiments, its figures and summary.
 
 use crate::cmd::args::{DEFAULT_SEED, MAX_PIPELINES, default_pipelines, one_to};
-use crate::experiment::{self, Backend, Kind, RunConfig, Scale, Settings, Shard, Variant, shard};
+use crate::experiment::{self, Backend, ExperimentRequest, Kind, RunConfig, Scale, Shard, Variant, shard};
 use anyhow::Result;
 use std::path::PathBuf;
 
@@ -87,55 +87,43 @@ pub enum Merge {
     },
 }
 
-pub fn run(args: Args) -> Result<()> {
+pub fn run(mut args: Args) -> Result<()> {
     if let Some(Merge::Merge { out, shards }) = &args.merge {
         let outcome = experiment::shard::merge(out, shards, &std::env::args().collect::<Vec<_>>())?;
         return report(&outcome);
     }
-    let which = args.which.expect("clap requires KIND without a subcommand");
-    let config = RunConfig::resolve_with_variants(
-        which,
-        args.scale,
-        args.seed,
-        args.map.as_deref(),
-        &args.place,
-        &args.variant,
-        &args.set,
-    )?;
-    if args.print_config {
-        print!("{}", print_config(&config, &args.set)?);
+    let (print, slurm) = (args.print_config, std::mem::take(&mut args.slurm));
+    let request = args.request();
+    if print {
+        print!("{}", print_config(&request.config()?, &request.settings.sets)?);
         return Ok(());
     }
-    let out =
-        args.out.unwrap_or_else(|| PathBuf::from(format!("results/{which}-{}-seed{}", args.scale.name(), args.seed)));
-    if let Some(dir) = &args.slurm.slurm {
-        return super::slurm::write(&args.slurm, dir, &config, &args.set, &out);
+    if let Some(dir) = &slurm.slurm {
+        return super::slurm::write(&slurm, dir, &request.config()?, &request.settings.sets, &request.settings.out);
     }
-    let settings = Settings {
-        kind: which,
-        scale: args.scale,
-        out,
-        seed: args.seed,
-        resume: args.resume,
-        pipelines: args.how.pipelines,
-        command_line: std::env::args().collect(),
-        shard: args.shard,
-        progress: !args.how.quiet,
-        backend: args.how.backend,
-        sets: args.set,
-    };
-    let repeat = config.repeat_flags(&settings.sets);
-    let outcome = experiment::run_config(&settings, config).map_err(|e| match e {
-        // An interrupted or failed stage keeps every finished row: say how to go on.
-        experiment::ExperimentError::Pipeline { .. } => anyhow::anyhow!(
-            "{e}\nThe finished episodes are kept in {}; continue with: soda experiment {} {repeat} --out {} --resume",
-            settings.out.join("episodes.csv").display(),
-            settings.kind,
-            settings.out.display()
-        ),
-        e => e.into(),
-    })?;
-    report(&outcome)
+    report(&request.run()?)
+}
+
+impl Args {
+    /// The run these flags ask for.
+    fn request(self) -> ExperimentRequest {
+        let which = self.which.expect("clap requires KIND without a subcommand");
+        let mut r = ExperimentRequest::new(which, self.scale, self.seed);
+        let s = &mut r.settings;
+        if let Some(out) = self.out {
+            s.out = out;
+        }
+        s.resume = self.resume;
+        s.pipelines = self.how.pipelines;
+        s.shard = self.shard;
+        s.progress = !self.how.quiet;
+        s.backend = self.how.backend;
+        s.sets = self.set;
+        r.map = self.map;
+        r.place = self.place;
+        r.variants = self.variant;
+        r
+    }
 }
 
 /// Prints what a run or a merge wrote.

@@ -7,7 +7,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 use serde::Serialize;
 use soda_perception::{Dataset, Gng, epoch_order, load_model, read_csv, save_model};
 use soda_report::plot::{Network2d, network_svg};
-use soda_shared::config::{GngParams, Validate};
+use soda_shared::config::GngParams;
 use soda_shared::seed::{self, Purpose};
 use std::path::{Path, PathBuf};
 
@@ -47,9 +47,10 @@ pub struct FitArgs {
     /// come from `--gng-preset`.
     #[arg(long = "gng-config", alias = "config")]
     pub gng_config: Option<PathBuf>,
-    /// Change one GNG parameter after the preset or config, NAME=VALUE; repeatable. Nested:
-    /// `decay.subtract.beta=0.0005`; `error_threshold=none` clears the threshold.
-    #[arg(long = "set", alias = "param", value_name = "NAME=VALUE")]
+    /// Change one GNG parameter after the preset or config, PATH=VALUE (a TOML value);
+    /// repeatable. Nested: `decay.subtract.beta=0.0005`; `error_threshold=none` clears the
+    /// threshold.
+    #[arg(long = "set", alias = "param", value_name = "PATH=VALUE")]
     pub set: Vec<String>,
     /// Seed of the shuffle (stream `Gng` of trial 0); only --shuffle uses it.
     #[arg(long, default_value_t = DEFAULT_SEED, allow_negative_numbers = true)]
@@ -108,23 +109,6 @@ pub fn run(args: Args) -> Result<()> {
 /// Draw the progress bar only for fits long enough to watch.
 const PROGRESS_FROM: u64 = 200_000;
 
-/// The GNG parameters of a command: a config file or a preset, then each `NAME=VALUE` of `sets`.
-/// The one place where the GNG flags become parameters: when soda-shared completes a partial
-/// config from a preset, its loader replaces the `match`.
-pub fn gng_params(preset: &str, config: Option<&Path>, sets: &[String]) -> Result<GngParams> {
-    let base = GngParams::preset(preset)
-        .with_context(|| format!("--gng-preset {preset}: no such preset; fix: use {}", GNG_PRESETS.join(" or ")))?;
-    // A config file names only what it changes; the rest comes from the chosen preset.
-    let mut params = match config {
-        Some(path) => GngParams::load_over(path, &base)?,
-        None => base,
-    };
-    for spec in sets {
-        params = apply_param(&params, spec)?;
-    }
-    Ok(params)
-}
-
 /// Refuses an output path that cannot take the model before any work is done.
 fn check_out(out: &Path, input: &Path) -> Result<()> {
     if out.is_dir() || out.file_name().is_none() {
@@ -145,7 +129,7 @@ fn check_out(out: &Path, input: &Path) -> Result<()> {
 }
 
 fn fit(a: FitArgs) -> Result<()> {
-    let params = gng_params(&a.gng_preset, a.gng_config.as_deref(), &a.set)?;
+    let params = GngParams::from_flags(&a.gng_preset, a.gng_config.as_deref(), &a.set)?;
     check_out(&a.out, &a.input)?;
     let data = read_csv(&a.input, a.header)?;
     let mut g = Gng::try_new(params, data.dim)
@@ -190,43 +174,6 @@ fn fit(a: FitArgs) -> Result<()> {
         if a.shuffle { format!(", shuffled with seed {}", a.seed) } else { String::new() },
     );
     Ok(())
-}
-
-/// Returns `params` with one `name=value` override applied (see [`FitArgs::set`]).
-pub fn apply_param(params: &GngParams, spec: &str) -> Result<GngParams> {
-    let (name, value) =
-        spec.split_once('=').with_context(|| format!("--set `{spec}`: expected NAME=VALUE, e.g. lambda=50"))?;
-    let (name, value) = (name.trim(), value.trim());
-    let path: Vec<&str> = name.split('.').collect();
-    let valid = param_names();
-    if !valid.iter().any(|v| v == path[0]) || path.iter().any(|p| p.is_empty()) {
-        bail!(
-            "--set `{spec}`: no GNG parameter `{name}`; valid names: {} (decay takes decay.multiply.d=… or decay.subtract.beta=…)",
-            valid.join(", ")
-        );
-    }
-    let mut table = toml::Table::try_from(params).context("GNG parameters as TOML")?;
-    if value == "none" {
-        table.remove(path[0]);
-    } else {
-        // A TOML literal if it parses as one (numbers, booleans), else a bare word (enum names).
-        let parsed = toml::from_str::<toml::Table>(&format!("v = {value}")).ok().and_then(|mut t| t.remove("v"));
-        let mut v = parsed.unwrap_or_else(|| toml::Value::String(value.to_owned()));
-        for key in path[1..].iter().rev() {
-            v = toml::Value::Table(toml::Table::from_iter([(key.to_string(), v)]));
-        }
-        table.insert(path[0].to_owned(), v);
-    }
-    let p: GngParams = toml::Value::Table(table).try_into().with_context(|| format!("--set `{spec}`"))?;
-    p.validate().map_err(|i| anyhow::anyhow!("--set `{spec}`: `{}` {}; fix: {}", i.field, i.problem, i.fix))?;
-    Ok(p)
-}
-
-/// Every top-level field name of [`GngParams`], as TOML spells them.
-fn param_names() -> Vec<String> {
-    // `error_threshold` is an Option, omitted from TOML when None: set it to list it.
-    let all = GngParams { error_threshold: Some(1.0), ..GngParams::default() };
-    toml::Table::try_from(&all).map(|t| t.keys().cloned().collect()).unwrap_or_default()
 }
 
 #[derive(Debug, Serialize)]
@@ -363,44 +310,6 @@ fn draw_svg(path: &Path, g: &Gng, data: Option<&Dataset>, model: &Path) -> Resul
 #[cfg(test)]
 mod tests {
     use super::*;
-    use soda_shared::config::{Decay, ErrorMeasure};
-
-    #[test]
-    fn params_are_overridden_by_name() {
-        let p = GngParams::default();
-        let p = apply_param(&p, "lambda=50").unwrap();
-        let p = apply_param(&p, "error=plain").unwrap();
-        let p = apply_param(&p, "epsilon_b = 0.1").unwrap();
-        let p = apply_param(&p, "decay.subtract.beta=0.0005").unwrap();
-        let p = apply_param(&p, "error_threshold=0.5").unwrap();
-        let p = apply_param(&p, "move_new_s2=true").unwrap();
-        assert_eq!(p.lambda, 50);
-        assert_eq!(p.error, ErrorMeasure::Plain);
-        assert_eq!(p.epsilon_b, 0.1);
-        assert_eq!(p.decay, Decay::Subtract { beta: 0.0005 });
-        assert_eq!(p.error_threshold, Some(0.5));
-        assert!(p.move_new_s2);
-        let p = apply_param(&p, "error_threshold=none").unwrap();
-        assert_eq!(p.error_threshold, None);
-        // An integer where a float is expected is fine.
-        assert_eq!(apply_param(&p, "alpha=1").unwrap().alpha, 1.0);
-    }
-
-    #[test]
-    fn bad_overrides_say_what_is_valid() {
-        let p = GngParams::default();
-        let e = apply_param(&p, "lamda=5").unwrap_err().to_string();
-        assert!(
-            e.contains("lamda") && e.contains("lambda") && e.contains("edge_order") && e.contains("error_threshold"),
-            "{e}"
-        );
-        let e = format!("{:#}", apply_param(&p, "error=cubed").unwrap_err());
-        assert!(e.contains("cubed") && e.contains("plain"), "{e}");
-        let e = apply_param(&p, "lambda").unwrap_err().to_string();
-        assert!(e.contains("NAME=VALUE"), "{e}");
-        let e = apply_param(&p, "lambda=0").unwrap_err().to_string();
-        assert!(e.contains("lambda") && e.contains("fix"), "{e}");
-    }
 
     fn fit_args(dir: &Path, input: &Path, extra: &[&str]) -> FitArgs {
         let mut params = vec!["max_units=8".to_owned(), "lambda=20".to_owned()];

@@ -49,19 +49,9 @@ pub fn write_whole(out: &Path, write: impl FnOnce(&Path) -> Result<()>) -> Resul
     done
 }
 
-/// The error as one message whose causes each appear once. Several library errors already
-/// carry their cause in their message (`cannot read X: No such file…`) and also return it as
-/// their `source`, which `{:#}` would print a second time.
+/// The error as one message whose causes each appear once ([`soda_shared::error::one_line`]).
 pub fn one_line(e: anyhow::Error) -> anyhow::Error {
-    let mut msg = e.to_string();
-    for cause in e.chain().skip(1) {
-        let c = cause.to_string();
-        if !msg.contains(&c) {
-            msg.push_str(": ");
-            msg.push_str(&c);
-        }
-    }
-    anyhow::anyhow!(msg)
+    anyhow::anyhow!(soda_shared::error::one_line(e.as_ref()))
 }
 
 #[cfg(test)]

@@ -3,14 +3,15 @@
 use super::args::{
     DEFAULT_SEED, MAX_PIPELINES, MAX_ROBOTS, at_least_one, at_least_one_u64, default_pipelines, one_to, positive_f64,
 };
-use super::gng::{GNG_PRESETS, gng_params};
+use super::gng::GNG_PRESETS;
 use super::output::one_line;
 use crate::run::{RunOutcome, run_pipeline};
 use crate::spec::{ClockStart, Layout, RunSpec, Setting};
 use anyhow::{Context, Result, bail};
+use serde::{Deserialize, Serialize};
 use soda_agent::BabbleKind;
 use soda_shared::NavAgent;
-use soda_shared::config::{AgentConfig, GngParams, SimConfig};
+use soda_shared::config::{AgentConfig, GngParams, Invalid, SimConfig, Validate, set};
 use soda_sim::Placement;
 use std::path::{Path, PathBuf};
 
@@ -54,6 +55,11 @@ pub struct Common {
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
+    /// Change one config field after the config files: a dotted path (`sim.…`, `agent.…`, and
+    /// for babbling `gng.…`) and a TOML value, as `soda experiment --set` takes them
+    /// (`--set sim.forward_speed=0.3`; `none` clears an optional field). Repeatable.
+    #[arg(long = "set", value_name = "PATH=VALUE")]
+    pub set: Vec<String>,
 }
 
 /// A finite `f32` > 0 (clap value parser): `--rtf 2`.
@@ -131,15 +137,35 @@ pub struct TrainArgs {
     pub out: PathBuf,
 }
 
-/// The configs of a run; also refuses a `--trace` folder that is a file (every worker would fail
-/// to create it, each with a bare "File exists").
-fn configs(c: &Common) -> Result<(SimConfig, AgentConfig)> {
+/// The configs `--set` changes in a run: `sim.…`, `agent.…` and, where the run learns
+/// networks, `gng.…`.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Configs {
+    sim: SimConfig,
+    agent: AgentConfig,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    gng: Option<GngParams>,
+}
+
+impl Validate for Configs {
+    fn validate(&self) -> Result<(), Invalid> {
+        self.sim.validate().map_err(|i| i.under("sim"))?;
+        self.agent.validate().map_err(|i| i.under("agent"))?;
+        self.gng.as_ref().map_or(Ok(()), |g| g.validate().map_err(|i| i.under("gng")))
+    }
+}
+
+/// The configs of a run (`gng`: the GNG's, for a run that learns networks): the files, then
+/// every `--set`. Also refuses a `--trace` folder that is a file (every worker would fail to
+/// create it, each with a bare "File exists").
+fn configs(c: &Common, gng: Option<GngParams>) -> Result<Configs> {
     if let Some(t) = c.trace.as_ref().filter(|t| t.exists() && !t.is_dir()) {
         bail!("--trace {}: a file, not a folder; fix: name a folder for the trace files", t.display());
     }
     let sim: SimConfig = soda_shared::config::load_or_default(c.sim_config.as_deref())?;
     let agent: AgentConfig = soda_shared::config::load_or_default(c.agent_config.as_deref())?;
-    Ok((sim, agent))
+    Ok(set::apply_valid(&Configs { sim, agent, gng }, &c.set)?)
 }
 
 fn layout(c: &Common) -> Layout {
@@ -204,8 +230,9 @@ pub fn babble_spec(a: &BabbleArgs) -> Result<Prepared> {
     if a.gngs == 0 {
         bail!("--gngs 0: babble at least one network");
     }
-    let (sim, agent) = configs(&a.common)?;
-    let gng = gng_params(&a.gng_preset, a.gng_config.as_deref(), &[])?;
+    let gng = GngParams::from_flags(&a.gng_preset, a.gng_config.as_deref(), &[] as &[&str])?;
+    let Configs { sim, agent, gng } = configs(&a.common, Some(gng))?;
+    let gng = gng.expect("given");
     for k in 0..a.gngs {
         let p = gng_path(&a.out, k, a.gngs);
         if p.is_dir() || p.file_name().is_none() {
@@ -233,7 +260,7 @@ pub fn babble_spec(a: &BabbleArgs) -> Result<Prepared> {
 
 /// The spec of `soda train`.
 pub fn train_spec(a: &TrainArgs) -> Result<Prepared> {
-    let (sim, agent) = configs(&a.common)?;
+    let Configs { sim, agent, .. } = configs(&a.common, None)?;
     let mut models = Vec::with_capacity(a.gng.len());
     for g in &a.gng {
         if g.as_os_str().is_empty() {

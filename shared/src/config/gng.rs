@@ -4,6 +4,7 @@
 //! be compared like for like. `Default` is Fritzke's paper; [`GngParams::soda_laser`] holds
 //! the values of Provost's own toolkit (PLASTK `vq/gng.py`) used on laser scans.
 
+use super::set::{self, SetError};
 use super::{Invalid, Validate, checked, parse_error, positive, within};
 use crate::error::ConfigError;
 use schemars::JsonSchema;
@@ -188,6 +189,19 @@ impl GngParams {
         Self::from_toml_over(&text, base, path)
     }
 
+    /// The parameters a command's GNG flags give: `--gng-config` over `--gng-preset` (the
+    /// preset alone without a file), then every `--set` of `sets` ([`set`]), the whole
+    /// validated. `soda gng fit`, `soda babble` and `soda_rs.Gng` read their flags here.
+    pub fn from_flags(preset: &str, config: Option<&Path>, sets: &[impl AsRef<str>]) -> Result<Self, GngParamsError> {
+        let base = Self::preset(preset).ok_or_else(|| GngParamsError::Preset { name: preset.to_owned() })?;
+        // A config file names only what it changes; the rest comes from the chosen preset.
+        let params = match config {
+            Some(path) => Self::load_over(path, &base)?,
+            None => base,
+        };
+        Ok(set::apply_valid(&params, sets)?)
+    }
+
     /// The per-signal error decay factor.
     pub fn decay_factor(&self) -> f64 {
         match self.decay {
@@ -195,6 +209,17 @@ impl GngParams {
             Decay::Subtract { beta } => 1.0 - beta,
         }
     }
+}
+
+/// Why a command's GNG flags give no parameters ([`GngParams::from_flags`]).
+#[derive(Debug, thiserror::Error)]
+pub enum GngParamsError {
+    #[error("--gng-preset {name}: no such preset; fix: use fritzke or soda-laser")]
+    Preset { name: String },
+    #[error(transparent)]
+    Config(#[from] ConfigError),
+    #[error(transparent)]
+    Set(#[from] SetError),
 }
 
 /// A named set of GNG parameters, the base a partial GNG config file is completed from
@@ -294,6 +319,54 @@ impl Validate for GngParams {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn flags(sets: &[&str]) -> Result<GngParams, GngParamsError> {
+        GngParams::from_flags("fritzke", None, sets)
+    }
+
+    #[test]
+    fn set_changes_parameters_by_name_and_switches_the_decay() {
+        let p = flags(&[
+            "lambda=50",
+            "error=plain",
+            "epsilon_b = 0.1",
+            "decay.subtract.beta=0.0005",
+            "error_threshold=0.5",
+            "move_new_s2=true",
+            "alpha=1",
+        ])
+        .unwrap();
+        assert_eq!((p.lambda, p.error, p.epsilon_b, p.alpha), (50, ErrorMeasure::Plain, 0.1, 1.0));
+        assert_eq!((p.decay, p.error_threshold, p.move_new_s2), (Decay::Subtract { beta: 0.0005 }, Some(0.5), true));
+        assert_eq!(flags(&["error_threshold=0.5", "error_threshold=none"]).unwrap().error_threshold, None);
+        let laser = GngParams::from_flags("soda-laser", None, &["decay.multiply.d=0.9"]).unwrap();
+        assert_eq!((laser.decay, laser.lambda), (Decay::Multiply { d: 0.9 }, 200), "the rest is the preset's");
+    }
+
+    #[test]
+    fn bad_flags_say_what_is_valid() {
+        let e = flags(&["lamda=5"]).unwrap_err().to_string();
+        assert_eq!(
+            e,
+            "--set lamda: the config has no field `lamda`; fix: valid fields here: a_max, alpha, decay, edge_order, \
+             edge_removal, epsilon_b, epsilon_n, error, error_threshold, feature_width, insertion_counter, lambda, \
+             link_initial, max_units, move_new_s2, new_unit_error, remove_isolated"
+        );
+        let e = flags(&["error=cubed"]).unwrap_err().to_string();
+        assert_eq!(
+            e,
+            "--set error=cubed: unknown variant `cubed`, expected `squared` or `plain`; \
+             fix: give `error` a value of its type, e.g. error=squared (its value now)"
+        );
+        assert_eq!(flags(&["lambda=0"]).unwrap_err().to_string(), format!("--set: `lambda` {}", lambda_0()));
+        let e = GngParams::from_flags("plastk", None, &[] as &[&str]).unwrap_err().to_string();
+        assert_eq!(e, "--gng-preset plastk: no such preset; fix: use fritzke or soda-laser");
+    }
+
+    fn lambda_0() -> String {
+        let i = GngParams { lambda: 0, ..GngParams::default() }.validate().unwrap_err();
+        format!("{}; fix: {}", i.problem, i.fix)
+    }
 
     #[test]
     fn presets_validate_and_differ() {

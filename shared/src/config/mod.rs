@@ -7,11 +7,13 @@
 mod agent;
 mod gng;
 mod print;
+pub mod set;
 mod sim;
 
 pub use agent::*;
 pub use gng::*;
 pub use print::{PrintError, commented_toml};
+pub use set::SetError;
 pub use sim::*;
 
 use crate::error::ConfigError;
@@ -29,6 +31,11 @@ pub struct Invalid {
 impl Invalid {
     pub fn new(field: impl Into<String>, problem: impl Into<String>, fix: impl Into<String>) -> Self {
         Self { field: field.into(), problem: problem.into(), fix: fix.into() }
+    }
+
+    /// The same problem with its field named from a config that holds this one under `part`.
+    pub fn under(self, part: &str) -> Self {
+        Self { field: format!("{part}.{}", self.field), ..self }
     }
 }
 

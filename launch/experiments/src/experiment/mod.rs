@@ -29,6 +29,7 @@ mod manifest;
 mod nav;
 pub mod overrides;
 pub mod protocol;
+mod request;
 pub mod rows;
 pub mod shard;
 mod stages;
@@ -41,6 +42,7 @@ pub mod variant;
 use crate::plot::{PlotError, Written};
 pub use deviation::{Deviation, Stance};
 pub use protocol::{Protocol, Scale};
+pub use request::{ExperimentRequest, MAX_PIPELINES, default_pipelines};
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 pub use shard::Shard;
@@ -119,8 +121,20 @@ pub enum ExperimentError {
     Pipeline { stage: String, folder: PathBuf, message: String },
     #[error("{experiment}: {problem}; fix: {fix}")]
     Invalid { experiment: Kind, problem: String, fix: String },
+    /// A `--set` that cannot be applied, in the form every command prints.
+    #[error(transparent)]
+    Set(Box<soda_shared::config::SetError>),
     #[error("merge: shard {shard}: {problem}")]
     Merge { shard: PathBuf, problem: String },
+    /// A stage that stopped, with how to go on: its finished rows are kept.
+    #[error("{source}\nThe finished episodes are kept in {}; continue with: {resume}", episodes.display())]
+    Stopped { source: Box<ExperimentError>, episodes: PathBuf, resume: String },
+}
+
+impl From<soda_shared::config::SetError> for ExperimentError {
+    fn from(e: soda_shared::config::SetError) -> Self {
+        Self::Set(Box::new(e))
+    }
 }
 
 pub(crate) fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> ExperimentError + '_ {
@@ -150,6 +164,11 @@ pub struct Settings {
 }
 
 impl Settings {
+    /// The experiment folder when none is given: `results/<experiment>-<scale>-seed<seed>`.
+    pub fn default_out(kind: Kind, scale: Scale, seed: u64) -> PathBuf {
+        PathBuf::from(format!("results/{kind}-{}-seed{seed}", scale.name()))
+    }
+
     /// The `--set` flags, each with a leading space, for a command line that repeats the run.
     pub fn set_flags(&self) -> String {
         self.sets.iter().map(|s| format!(" --set {s}")).collect()

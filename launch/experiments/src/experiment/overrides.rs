@@ -1,11 +1,11 @@
-//! `--set PATH=VALUE`: change one field of an experiment's configuration before it runs.
+//! `--set PATH=VALUE` on an experiment: [`soda_shared::config::set`] over [`RunConfig`], with
+//! what is particular to experiments.
 //!
 //! `PATH` is a dotted path into [`RunConfig`] exactly as `manifest.json` shows it under
 //! `config` (`agent.hc.max_steps`, `gng.max_units`, `protocol.episodes`, `sim.forward_speed`).
-//! `VALUE` is a TOML value (`50`, `0.25`, `true`, `"fritzke"`, `[3, 4]`); `none` or `null`
-//! clears an optional field; anything that does not parse as TOML is taken as a string. The
-//! changed configuration is checked as a whole (types, then the configs' own validation), so a
-//! wrong path, type or value is refused before anything runs, with the field and the fix.
+//! The fields that have flags of their own (`seed`, `map`, …) are refused naming the flag. The
+//! changed configuration is checked as a whole (the configs' own validation and the protocol's
+//! counts), so a wrong path, type or value is refused before anything runs.
 //!
 //! The overrides apply after the scale has filled the configuration in (`RunConfig::new`), so
 //! every field set here is the one the run uses. The protocol's old `hc_max_steps`,
@@ -13,8 +13,8 @@
 //! does the job (`agent.hc.max_steps`, `gng.max_units`, `agent.nav.timeout`).
 
 use super::{ExperimentError, Kind, RunConfig};
-use serde_json::Value;
-use soda_shared::config::Validate;
+use soda_shared::config::set::{self, SetError};
+use soda_shared::config::{Invalid, Validate};
 
 /// Fields that have their own flags.
 const FLAGS: [(&str, &str); 7] = [
@@ -27,95 +27,53 @@ const FLAGS: [(&str, &str); 7] = [
     ("variants", "--variant"),
 ];
 
-/// `config` with every `PATH=VALUE` of `sets` applied, in order.
+/// `config` with every `PATH=VALUE` of `sets` applied, in order ([`soda_shared::config::set`]),
+/// then checked as a whole.
 pub fn apply(config: RunConfig, sets: &[String]) -> Result<RunConfig, ExperimentError> {
     if sets.is_empty() {
         return Ok(config);
     }
-    let kind = config.experiment;
-    let bad = |problem: String, fix: String| ExperimentError::Invalid { experiment: kind, problem, fix };
-    let mut tree = serde_json::to_value(&config).expect("a RunConfig serialises");
-    for set in sets {
-        let (path, raw) = set.split_once('=').ok_or_else(|| {
-            bad(format!("--set {set:?} has no `=`"), "write --set PATH=VALUE, e.g. --set agent.hc.max_steps=100".into())
-        })?;
-        let path = path.trim();
-        if let Some((_, flag)) = FLAGS.iter().find(|(f, _)| path == *f || path.starts_with(&format!("{f}."))) {
-            return Err(bad(format!("--set {path} is not a config field to override"), format!("use {flag}")));
-        }
-        if let Some((_, instead)) = super::protocol::MOVED.iter().find(|(old, _)| *old == path) {
-            return Err(bad(
-                format!(
-                    "--set {path}: the protocol has no such field any more (it was read before --set applied, so it did nothing)"
-                ),
-                format!("set `{instead}` instead, e.g. --set {instead}={}", raw.trim()),
-            ));
-        }
-        let slot = field(&mut tree, path).map_err(|(problem, fix)| bad(format!("--set {path}: {problem}"), fix))?;
-        *slot = value(raw.trim());
-    }
-    let changed: RunConfig = serde_json::from_value(tree).map_err(|e| {
-        bad(
-            format!("--set {}: {e}", sets.join(" --set ")),
-            "give each field a value of its type, as manifest.json shows it".into(),
-        )
-    })?;
-    validate(&changed).map_err(|i| bad(format!("--set: `{}` {}", i.field, i.problem), i.fix))?;
+    let changed = set::apply_with(&config, sets, refuse)?;
+    changed.validate().map_err(SetError::Invalid)?;
     Ok(changed)
 }
 
-/// The node at dotted `path`, which must already exist (so a typo is an error, not a new key).
-fn field<'a>(tree: &'a mut Value, path: &str) -> Result<&'a mut Value, (String, String)> {
-    let mut node = tree;
-    let mut at = String::new();
-    for key in path.split('.') {
-        let Value::Object(map) = node else {
-            return Err((format!("`{at}` is a value, not a table"), format!("set `{at}` itself")));
-        };
-        if !map.contains_key(key) {
-            let known: Vec<&str> = map.keys().map(String::as_str).collect();
-            let parent = if at.is_empty() { "the config".to_owned() } else { format!("`{at}`") };
-            return Err((format!("{parent} has no field `{key}`"), format!("use one of: {}", known.join(", "))));
-        }
-        at = if at.is_empty() { key.to_owned() } else { format!("{at}.{key}") };
-        node = map.get_mut(key).expect("checked");
+/// Refuses the fields that have flags, and the protocol's old fields, naming what to use.
+fn refuse(path: &str, value: &str) -> Result<(), SetError> {
+    let refused = |problem: String, fix: String| Err(SetError::Refused { path: path.to_owned(), problem, fix });
+    if let Some((_, flag)) = FLAGS.iter().find(|(f, _)| path == *f || path.starts_with(&format!("{f}."))) {
+        return refused("not a config field to override".into(), format!("use {flag}"));
     }
-    Ok(node)
-}
-
-/// A TOML literal as JSON; `none`/`null` is JSON null; anything else is a string.
-fn value(raw: &str) -> Value {
-    if raw == "none" || raw == "null" {
-        return Value::Null;
+    if let Some((_, instead)) = super::protocol::MOVED.iter().find(|(old, _)| *old == path) {
+        return refused(
+            "the protocol has no such field any more (it was read before --set applied, so it did nothing)".into(),
+            format!("set `{instead}` instead, e.g. --set {instead}={value}"),
+        );
     }
-    match toml::from_str::<toml::Table>(&format!("v = {raw}")) {
-        Ok(mut t) => {
-            serde_json::to_value(t.remove("v").expect("parsed key v")).unwrap_or(Value::String(raw.to_owned()))
-        }
-        Err(_) => Value::String(raw.to_owned()),
-    }
+    Ok(())
 }
 
 /// The meaning checks of the configs, and the protocol's counts.
-fn validate(c: &RunConfig) -> Result<(), soda_shared::config::Invalid> {
-    use soda_shared::config::Invalid;
-    c.sim.validate().map_err(|i| Invalid { field: format!("sim.{}", i.field), ..i })?;
-    c.agent.validate().map_err(|i| Invalid { field: format!("agent.{}", i.field), ..i })?;
-    c.gng.validate().map_err(|i| Invalid { field: format!("gng.{}", i.field), ..i })?;
-    let p = &c.protocol;
-    let nav = matches!(c.experiment, Kind::Tmaze | Kind::Aces);
-    for (f, n, needed) in [
-        ("networks", u64::from(p.networks), true),
-        ("episodes", u64::from(p.episodes), true),
-        ("trials", u64::from(p.trials), nav),
-        ("babble_steps", p.babble_steps, true),
-        ("curve_window", p.curve_window as u64, nav),
-    ] {
-        if needed && n == 0 {
-            return Err(Invalid::new(format!("protocol.{f}"), "is 0", "use at least 1"));
+impl Validate for RunConfig {
+    fn validate(&self) -> Result<(), Invalid> {
+        self.sim.validate().map_err(|i| i.under("sim"))?;
+        self.agent.validate().map_err(|i| i.under("agent"))?;
+        self.gng.validate().map_err(|i| i.under("gng"))?;
+        let p = &self.protocol;
+        let nav = matches!(self.experiment, Kind::Tmaze | Kind::Aces);
+        for (f, n, needed) in [
+            ("networks", u64::from(p.networks), true),
+            ("episodes", u64::from(p.episodes), true),
+            ("trials", u64::from(p.trials), nav),
+            ("babble_steps", p.babble_steps, true),
+            ("curve_window", p.curve_window as u64, nav),
+        ] {
+            if needed && n == 0 {
+                return Err(Invalid::new(format!("protocol.{f}"), "is 0", "use at least 1"));
+            }
         }
+        Ok(())
     }
-    Ok(())
 }
 
 #[cfg(test)]
@@ -160,11 +118,13 @@ mod tests {
         let e = set(&["protocol.trials=0"]).unwrap_err();
         assert!(e.contains("protocol.trials") && e.contains("at least 1"), "{e}");
         let e = set(&["seed=4"]).unwrap_err();
-        assert!(e.contains("use --seed"), "{e}");
+        assert_eq!(e, "--set seed: not a config field to override; fix: use --seed");
         let e = set(&["agent.hc.max_steps"]).unwrap_err();
         assert!(e.contains("no `=`"), "{e}");
         let e = set(&["map=aces"]).unwrap_err();
-        assert!(e.contains("use --map"), "{e}");
+        assert_eq!(e, "--set map: not a config field to override; fix: use --map");
+        let e = set(&["protocol.trials=0"]).unwrap_err();
+        assert_eq!(e, "--set: `protocol.trials` is 0; fix: use at least 1");
     }
 
     #[test]

@@ -8,10 +8,7 @@ from pathlib import Path
 from typing import Any
 
 from . import _native
-
-
-def _flag(name: str) -> str:
-    return "--" + name.replace("_", "-")
+from ._gng import _value
 
 
 def experiment(
@@ -25,37 +22,33 @@ def experiment(
     pipelines: int | None = None,
     map: str | None = None,
     start: str | None = None,
-    goal: str | None = None,
+    goal: str | list[str] | None = None,
+    variants: list[str] | None = None,
     sets: dict[str, Any] | list[str] | None = None,
+    shard: str | None = None,
     quiet: bool = False,
 ) -> Path:
     """Runs ``soda experiment WHICH`` (``tf``, ``hc``, ``tmaze`` or ``aces``) in this process, with
-    the CLI's flags (``sets`` are its ``--set PATH=VALUE``, as a dict or ``PATH=VALUE`` strings)
-    and its progress bar on stderr. Returns the experiment folder (``out``, default
-    ``results/<which>-<scale>-seed<seed>``).
+    the CLI's flags as arguments (``goal`` one ``--goal`` or a list of them; ``variants`` its
+    ``--variant`` names; ``sets`` its ``--set PATH=VALUE``, as a dict or ``PATH=VALUE`` strings;
+    ``shard`` its ``--shard K/N``) and its progress bar on stderr. Returns the experiment folder
+    (``out``, default ``results/<which>-<scale>-seed<seed>``).
 
     The pipeline backend's worker processes are this interpreter running ``soda_rs._worker``
     (the same Rust workers as ``soda worker``), so the package needs nothing else installed;
     ``backend="in-process"`` runs the reference runner in this process (the same numbers).
     """
-    args = [which, "--scale", scale, "--seed", str(seed), "--backend", backend]
-    if out is not None:
-        args += ["--out", os.fspath(out)]
-    if resume:
-        args.append("--resume")
-    if quiet:
-        args.append("--quiet")
-    for name, value in (("pipelines", pipelines), ("map", map), ("start", start), ("goal", goal)):
-        if value is not None:
-            args += [_flag(name), str(value)]
     if isinstance(sets, dict):
-        sets = [f"{k}={'none' if v is None else str(v).lower() if isinstance(v, bool) else v}" for k, v in sets.items()]
-    for s in sets or []:
-        args += ["--set", s]
+        sets = [f"{k}={_value(v)}" for k, v in sets.items()]
+    goals = [goal] if isinstance(goal, str) else list(goal or [])
     if backend == "pipeline":
         _native.use_python_workers(sys.executable)
-    _native.experiment(args)
-    return Path(out) if out is not None else Path(f"results/{which}-{scale}-seed{seed}")
+    folder = _native.experiment(
+        which, scale, seed, None if out is None else os.fspath(out), backend=backend, resume=resume,
+        pipelines=pipelines, map=map, start=start, goals=goals, variants=list(variants or []),
+        sets=list(sets or []), shard=shard, quiet=quiet,
+    )
+    return Path(folder)
 
 
 def load_episodes(folder: str | os.PathLike[str]) -> dict[str, Any]:

@@ -13,7 +13,7 @@ PRESETS = ("fritzke", "soda-laser")
 
 
 def _value(v: Any) -> str:
-    """A Python value as ``soda gng fit --set NAME=VALUE`` spells it."""
+    """A Python value as ``--set PATH=VALUE`` spells it (``soda gng fit``, ``soda experiment``)."""
     if v is None:
         return "none"
     if isinstance(v, bool):
@@ -35,7 +35,7 @@ class Gng:
 
     ``Gng(preset="fritzke" | "soda-laser", config=None, **overrides)``: ``config`` a GNG config
     file (TOML, as ``soda config defaults gng`` prints) over the preset, then every override
-    as ``soda gng fit --set NAME=VALUE`` takes it (``lambda_=50`` or ``**{"lambda": 50}``;
+    as ``soda gng fit --set PATH=VALUE`` takes it (``lambda_=50`` or ``**{"lambda": 50}``;
     nested names with ``__`` for the dot, ``decay__subtract__beta=0.0005``; ``None`` clears an
     optional field). ``fit`` trains a fresh network as ``soda gng fit`` does, so the same rows
     give the same model bytes.
