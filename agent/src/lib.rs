@@ -23,7 +23,7 @@ mod slot;
 mod test_frames;
 
 pub use babble::BabbleKind;
-pub use nav::{NavKey, nav_reward};
+pub use nav::{NavKey, NavSkill, ScriptedPolicy, nav_reward};
 pub use pair::option_label;
 pub use protocol::{HcExperiment, TfExperiment};
 pub use slot::{AgentError, AgentKind, SlotAgent};

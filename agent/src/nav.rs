@@ -9,7 +9,7 @@
 //! for its own learner (it bootstraps): the navigation goal is not part of its task.
 
 use crate::actions::{A0, Action};
-use crate::pair::{MacroPair, PairOption, option_label};
+use crate::pair::{MacroPair, PairLeg, PairOption, option_label};
 use crate::sarsa::{End, Sarsa};
 use crate::skill::{OneStep, Skill, SmdpPolicy};
 use crate::slot::{Stats, Tick};
@@ -46,9 +46,14 @@ pub fn nav_reward(f: &FeatureFrame, nav: &NavConfig) -> f64 {
     }
 }
 
+/// A fixed high-level policy: the index in `A⁰` of the high-level action to start at the
+/// frame where a decision is made. It draws no random numbers, so a navigation agent that
+/// follows one draws only its skills' (see `SlotAgent::scripted_nav`).
+pub type ScriptedPolicy = fn(&FeatureFrame) -> usize;
+
 /// A navigation agent's high-level actions: the skill that the policy's choice `o` starts.
 #[derive(Debug, Clone)]
-enum NavSkill {
+pub enum NavSkill {
     /// `A⁰[o]` for one step.
     Primitive(OneStep),
     Macros(MacroPair),
@@ -56,19 +61,28 @@ enum NavSkill {
 }
 
 impl NavSkill {
-    fn new(agent: NavAgent, cfg: &AgentConfig) -> Self {
+    pub fn new(agent: NavAgent, cfg: &AgentConfig) -> Self {
         match agent {
             NavAgent::Primitive => Self::Primitive(OneStep(A0[0])),
             NavAgent::Macros => Self::Macros(MacroPair::new(&cfg.tf, &cfg.hc)),
             NavAgent::Options => Self::Options(PairOption::new(&cfg.tf, &cfg.hc)),
         }
     }
-    /// Makes high-level action `o` the one the next start runs.
-    fn select(&mut self, o: usize) {
+    /// Makes high-level action `o` (an index of `A⁰`) the one the next start runs.
+    pub fn select(&mut self, o: usize) {
         match self {
             Self::Primitive(s) => *s = OneStep(A0[o]),
             Self::Macros(m) => m.select(o),
             Self::Options(p) => p.select(o),
+        }
+    }
+    /// The leg of a pair whose action was returned last; `None` for a primitive, or between
+    /// pairs.
+    pub fn running_leg(&self) -> Option<PairLeg> {
+        match self {
+            Self::Primitive(_) => None,
+            Self::Macros(m) => m.running_leg(),
+            Self::Options(p) => p.running_leg(),
         }
     }
 }
@@ -108,6 +122,8 @@ impl Skill<FeatureFrame> for NavSkill {
 pub(crate) struct Nav {
     agent: NavAgent,
     policy: SmdpPolicy<NavKey>,
+    /// Chooses in place of `policy`, which then neither learns nor draws.
+    script: Option<ScriptedPolicy>,
     nav: NavConfig,
     skill: NavSkill,
     /// The running decision's `MotorCommand::action`.
@@ -122,10 +138,16 @@ impl Nav {
             agent,
             policy: SmdpPolicy::new(cfg.nav.sarsa.clone(), A0.len()),
             nav: cfg.nav.clone(),
+            script: None,
             skill: NavSkill::new(agent, cfg),
             label: 0,
             fresh: true,
         }
+    }
+
+    /// A navigation agent whose choices are `script`'s.
+    pub(crate) fn scripted(agent: NavAgent, cfg: &AgentConfig, script: ScriptedPolicy) -> Self {
+        Self { script: Some(script), ..Self::new(agent, cfg) }
     }
 
     pub(crate) fn learner(&self) -> &Sarsa<NavKey> {
@@ -151,17 +173,25 @@ impl Nav {
     pub(crate) fn tick(&mut self, f: &FeatureFrame, st: &mut Stats, rng: &mut SodaRng) -> Tick {
         if self.fresh {
             self.fresh = false;
-            let o = self.policy.begin(self.key(f), rng);
+            let o = match self.script {
+                Some(script) => scripted_choice(script, f),
+                None => self.policy.begin(self.key(f), rng),
+            };
             return self.launch(o, f, st, rng);
         }
         let r = nav_reward(f, &self.nav);
         st.steps += 1;
         st.ret += r;
-        self.policy.reward(r);
+        let learned = self.script.is_none();
+        if learned {
+            self.policy.reward(r);
+        }
         let goal = f.in_goal != 0;
         if goal || st.steps >= self.nav.timeout {
             self.skill.interrupt(f, rng);
-            self.policy.end(if goal { End::Terminal } else { End::Truncated(self.key(f)) }, rng);
+            if learned {
+                self.policy.end(if goal { End::Terminal } else { End::Truncated(self.key(f)) }, rng);
+            }
             self.fresh = true;
             let outcome = if goal { Outcome::Goal } else { Outcome::Timeout };
             return Tick::End(outcome, ResetKind::Start, [0.0; 3]);
@@ -169,7 +199,20 @@ impl Nav {
         if let Some(action) = self.skill.step(f, rng) {
             return Tick::Drive { action, label: self.label, new_decision: false };
         }
-        let o = self.policy.decide(self.key(f), rng);
+        let o = match self.script {
+            Some(script) => scripted_choice(script, f),
+            None => self.policy.decide(self.key(f), rng),
+        };
         self.launch(o, f, st, rng)
     }
+}
+
+/// `script`'s choice at `f`.
+///
+/// # Panics
+/// If it is not an index of `A⁰`: a bug in the script.
+fn scripted_choice(script: ScriptedPolicy, f: &FeatureFrame) -> usize {
+    let o = script(f);
+    assert!(o < A0.len(), "scripted policy chose {o}: not an index of A⁰ (0 to {})", A0.len() - 1);
+    o
 }

@@ -50,6 +50,15 @@ impl TfBank {
     }
 }
 
+/// Which of a pair's two options a primitive step belongs to.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PairLeg {
+    /// The trajectory-following leg (`TF_ij` or the TF macro).
+    TfOption,
+    /// The hill-climbing leg (`HC_w` or the HC macro).
+    HillClimb,
+}
+
 /// The part of a pair that is running.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Leg {
@@ -90,6 +99,14 @@ impl PairOption {
     }
     pub fn hill_climb(&self, feature: u16) -> &HcOption {
         &self.hill_climb[unit_slot(feature)]
+    }
+    /// The leg whose action was returned last, or `None` between pairs.
+    pub fn running_leg(&self) -> Option<PairLeg> {
+        match self.leg {
+            Leg::Idle => None,
+            Leg::TfOption { .. } => Some(PairLeg::TfOption),
+            Leg::HillClimb(_) => Some(PairLeg::HillClimb),
+        }
     }
 }
 
@@ -159,6 +176,14 @@ impl MacroPair {
     pub fn select(&mut self, progress: usize) {
         self.progress = progress;
     }
+    /// The leg whose action was returned last, or `None` between pairs.
+    pub fn running_leg(&self) -> Option<PairLeg> {
+        match self.leg {
+            MacroLeg::Idle => None,
+            MacroLeg::TfMacro(_) => Some(PairLeg::TfOption),
+            MacroLeg::HcMacro(_) => Some(PairLeg::HillClimb),
+        }
+    }
 }
 
 impl Skill<FeatureFrame> for MacroPair {
@@ -213,11 +238,15 @@ mod tests {
         let mut p = PairOption::new(&TfConfig::default(), &hc);
         let mut rng = stream(2, 0, Purpose::Agent);
         p.select(3);
+        assert_eq!(p.running_leg(), None);
         p.start(&frame(&[0.2, 0.9, 0.1]), &mut rng);
         assert!(p.step(&frame(&[0.2, 0.8, 0.1]), &mut rng).is_some(), "TF_31 runs while 1 wins");
+        assert_eq!(p.running_leg(), Some(PairLeg::TfOption));
         assert!(p.step(&frame(&[0.2, 0.3, 0.6]), &mut rng).is_some(), "TF_31 ends; HC_2 starts");
+        assert_eq!(p.running_leg(), Some(PairLeg::HillClimb));
         assert!(p.step(&frame(&[0.2, 0.3, 0.6]), &mut rng).is_some(), "window 1 of 2");
         assert!(p.step(&frame(&[0.2, 0.3, 0.6]), &mut rng).is_none(), "flat: Eq. 4 ends HC_2 and the pair");
+        assert_eq!(p.running_leg(), None);
         assert_eq!(p.tf_option(3, 1).learner().steps(), 2, "TF_31 learned from its two steps");
         assert_eq!(p.hill_climb(2).learner().steps(), 2);
         assert_eq!(p.tf_option(0, 1).learner().steps(), 0, "no other TF ran");
@@ -230,7 +259,9 @@ mod tests {
         m.select(2);
         assert_eq!(m.start(&frame(&[0.2, 0.9]), &mut rng), A0[2]);
         assert_eq!(m.step(&frame(&[0.3, 0.8]), &mut rng), Some(A0[2]), "the TF macro repeats A⁰[2]");
+        assert_eq!(m.running_leg(), Some(PairLeg::TfOption));
         assert_eq!(m.step(&frame(&[0.8, 0.3]), &mut rng), Some(A0[0]), "0 wins: HC macro of 0 probes A⁰[0]");
+        assert_eq!(m.running_leg(), Some(PairLeg::HillClimb));
         m.interrupt(&frame(&[0.8, 0.3]), &mut rng);
         assert_eq!(m.step(&frame(&[0.8, 0.3]), &mut rng), None, "cut off: nothing runs");
     }

@@ -14,7 +14,7 @@
 
 use crate::actions::{Action, MotorBasis};
 use crate::babble::{Babble, BabbleKind};
-use crate::nav::{Nav, NavKey};
+use crate::nav::{Nav, NavKey, ScriptedPolicy};
 use crate::protocol::{HcExperiment, HcProtocol, TfExperiment, TfProtocol};
 use crate::sarsa::Sarsa;
 use soda_shared::NavAgent;
@@ -129,6 +129,24 @@ impl SlotAgent {
             stats: Stats::default(),
             done: episodes == 0,
         })
+    }
+
+    /// A navigation agent over `agent`'s high-level actions whose every choice is
+    /// `script`'s: nothing learns but the skills, and the agent's random stream feeds the
+    /// skills alone. It holds an environment that runs the same skills for an outside
+    /// policy (`soda-env`) to the numbers of this agent.
+    pub fn scripted_nav(
+        agent: NavAgent,
+        script: ScriptedPolicy,
+        cfg: &AgentConfig,
+        sim: &SimConfig,
+        run_seed: u64,
+        trial: u64,
+        episodes: u32,
+    ) -> Result<Self, AgentError> {
+        let mut a = Self::try_new(AgentKind::Nav(agent), cfg, sim, run_seed, trial, episodes)?;
+        a.brain = Brain::Nav(Box::new(Nav::scripted(agent, cfg, script)));
+        Ok(a)
     }
 
     pub fn kind(&self) -> AgentKind {

@@ -235,3 +235,23 @@ fn bad_kinds_are_refused_with_the_fix() {
     let e = SlotAgent::try_new(AgentKind::Nav(NavAgent::Primitive), &cfg(0), &sim, 0, 0, 1).err().unwrap();
     assert!(e.to_string().contains("nav.timeout"), "{e}");
 }
+
+#[test]
+fn a_scripted_agent_follows_its_script_and_learns_no_policy() {
+    let sim = SimConfig::default();
+    // Backward at a stall, else by compass sector: a choice that varies but draws nothing.
+    let script: ScriptedPolicy = |f| if f.stall != 0 { 1 } else { [0, 2, 3][f.compass as usize % 3] };
+    let mut a = SlotAgent::scripted_nav(NavAgent::Primitive, script, &cfg(4), &sim, 1, 0, 1).unwrap();
+    let pose = PoseFrame::default();
+    let mut cmd = MotorCommand::default();
+    let basis = MotorBasis::from_sim(&sim);
+    for (t, compass, stall) in [(0, 0, 0), (1, 1, 0), (2, 2, 1), (3, 2, 0)] {
+        let f = FeatureFrame { compass, stall, ..frame(t, &[0.9, 0.1]) };
+        assert!(a.act(&f, &pose, &mut cmd).is_none());
+        let want = script(&f);
+        assert_eq!((cmd.action, (cmd.v, cmd.omega)), (want as u16, basis.command(A0[want])));
+    }
+    let r = a.act(&frame(4, &[0.9, 0.1]), &pose, &mut cmd).expect("timeout after 4 steps");
+    assert_eq!((r.steps, r.decisions, r.ret), (4, 4, -9.0), "one stall: −6, three steps: −1");
+    assert_eq!(a.nav_learner().unwrap().states(), 0, "the learned policy never ran");
+}
