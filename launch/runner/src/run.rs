@@ -126,7 +126,8 @@ impl Slots {
         Ok(Self::chain(sim, perception, agents))
     }
 
-    fn chain(sim: SimStage, perception: PerceptionStage, agents: AgentStage) -> Self {
+    /// Stages built by the caller, one slot each per robot in slot order.
+    pub fn chain(sim: SimStage, perception: PerceptionStage, agents: AgentStage) -> Self {
         let n = agents.agents().len();
         Self {
             sim,

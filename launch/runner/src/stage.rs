@@ -158,6 +158,11 @@ impl AgentStage {
         Ok(Self { agents })
     }
 
+    /// Agents built by the caller, in slot order (a scripted one, `SlotAgent::scripted_nav`).
+    pub fn from_agents(agents: Vec<SlotAgent>) -> Self {
+        Self { agents }
+    }
+
     /// The agents of `slots` (a pipeline of `spec`).
     pub fn from_spec(spec: &RunSpec, slots: &[spec::SlotSpec]) -> Result<Self, RunError> {
         let kinds = slots.iter().map(|s| Ok((s.trial, s.agent.kind()?))).collect::<Result<Vec<_>, RunError>>()?;
