@@ -138,7 +138,7 @@ impl Gng {
     /// Rebuilds a network from its parts (a model file's contents), checking that they fit.
     ///
     /// `prototypes` is row-major `units × dim`; `edges` are `(i, j, age)` with `i ≠ j`.
-    pub fn from_parts(
+    pub(crate) fn from_parts(
         params: GngParams,
         dim: usize,
         prototypes: Vec<f32>,

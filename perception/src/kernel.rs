@@ -11,7 +11,7 @@ const LANES: usize = 8;
 ///
 /// `a` and `b` must have the same length (checked in debug builds).
 #[inline]
-pub fn sq_dist(a: &[f32], b: &[f32]) -> f32 {
+pub(crate) fn sq_dist(a: &[f32], b: &[f32]) -> f32 {
     debug_assert_eq!(a.len(), b.len());
     let mut acc = [0.0f32; LANES];
     let (ca, ra) = a.as_chunks::<LANES>();
@@ -159,7 +159,7 @@ fn check(prototypes: &[f32], dim: usize, y: &[f32], out: &[f32]) -> usize {
 mod x86;
 
 /// `‖a − b‖²` accumulated in f64: the reference for statistics (σ, quantization error).
-pub fn sq_dist_f64(a: &[f32], b: &[f32]) -> f64 {
+pub(crate) fn sq_dist_f64(a: &[f32], b: &[f32]) -> f64 {
     debug_assert_eq!(a.len(), b.len());
     a.iter().zip(b).map(|(&x, &y)| (x as f64 - y as f64).powi(2)).sum()
 }
@@ -173,7 +173,7 @@ pub fn sq_dist_f64(a: &[f32], b: &[f32]) -> f64 {
 /// Below −87 (where `2^n` would leave the normal range) the result is 0; the true value is
 /// under 1.7e-38.
 #[inline]
-pub fn exp_neg(x: f32) -> f32 {
+pub(crate) fn exp_neg(x: f32) -> f32 {
     const SHIFT: f32 = 12_582_912.0; // 1.5 · 2^23
     const LN2_HI: f32 = 0.693_145_75; // ln 2 to 16 bits, so n · LN2_HI is exact
     const LN2_LO: f32 = 1.428_606_8e-6;
@@ -192,7 +192,7 @@ pub fn exp_neg(x: f32) -> f32 {
 
 /// `x[i] ← exp_neg(x[i] · scale)` for every `i`: eight lanes wide on CPUs with AVX2 (found
 /// at run time), the same lane-wise operations, so the same bits as four lanes or one.
-pub fn exp_neg_scaled(x: &mut [f32], scale: f32) {
+pub(crate) fn exp_neg_scaled(x: &mut [f32], scale: f32) {
     #[cfg(target_arch = "x86_64")]
     if std::arch::is_x86_feature_detected!("avx2") {
         // SAFETY: the CPU has AVX2, checked just above.

@@ -106,7 +106,7 @@ pub(crate) mod codec {
         bincode::config::Limit<MAX_BODY>,
     > = bincode::config::standard().with_limit::<MAX_BODY>();
 
-    pub fn encode(body: &ModelBody) -> Result<Vec<u8>, String> {
+    pub(crate) fn encode(body: &ModelBody) -> Result<Vec<u8>, String> {
         bincode::serde::encode_to_vec(body, CONFIG).map_err(|e| e.to_string())
     }
 

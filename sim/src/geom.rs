@@ -37,14 +37,14 @@ impl Pose2 {
     }
 
     /// Whether `other` is this pose to the bit (so `-0.0` is not `0.0`).
-    pub fn same_bits(&self, other: Pose2) -> bool {
+    pub(crate) fn same_bits(&self, other: Pose2) -> bool {
         (self.x.to_bits(), self.y.to_bits(), self.theta.to_bits())
             == (other.x.to_bits(), other.y.to_bits(), other.theta.to_bits())
     }
 }
 
 /// Wraps an angle into `(−π, π]`.
-pub fn wrap_angle(a: f64) -> f64 {
+pub(crate) fn wrap_angle(a: f64) -> f64 {
     use std::f64::consts::{PI, TAU};
     if a > -PI && a <= PI {
         return a;
@@ -78,7 +78,7 @@ pub fn point_segment_dist_sq(p: P2, a: P2, b: P2) -> f64 {
 /// `lo.y ≤ y ≤ hi.y` (Liang–Barsky), some part of `a + t·(b − a)`, `t ∈ [0, 1]`, remains. Else
 /// two disjoint convex polygons are nearest at a vertex of one: the least of the ends'
 /// distances to the box (`|max(lo − e, 0, e − hi)|`) and the corners' distances to the segment.
-pub fn box_segment_dist(lo: P2, hi: P2, a: P2, b: P2) -> f64 {
+pub(crate) fn box_segment_dist(lo: P2, hi: P2, a: P2, b: P2) -> f64 {
     let e = b - a;
     let (mut t0, mut t1) = (0.0f64, 1.0f64);
     for (o, d, l, h) in [(a.x, e.x, lo.x, hi.x), (a.y, e.y, lo.y, hi.y)] {
@@ -107,7 +107,7 @@ pub fn box_segment_dist(lo: P2, hi: P2, a: P2, b: P2) -> f64 {
 /// v.x|`), so a `true` is sure; a `false` decides nothing. Four comparisons: the cheap rejection
 /// before an exact distance.
 #[inline(always)]
-pub fn segment_beyond_box(a: P2, b: P2, lo: P2, hi: P2, r: f64) -> bool {
+pub(crate) fn segment_beyond_box(a: P2, b: P2, lo: P2, hi: P2, r: f64) -> bool {
     a.x.max(b.x) < lo.x - r || a.x.min(b.x) > hi.x + r || a.y.max(b.y) < lo.y - r || a.y.min(b.y) > hi.y + r
 }
 
@@ -231,7 +231,7 @@ impl RayWall {
     /// Lane-wise IEEE operations and selects, so the loop vectorises to any width with the
     /// same bits.
     #[inline(always)]
-    pub fn lower_each(&self, cos: &[f64], sin: &[f64], out: &mut [f64]) {
+    pub(crate) fn lower_each(&self, cos: &[f64], sin: &[f64], out: &mut [f64]) {
         for ((&c, &s), o) in cos.iter().zip(sin).zip(out) {
             *o = self.lower(V2::new(c, s), *o);
         }
@@ -267,7 +267,7 @@ pub fn fast_atan2(y: f64, x: f64) -> f64 {
 /// `|x|` and `|y|` over the larger (the quotient `fast_atan2` takes in either branch), and
 /// every case's value computed and picked, so a loop over it vectorises.
 #[inline(always)]
-pub fn fast_atan2_lanes(y: f64, x: f64) -> f64 {
+pub(crate) fn fast_atan2_lanes(y: f64, x: f64) -> f64 {
     use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI};
     let (ax, ay) = (x.abs(), y.abs());
     let swap = ay > ax;

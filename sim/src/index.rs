@@ -108,7 +108,7 @@ impl SegmentGrid {
     /// Calls `f` with the index of every wall within `r` of `p` (and perhaps some farther
     /// ones, and perhaps one wall several times).
     #[inline]
-    pub fn for_each_near(&self, p: P2, r: f64, mut f: impl FnMut(u32)) {
+    pub(crate) fn for_each_near(&self, p: P2, r: f64, mut f: impl FnMut(u32)) {
         let _ = self.cells_near(p, r, |ix, iy| {
             let c = iy * self.nx + ix;
             for &w in &self.items[self.starts[c] as usize..self.starts[c + 1] as usize] {
@@ -119,14 +119,14 @@ impl SegmentGrid {
     }
 
     /// The mean number of walls listed in a non-empty cell (0 for a grid with none).
-    pub fn mean_walls(&self) -> f64 {
+    pub(crate) fn mean_walls(&self) -> f64 {
         self.mean_walls
     }
 
     /// Calls `f` with every non-empty cell within `r` of `p`, in order of
     /// [`CellVisit::bound`], until `f` breaks. Every wall within `r` of `p` is in one of them.
     /// If `r` is beyond the table's reach, the cells come unsorted, each with bound 0.
-    pub fn cells_nearest_first(&self, p: P2, r: f64, mut f: impl FnMut(CellVisit<'_>) -> ControlFlow<()>) {
+    pub(crate) fn cells_nearest_first(&self, p: P2, r: f64, mut f: impl FnMut(CellVisit<'_>) -> ControlFlow<()>) {
         let visit = |ix: usize, iy: usize, bound: f64| {
             let c = iy * self.nx + ix;
             let walls = &self.items[self.starts[c] as usize..self.starts[c + 1] as usize];

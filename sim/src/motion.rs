@@ -8,7 +8,7 @@ use std::f64::consts::{FRAC_PI_4, FRAC_PI_8, TAU};
 
 /// Eq. 6 in SI units: `v̂ = v + (k_vv|v| + k_vω|ω|)·z₁`, `ω̂ = ω + (k_ωv|v| + k_ωω|ω|)·z₂`,
 /// `z₁, z₂ ~ N(0, 1)` drawn in that order. Exact (and drawing nothing) if the noise is off.
-pub fn noisy_command(noise: &MotorNoise, v: f64, omega: f64, rng: &mut impl Rng) -> (f64, f64) {
+pub(crate) fn noisy_command(noise: &MotorNoise, v: f64, omega: f64, rng: &mut impl Rng) -> (f64, f64) {
     if !noise.enabled {
         return (v, omega);
     }
@@ -21,7 +21,7 @@ pub fn noisy_command(noise: &MotorNoise, v: f64, omega: f64, rng: &mut impl Rng)
 
 /// One Euler step of `dt` seconds from the start-of-step heading (as Stage integrates):
 /// `x' = x + v·dt·cos θ`, `y' = y + v·dt·sin θ`, `θ' = wrap(θ + ω·dt)`.
-pub fn euler(p: Pose2, v: f64, omega: f64, dt: f64) -> Pose2 {
+pub(crate) fn euler(p: Pose2, v: f64, omega: f64, dt: f64) -> Pose2 {
     let (s, c) = p.theta.sin_cos();
     Pose2::new(p.x + v * dt * c, p.y + v * dt * s, wrap_angle(p.theta + omega * dt))
 }
@@ -29,7 +29,7 @@ pub fn euler(p: Pose2, v: f64, omega: f64, dt: f64) -> Pose2 {
 /// The eight-point compass: sector `⌊(θ + π/8) / (π/4)⌋ mod 8` of `θ` taken in `[0, 2π)`.
 /// Sector 0 is centred on east and covers `[−22.5°, 22.5°)`; sectors count counter-clockwise
 /// (2 = north, 4 = west, 6 = south).
-pub fn compass_sector(theta: f64) -> u8 {
+pub(crate) fn compass_sector(theta: f64) -> u8 {
     let t = theta.rem_euclid(TAU);
     (((t + FRAC_PI_8) / FRAC_PI_4).floor() as i64).rem_euclid(8) as u8
 }

@@ -46,7 +46,7 @@ pub fn draw_words(rng: &mut impl Rng) -> [u64; WORDS] {
 }
 
 /// The exact draws of `words` ([`fill`]'s, without drawing the words).
-pub fn transform_words(words: &[u64; WORDS], out: &mut [f64; BATCH]) {
+pub(crate) fn transform_words(words: &[u64; WORDS], out: &mut [f64; BATCH]) {
     #[cfg(target_arch = "x86_64")]
     if std::arch::is_x86_feature_detected!("avx2") {
         // SAFETY: the CPU has AVX2, checked just above.
@@ -82,7 +82,7 @@ const CHUNK: usize = 8;
 
 /// [`approx`] compiled for the caller's instruction set, eight words at a time.
 #[inline(always)]
-pub fn approx_lanes(words: &[u64; WORDS], out: &mut [f32; BATCH]) {
+pub(crate) fn approx_lanes(words: &[u64; WORDS], out: &mut [f32; BATCH]) {
     let (cos_half, sin_half) = out.split_at_mut(WORDS);
     let (chunks, tail) = words.as_chunks::<CHUNK>();
     for (i, w) in chunks.iter().enumerate() {
@@ -140,7 +140,7 @@ fn draw_approx_avx2(rng: &mut impl Rng, words: &mut [u64; WORDS], out: &mut [f32
 
 /// [`draw_approx`] compiled for the caller's instruction set.
 #[inline(always)]
-pub fn draw_approx_lanes(rng: &mut impl Rng, words: &mut [u64; WORDS], out: &mut [f32; BATCH]) {
+pub(crate) fn draw_approx_lanes(rng: &mut impl Rng, words: &mut [u64; WORDS], out: &mut [f32; BATCH]) {
     let (cos_half, sin_half) = out.split_at_mut(WORDS);
     let (chunks, tail) = words.as_chunks_mut::<CHUNK>();
     for (i, w) in chunks.iter_mut().enumerate() {

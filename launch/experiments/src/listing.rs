@@ -97,7 +97,7 @@ fn walk(dir: &Path, depth: usize, out: &mut Vec<Listed>) -> Result<(), ListingEr
 }
 
 /// What one experiment folder holds.
-pub fn read_folder(dir: &Path) -> Listed {
+pub(crate) fn read_folder(dir: &Path) -> Listed {
     let mut l = Listed {
         folder: dir.to_owned(),
         experiment: None,
@@ -225,7 +225,7 @@ pub struct Footer {
 }
 
 /// Reads "this invocation took N s of wall time" and "Repeat with: `…`" from a summary.
-pub fn footer(summary: &str) -> Footer {
+pub(crate) fn footer(summary: &str) -> Footer {
     let mut f = Footer::default();
     let took = "this invocation took ";
     if let Some(at) = summary.rfind(took) {

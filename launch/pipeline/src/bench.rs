@@ -115,7 +115,7 @@ pub fn spec(
 }
 
 /// Trial-steps and running time of a pipeline run with its workers placed by `placement`.
-pub fn through_pipeline(spec: &RunSpec, placement: Placement) -> Result<(u64, Duration)> {
+pub(crate) fn through_pipeline(spec: &RunSpec, placement: Placement) -> Result<(u64, Duration)> {
     let mut steps = 0u64;
     let o = run_pipeline_placed(spec, "bench", placement, |r| steps += r.steps)?;
     Ok((steps, o.running))
@@ -189,7 +189,7 @@ pub fn ring(a: Ring) -> Result<()> {
 
 /// Round trips a second of a bare ring of three `exe bench-ring` processes over the same
 /// transport: the floor of any lockstep chain.
-pub fn bare_ring(exe: &Path, rounds: u64) -> Result<f64> {
+pub(crate) fn bare_ring(exe: &Path, rounds: u64) -> Result<f64> {
     let run = crate::run::fresh_run_id();
     let mut children = Vec::new();
     for role in [1u32, 2, 0] {

@@ -14,7 +14,7 @@ use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 
 /// The two places iceoryx2 keeps files.
-pub fn roots() -> [PathBuf; 2] {
+pub(crate) fn roots() -> [PathBuf; 2] {
     [PathBuf::from("/dev/shm"), PathBuf::from(Config::default().global.root_path().to_string())]
 }
 
@@ -43,7 +43,7 @@ fn prefix_of(name: &str) -> Option<(RunId, u32)> {
 }
 
 /// Every file of ours in both places, with the run and pipeline it belongs to.
-pub fn our_files() -> Vec<(RunId, u32, PathBuf)> {
+pub(crate) fn our_files() -> Vec<(RunId, u32, PathBuf)> {
     let mut files = Vec::new();
     for r in roots() {
         walk(&r, &mut files);
@@ -64,7 +64,7 @@ pub fn leftovers(run: RunId) -> Vec<PathBuf> {
 
 /// Removes the stale resources of every dead node in one pipeline's domain; returns how many
 /// dead nodes were cleaned.
-pub fn clean_domain(names: &PipelineNames) -> usize {
+pub(crate) fn clean_domain(names: &PipelineNames) -> usize {
     let config = crate::ipc::domain_config(names);
     let mut dead = Vec::new();
     let _ = Node::<Ipc>::list(&config, |state| {
@@ -100,7 +100,7 @@ pub fn retire_domain(names: &PipelineNames) -> bool {
 
 /// Cleans the domains of every run whose launcher is no longer alive. Returns the number of
 /// dead nodes removed.
-pub fn remove_dead_runs() -> usize {
+pub(crate) fn remove_dead_runs() -> usize {
     let alive: BTreeSet<String> = crate::registry::alive().into_iter().map(|e| e.run_id).collect();
     let domains: BTreeSet<(RunId, u32)> = our_files().into_iter().map(|(r, p, _)| (r, p)).collect();
     domains

@@ -112,7 +112,7 @@ impl Clock {
     }
 
     /// May the next tick go?
-    pub fn grant(&self, now: Instant) -> Grant {
+    pub(crate) fn grant(&self, now: Instant) -> Grant {
         match self.mode {
             ClockMode::Headless => Grant::Go,
             ClockMode::Stopped => Grant::Stop,
@@ -237,7 +237,10 @@ impl ClockPort {
 
     /// Blocks until the next tick may go (true) or the run is stopped (false). A paused clock
     /// sleeps on its control listener: no CPU. `quit` (a termination signal) stops it too.
-    pub fn wait_for_grant(&mut self, quit: &std::sync::atomic::AtomicBool) -> Result<bool, crate::ipc::IpcError> {
+    pub(crate) fn wait_for_grant(
+        &mut self,
+        quit: &std::sync::atomic::AtomicBool,
+    ) -> Result<bool, crate::ipc::IpcError> {
         loop {
             let now = Instant::now();
             // Cheap when nothing is pending: one look at the subscriber's queue.

@@ -59,7 +59,7 @@ pub enum IpcError {
 }
 
 /// The iceoryx2 config of one pipeline's domain.
-pub fn domain_config(names: &PipelineNames) -> Config {
+pub(crate) fn domain_config(names: &PipelineNames) -> Config {
     // The built-in defaults, not a config file: every process of a run must agree.
     let mut c = Config::default();
     c.global.prefix = FileName::new(names.domain_prefix().as_bytes()).expect("domain prefixes are valid file names");
@@ -114,7 +114,7 @@ pub fn batch_service<T: Debug + ZeroCopySend + 'static>(
 
 /// The finished-episode service: no record may ever be lost, so overflow is off and a full
 /// subscriber buffer makes the agent wait (only the launcher subscribes).
-pub fn episode_service<T: Debug + ZeroCopySend + 'static>(
+pub(crate) fn episode_service<T: Debug + ZeroCopySend + 'static>(
     node: &Node<Ipc>,
     name: &str,
 ) -> Result<PubSubFactory<Ipc, [T], BatchHeader>, IpcError> {
@@ -132,7 +132,7 @@ pub fn episode_service<T: Debug + ZeroCopySend + 'static>(
 }
 
 /// A single-value service (clock state, clock control): newest wins, nobody ever waits.
-pub fn value_service<T: Debug + ZeroCopySend + 'static>(
+pub(crate) fn value_service<T: Debug + ZeroCopySend + 'static>(
     node: &Node<Ipc>,
     name: &str,
     publishers: usize,
@@ -150,7 +150,7 @@ pub fn value_service<T: Debug + ZeroCopySend + 'static>(
 }
 
 /// The event service paired with data service `data`.
-pub fn event_service(
+pub(crate) fn event_service(
     node: &Node<Ipc>,
     data: &str,
 ) -> Result<iceoryx2::service::port_factory::event::PortFactory<Ipc>, IpcError> {
@@ -205,7 +205,7 @@ impl<T: Debug + ZeroCopySend + Copy + Default + 'static> Sender<T> {
 
     /// Publishes one batch: `fill` writes the `n` records in place, then the sample is sent and
     /// listeners are woken.
-    pub fn send_with(&self, header: BatchHeader, n: usize, fill: impl FnOnce(&mut [T])) -> Result<(), IpcError> {
+    pub(crate) fn send_with(&self, header: BatchHeader, n: usize, fill: impl FnOnce(&mut [T])) -> Result<(), IpcError> {
         let port = |what: String| IpcError::Port { service: self.service.clone(), what };
         let mut sample = self.publisher.loan_slice(n).map_err(|e| port(format!("loan: {e:?}")))?;
         *sample.user_header_mut() = header;
@@ -215,7 +215,7 @@ impl<T: Debug + ZeroCopySend + Copy + Default + 'static> Sender<T> {
     }
 
     /// Wakes listeners with `id`.
-    pub fn notify(&self, id: EventId) -> Result<(), IpcError> {
+    pub(crate) fn notify(&self, id: EventId) -> Result<(), IpcError> {
         self.notifier
             .notify_with_custom_event_id(id)
             .map(|_| ())
@@ -280,7 +280,7 @@ impl<T: Debug + ZeroCopySend + 'static> Receiver<T> {
     }
 
     /// Takes a sample if one is there.
-    pub fn try_receive(&self) -> Result<Option<Sample<Ipc, [T], BatchHeader>>, IpcError> {
+    pub(crate) fn try_receive(&self) -> Result<Option<Sample<Ipc, [T], BatchHeader>>, IpcError> {
         self.subscriber
             .receive()
             .map_err(|e| IpcError::Port { service: self.service.clone(), what: format!("receive: {e:?}") })
@@ -373,7 +373,7 @@ pub mod signals {
 }
 
 /// Checks a received batch header against this run and the tick expected next.
-pub fn check_header(
+pub(crate) fn check_header(
     stage: &'static str,
     h: &BatchHeader,
     run_id: u64,

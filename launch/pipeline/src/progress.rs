@@ -37,7 +37,7 @@ pub fn now_ms() -> u64 {
 }
 
 /// The progress file of run `run_id` (16 hex digits) in the registry folder.
-pub fn path_of(run_id: &str) -> PathBuf {
+pub(crate) fn path_of(run_id: &str) -> PathBuf {
     crate::registry::dir().join(format!("{run_id}.progress"))
 }
 

@@ -98,7 +98,7 @@ impl Worker {
 }
 
 /// The last `n` lines of a log file.
-pub fn log_tail(path: &Path, n: usize) -> String {
+pub(crate) fn log_tail(path: &Path, n: usize) -> String {
     let Ok(mut f) = std::fs::File::open(path) else { return String::new() };
     let len = f.metadata().map(|m| m.len()).unwrap_or(0);
     let _ = f.seek(SeekFrom::Start(len.saturating_sub(8192)));
@@ -178,7 +178,7 @@ impl PipelineEnd {
 /// the process and its last words.
 ///
 /// `spec.run_id == 0` gets a fresh id; the spec actually run is saved as `<out>/spec.json`.
-/// `soda runs` labels the run by what its slots do ([`command_label`]); a caller that knows
+/// `soda runs` labels the run by what its slots do (`command_label`); a caller that knows
 /// better names it with [`run_pipeline_labelled`].
 pub fn run_pipeline(spec: &RunSpec, on_record: impl FnMut(&EpisodeRecord)) -> Result<RunOutcome> {
     run_pipeline_labelled(spec, command_label(spec), on_record)
@@ -186,7 +186,7 @@ pub fn run_pipeline(spec: &RunSpec, on_record: impl FnMut(&EpisodeRecord)) -> Re
 
 /// The label of a run whose caller gave none: `babble` when every slot babbles, `train` when
 /// every slot navigates, else `run`.
-pub fn command_label(spec: &RunSpec) -> &'static str {
+pub(crate) fn command_label(spec: &RunSpec) -> &'static str {
     use soda_runner::spec::AgentSpec;
     if spec.slots().all(|(_, _, s)| s.agent.babbles()) {
         "babble"

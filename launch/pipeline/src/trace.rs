@@ -18,7 +18,7 @@ impl Stage {
         self.durations.iter().sum()
     }
     /// The `q`-quantile (nearest rank) of the durations.
-    pub fn quantile(&self, q: f64) -> f64 {
+    pub(crate) fn quantile(&self, q: f64) -> f64 {
         let mut v = self.durations.clone();
         v.sort_by(f64::total_cmp);
         if v.is_empty() {

@@ -87,7 +87,7 @@ pub fn set_worker_command(c: WorkerCommand) {
 
 /// How workers are started: as set by [`set_worker_command`], else this very executable
 /// (`soda worker …`).
-pub fn worker_command() -> Result<WorkerCommand> {
+pub(crate) fn worker_command() -> Result<WorkerCommand> {
     if let Some(c) = WORKER_COMMAND.lock().unwrap_or_else(|e| e.into_inner()).clone() {
         return Ok(c);
     }
@@ -106,7 +106,7 @@ pub struct Context {
 
 impl Context {
     /// The slots of this pipeline, in slot order.
-    pub fn slot_specs(&self) -> &[SlotSpec] {
+    pub(crate) fn slot_specs(&self) -> &[SlotSpec] {
         &self.spec.pipelines[self.pipeline as usize]
     }
 
@@ -341,7 +341,7 @@ fn agent(cx: &Context) -> Result<()> {
 pub struct TraceGuard(#[allow(dead_code)] Option<tracing_chrome::FlushGuard>);
 
 /// Installs the subscriber: warnings to stderr; with `spec.trace`, every span to Chrome JSON.
-pub fn init_tracing(spec: &RunSpec, pipeline: u32, name: &str) -> anyhow::Result<TraceGuard> {
+pub(crate) fn init_tracing(spec: &RunSpec, pipeline: u32, name: &str) -> anyhow::Result<TraceGuard> {
     use tracing_subscriber::prelude::*;
     let warn = tracing_subscriber::filter::LevelFilter::WARN;
     match &spec.trace {

@@ -5,7 +5,7 @@
 pub const DEFAULT_SEED: u64 = 1;
 
 /// A finite number > 0 (clap value parser): `--radius 0.2`.
-pub fn positive_f64(s: &str) -> Result<f64, String> {
+pub(crate) fn positive_f64(s: &str) -> Result<f64, String> {
     let v: f64 = s.trim().parse().map_err(|_| format!("`{s}` is not a number"))?;
     if !v.is_finite() || v <= 0.0 {
         return Err(format!("`{s}` must be a finite number greater than 0"));
@@ -23,7 +23,7 @@ pub fn non_negative_f64(s: &str) -> Result<f64, String> {
 }
 
 /// A whole number ≥ 1 (clap value parser): `--pipelines 2`, `--epochs 5`.
-pub fn at_least_one(s: &str) -> Result<usize, String> {
+pub(crate) fn at_least_one(s: &str) -> Result<usize, String> {
     let v: usize = s.trim().parse().map_err(|_| format!("`{s}` is not a whole number"))?;
     if v == 0 {
         return Err("0 is not allowed: use 1 or more".into());
@@ -38,7 +38,7 @@ pub use soda_experiments::experiment::{MAX_PIPELINES, default_pipelines};
 pub const MAX_ROBOTS: usize = 100_000;
 
 /// A whole number from 1 to `MAX` (clap value parser): `--pipelines 2`, `--trials 30`.
-pub fn one_to<const MAX: usize>(s: &str) -> Result<usize, String> {
+pub(crate) fn one_to<const MAX: usize>(s: &str) -> Result<usize, String> {
     let v: usize = s.trim().parse().map_err(|_| format!("`{s}` is not a whole number from 1 to {MAX}"))?;
     match v {
         0 => Err(format!("0 is not allowed: use 1 to {MAX}")),
@@ -48,13 +48,13 @@ pub fn one_to<const MAX: usize>(s: &str) -> Result<usize, String> {
 }
 
 /// A whole number ≥ 1 (clap value parser), as `u64`: `--steps 30000`.
-pub fn at_least_one_u64(s: &str) -> Result<u64, String> {
+pub(crate) fn at_least_one_u64(s: &str) -> Result<u64, String> {
     at_least_one(s).map(|v| v as u64)
 }
 
 /// A run id or a prefix of one (clap value parser): 1 to 16 hex digits, lower case as `soda runs`
 /// prints them. An empty prefix would match whichever single run is alive.
-pub fn run_id_prefix(s: &str) -> Result<String, String> {
+pub(crate) fn run_id_prefix(s: &str) -> Result<String, String> {
     let t = s.trim().to_ascii_lowercase();
     if t.is_empty() || t.len() > 16 || !t.bytes().all(|b| b.is_ascii_hexdigit()) {
         return Err(format!("`{s}` is not a run id: give 1 to 16 hex digits of one, as `soda runs` lists them"));

@@ -6,7 +6,7 @@ use anyhow::{Context, Result, bail};
 use std::path::{Path, PathBuf};
 
 /// Fails unless `out` ends in one of `exts` (lower case), naming `flag`.
-pub fn picture_format(out: &Path, exts: &[&str], flag: &str) -> Result<String> {
+pub(crate) fn picture_format(out: &Path, exts: &[&str], flag: &str) -> Result<String> {
     let ext = out.extension().and_then(|e| e.to_str()).unwrap_or("").to_ascii_lowercase();
     if !exts.contains(&ext.as_str()) {
         let want: Vec<String> = exts.iter().map(|e| format!(".{e}")).collect();
@@ -27,7 +27,7 @@ pub fn picture_format(out: &Path, exts: &[&str], flag: &str) -> Result<String> {
 /// Writes a file through a temporary file in the same folder, renamed to `out` once `write`
 /// succeeds: a failed write leaves neither. The temporary name keeps `out`'s extension (plotters
 /// picks the image format by it).
-pub fn write_whole(out: &Path, write: impl FnOnce(&Path) -> Result<()>) -> Result<()> {
+pub(crate) fn write_whole(out: &Path, write: impl FnOnce(&Path) -> Result<()>) -> Result<()> {
     let Some(name) = out.file_name().and_then(|n| n.to_str()) else {
         bail!("{}: not a file name; fix: name the file to write", out.display());
     };

@@ -188,7 +188,7 @@ fn clock_start(c: &Common) -> ClockStart {
 
 /// The file network `k` of `g` is saved to: `out` itself if `g` is 1, else `out` with `-k`
 /// appended to its file name.
-pub fn gng_path(out: &Path, k: usize, g: usize) -> PathBuf {
+pub(crate) fn gng_path(out: &Path, k: usize, g: usize) -> PathBuf {
     if g == 1 {
         out.to_owned()
     } else {
@@ -226,7 +226,7 @@ impl Prepared {
 }
 
 /// The spec of `soda babble`.
-pub fn babble_spec(a: &BabbleArgs) -> Result<Prepared> {
+pub(crate) fn babble_spec(a: &BabbleArgs) -> Result<Prepared> {
     if a.gngs == 0 {
         bail!("--gngs 0: babble at least one network");
     }
@@ -293,7 +293,7 @@ pub fn train_spec(a: &TrainArgs) -> Result<Prepared> {
 }
 
 /// Runs a spec with a progress bar of episodes on stderr.
-pub fn run_with_progress(spec: &RunSpec, quiet: bool) -> Result<RunOutcome> {
+pub(crate) fn run_with_progress(spec: &RunSpec, quiet: bool) -> Result<RunOutcome> {
     let mut spec = spec.clone();
     if spec.run_id == 0 {
         spec.run_id = crate::run::fresh_run_id().0;

@@ -61,7 +61,7 @@ fn option(flag: &str, v: &str) -> Result<String> {
 
 /// The scripts for `config` (with its `--set` flags `sets`) split `a.shards` ways, run by `soda`,
 /// the shards in `dir`, merged into `out` (all absolute).
-pub fn scripts(
+pub(crate) fn scripts(
     a: &SlurmArgs,
     soda: &Path,
     dir: &Path,

@@ -12,7 +12,7 @@ use std::net::SocketAddr;
 pub const DEFAULT_ADDR: &str = "127.0.0.1:8080";
 
 /// Parses `--web ADDR` (IP:PORT).
-pub fn parse_addr(s: &str) -> Result<SocketAddr, String> {
+pub(crate) fn parse_addr(s: &str) -> Result<SocketAddr, String> {
     s.trim().parse().map_err(|_| {
         format!("`{s}` is not an address; use IP:PORT, e.g. {DEFAULT_ADDR} (port 0 lets the system choose)")
     })

@@ -14,7 +14,7 @@ use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
 
 /// The content type of a file the folder page may show, by its extension; `None`: not served.
-pub fn content_type(name: &str) -> Option<&'static str> {
+pub(crate) fn content_type(name: &str) -> Option<&'static str> {
     let ext = name.rsplit_once('.').map(|(_, e)| e.to_ascii_lowercase())?;
     Some(match ext.as_str() {
         "svg" => "image/svg+xml",
@@ -84,7 +84,7 @@ async fn files(State(f): State<Folder>) -> Response {
 
 /// `summary.md` rendered as HTML (tables included); raw HTML in it is shown as text, since a
 /// folder may come from anyone.
-pub fn summary_html(markdown: &str) -> String {
+pub(crate) fn summary_html(markdown: &str) -> String {
     use pulldown_cmark::{Event, Options, Parser};
     let events = Parser::new_ext(markdown, Options::ENABLE_TABLES | Options::ENABLE_STRIKETHROUGH).map(|e| match e {
         Event::Html(t) | Event::InlineHtml(t) => Event::Text(t),

@@ -27,7 +27,7 @@ impl Hosts {
 
 /// Whether `host` (a Host header: a name or IP, with or without `:port`) names this machine's
 /// loopback: `localhost`, `127.0.0.1` (any of 127/8), `[::1]`.
-pub fn is_loopback_host(host: &str) -> bool {
+pub(crate) fn is_loopback_host(host: &str) -> bool {
     let name = if let Some(rest) = host.strip_prefix('[') {
         // [v6] or [v6]:port
         match rest.split_once(']') {
@@ -57,7 +57,7 @@ pub fn refusal(hosts: Hosts, host: Option<&str>) -> Option<String> {
 }
 
 /// `router` with every request's Host checked first.
-pub fn guarded(router: Router, hosts: Hosts) -> Router {
+pub(crate) fn guarded(router: Router, hosts: Hosts) -> Router {
     router.layer(axum::middleware::from_fn_with_state(hosts, check))
 }
 

@@ -187,7 +187,7 @@ pub fn robot(
 /// it, drawn at `pose`, the robot's newest pose. The observer samples: at rates above its looks
 /// it misses commands, so a start is also marked where it first sees a new action, as near to
 /// where it began as the newest pose is.
-pub fn start_of(
+pub(crate) fn start_of(
     command: &MotorCommand,
     before: Option<u16>,
     pose: &PoseFrame,

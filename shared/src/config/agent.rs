@@ -75,7 +75,7 @@ impl SarsaParams {
         Self { epsilon_0: 1.0, epsilon_inf: 0.001, half_life: 400.0, ..Self::navigation() }
     }
     /// §4.3: λ 0.9, α 0.1, γ 0.997, no ε-greedy, Q₀ 1.0 (optimistic).
-    pub fn hill_climbing() -> Self {
+    pub(crate) fn hill_climbing() -> Self {
         Self { gamma: 0.997, epsilon_0: 0.0, epsilon_inf: 0.0, q0: 1.0, ..Self::navigation() }
     }
     /// ε after `t` steps.

@@ -54,7 +54,7 @@ pub fn positive(field: &str, value: f64) -> Result<(), Invalid> {
 }
 
 /// Fails unless `value` is finite and ≥ 0.
-pub fn non_negative(field: &str, value: f64) -> Result<(), Invalid> {
+pub(crate) fn non_negative(field: &str, value: f64) -> Result<(), Invalid> {
     if value.is_finite() && value >= 0.0 {
         Ok(())
     } else {

@@ -58,7 +58,7 @@ impl OccupancyGrid {
 
     /// How far the walls may lie from the cell edges they stand for, m: 0 unless
     /// [`OccupancyGrid::simplify`]d.
-    pub fn tolerance(&self) -> f64 {
+    pub(crate) fn tolerance(&self) -> f64 {
         self.tolerance
     }
 
@@ -90,7 +90,7 @@ impl OccupancyGrid {
     }
 
     /// Whether the cell containing `p` is free (outside the image: no).
-    pub fn is_free_at(&self, p: P2) -> bool {
+    pub(crate) fn is_free_at(&self, p: P2) -> bool {
         let ix = ((p.x - self.origin.x) / self.h).floor() as i64;
         let iy = ((p.y - self.origin.y) / self.h).floor() as i64;
         self.free_cell(ix, iy)
@@ -172,19 +172,19 @@ fn key_line(text: &str, key: &str) -> Option<usize> {
 }
 
 /// Reads a map_server YAML file and its image.
-pub fn load_yaml(path: &Path, unknown: UnknownCells) -> Result<OccupancyGrid, MapError> {
+pub(crate) fn load_yaml(path: &Path, unknown: UnknownCells) -> Result<OccupancyGrid, MapError> {
     let text = std::fs::read_to_string(path).map_err(|source| MapError::Read { path: path.to_owned(), source })?;
     parse_yaml(&text, path, unknown)
 }
 
 /// Parses map_server YAML text naming the file at `path` (its image is relative to it).
-pub fn parse_yaml(text: &str, path: &Path, unknown: UnknownCells) -> Result<OccupancyGrid, MapError> {
+pub(crate) fn parse_yaml(text: &str, path: &Path, unknown: UnknownCells) -> Result<OccupancyGrid, MapError> {
     parse_yaml_with(text, path, unknown, None)
 }
 
 /// Parses map_server YAML text whose image is `image` (the bytes of an embedded map), or the
 /// file it names relative to `path` when `image` is `None`.
-pub fn parse_yaml_with(
+pub(crate) fn parse_yaml_with(
     text: &str,
     path: &Path,
     unknown: UnknownCells,

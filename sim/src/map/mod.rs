@@ -297,7 +297,7 @@ impl Map {
     }
 
     /// Sets the start pose (a `--start` override) and recomputes free space from it.
-    pub fn set_start(&mut self, start: Pose2) -> Result<(), MapError> {
+    pub(crate) fn set_start(&mut self, start: Pose2) -> Result<(), MapError> {
         if !self.point_is_clear(start.position()) {
             return Err(MapError::invalid(
                 At::new(&self.source, None),
@@ -368,7 +368,7 @@ impl Map {
     /// Whether a disc of radius `radius` moved in a straight line from `a` to `b` touches no
     /// wall and ends inside the bounds: the capsule test, `dist([a, b], wall) > radius` for
     /// every wall (see [`segment_segment_dist_sq`]). Exact at any speed, so nothing tunnels.
-    pub fn path_is_free(&self, a: P2, b: P2, radius: f64) -> bool {
+    pub(crate) fn path_is_free(&self, a: P2, b: P2, radius: f64) -> bool {
         let (x0, y0, x1, y1) = self.bounds;
         if !(b.x - radius >= x0 && b.x + radius <= x1 && b.y - radius >= y0 && b.y + radius <= y1) {
             return false;

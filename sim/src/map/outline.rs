@@ -189,7 +189,7 @@ fn douglas_peucker(pts: &[(i64, i64)], first: usize, last: usize, eps2: f64, kee
 /// The walls of an `nx × ny` grid of cells of side `h` whose lower-left corner is `origin`,
 /// `free(i, j)` saying whether cell `(i, j)` is free: the boundary of the free cells, each
 /// polyline simplified within `tolerance` metres (`> 0`).
-pub fn simplified_walls(
+pub(crate) fn simplified_walls(
     origin: P2,
     h: f64,
     nx: usize,

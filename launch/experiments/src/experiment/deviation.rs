@@ -54,7 +54,7 @@ fn dev(id: &str, fields: &str, paper: &str, ours: String, stance: Stance) -> Dev
 }
 
 /// Every choice of ours in force in `c`, most consequential first.
-pub fn in_force(c: &RunConfig) -> Vec<Deviation> {
+pub(crate) fn in_force(c: &RunConfig) -> Vec<Deviation> {
     let nav = matches!(c.experiment, Kind::Tmaze | Kind::Aces);
     let has = |a: NavAgent| nav && c.protocol.agents.contains(&a);
     let options = has(NavAgent::Options);

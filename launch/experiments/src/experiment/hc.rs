@@ -26,7 +26,7 @@ pub const VIEWS: [(&str, [f64; 3]); 3] =
     [("corridor", [1.0, 5.0, 0.0]), ("turned right", [1.0, 5.0, -90.0]), ("intersection", [5.0, 5.0, -90.0])];
 
 /// The features chosen by the rule of the module doc, one per view.
-pub fn choose_features(config: &RunConfig, network: &std::path::Path) -> Result<Vec<u16>, ExperimentError> {
+pub(crate) fn choose_features(config: &RunConfig, network: &std::path::Path) -> Result<Vec<u16>, ExperimentError> {
     let map = open_map(config)?;
     let gng = soda_perception::load_model_expecting(network, soda_shared::msg::BEAMS)?;
     let laser = Laser::new(&config.sim.laser);

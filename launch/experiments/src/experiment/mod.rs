@@ -165,7 +165,7 @@ pub struct Settings {
 
 impl Settings {
     /// The experiment folder when none is given: `results/<experiment>-<scale>-seed<seed>`.
-    pub fn default_out(kind: Kind, scale: Scale, seed: u64) -> PathBuf {
+    pub(crate) fn default_out(kind: Kind, scale: Scale, seed: u64) -> PathBuf {
         PathBuf::from(format!("results/{kind}-{}-seed{seed}", scale.name()))
     }
 
@@ -265,7 +265,7 @@ impl RunConfig {
     /// The variants a scale applies by default (`summary.md` and the README say so): the quick
     /// navigation runs end a TF option on a stall (`tf-stall-ends`). Measured on the quick T-maze
     /// (seed 1): with Eq. 1 alone, see `docs/deviations.md`.
-    pub fn scale_variants(kind: Kind, scale: Scale) -> &'static [Variant] {
+    pub(crate) fn scale_variants(kind: Kind, scale: Scale) -> &'static [Variant] {
         match (kind, scale) {
             (Kind::Tmaze | Kind::Aces, Scale::Quick) => &[Variant::TfStallEnds],
             _ => &[],
@@ -274,7 +274,7 @@ impl RunConfig {
 
     /// This config with `variants` applied after its own (each variant's `--set`s, in order),
     /// and recorded in [`RunConfig::variants`]. A variant already in force is not applied twice.
-    pub fn with_variants(mut self, variants: &[Variant]) -> Result<Self, ExperimentError> {
+    pub(crate) fn with_variants(mut self, variants: &[Variant]) -> Result<Self, ExperimentError> {
         let mut new: Vec<Variant> = Vec::new();
         for &v in variants {
             if !self.variants.contains(&v) && !new.contains(&v) {
@@ -306,7 +306,7 @@ impl RunConfig {
     }
 
     /// [`RunConfig::resolve`] with `--variant`s: applied after the scale, before every `--set`.
-    pub fn resolve_with_variants(
+    pub(crate) fn resolve_with_variants(
         kind: Kind,
         scale: Scale,
         seed: u64,
@@ -461,7 +461,7 @@ pub fn run(settings: &Settings) -> Result<Outcome, ExperimentError> {
 /// Runs an experiment on a resolved `config` ([`RunConfig::resolve`]) into `settings.out`, or
 /// resumes it. `settings.sets` only goes into the summary's repeat line; the experiment, scale
 /// and seed must be the config's.
-pub fn run_config(settings: &Settings, config: RunConfig) -> Result<Outcome, ExperimentError> {
+pub(crate) fn run_config(settings: &Settings, config: RunConfig) -> Result<Outcome, ExperimentError> {
     let started = Instant::now();
     if (settings.kind, settings.scale, settings.seed) != (config.experiment, config.scale, config.seed) {
         return Err(ExperimentError::Invalid {

@@ -44,7 +44,7 @@ impl ExperimentRequest {
         }
     }
 
-    /// The configuration the request resolves to ([`RunConfig::resolve_with_variants`]).
+    /// The configuration the request resolves to (the scale's, then the map, placement, variants and sets).
     pub fn config(&self) -> Result<RunConfig, ExperimentError> {
         let s = &self.settings;
         RunConfig::resolve_with_variants(

@@ -32,7 +32,7 @@ pub struct ExpRow {
 
 impl ExpRow {
     /// The row of `rec`, labelled.
-    pub fn from_record(
+    pub(crate) fn from_record(
         experiment: &str,
         agent: &str,
         condition: &str,

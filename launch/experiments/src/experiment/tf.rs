@@ -62,7 +62,7 @@ pub fn plan(config: &RunConfig, networks: &[PathBuf]) -> Result<Vec<Unit>, Exper
 /// The start's winner on the noise-free scan at `place` (x, y m; θ rad), and the number of
 /// forward steps (`sim.forward_speed` × `sim.tick_seconds` each, straight ahead) whose noise-free
 /// scans it keeps winning, stopping at a wall or after `agent.nav.timeout` steps.
-pub fn straight_run(
+pub(crate) fn straight_run(
     config: &RunConfig,
     map: &Map,
     network: &std::path::Path,

@@ -120,7 +120,7 @@ pub fn replay(config: &RunConfig, unit: &Unit, network: &Path, rows: &[ExpRow]) 
 
 /// The name of an options agent's action label, as `soda observe` names it:
 /// `TF(i=forward, j=12)` (the A¹ option that starts with TF on `A⁰[i]` from prototype `j`).
-pub fn option_name(label: u16) -> String {
+pub(crate) fn option_name(label: u16) -> String {
     use soda_agent::actions::A0_NAMES;
     let (i, j) = (label as usize % A0_NAMES.len(), label as usize / A0_NAMES.len());
     match j {
@@ -132,7 +132,7 @@ pub fn option_name(label: u16) -> String {
 
 /// [`ROUTE_FILE`]'s content: the map as the web page draws it, the route's poses (rounded to
 /// 0.1 mm and 0.0001 rad, far below a step) and where each action began, with its name.
-pub fn route_json(trace: &Trace, map: &Map) -> serde_json::Value {
+pub(crate) fn route_json(trace: &Trace, map: &Map) -> serde_json::Value {
     let r4 = |v: f64| (v * 1e4).round() / 1e4;
     let (x0, y0, x1, y1) = map.bounds();
     serde_json::json!({

@@ -126,7 +126,7 @@ impl std::fmt::Display for Variant {
 }
 
 /// The `--set`s of `variants`, in order (each variant's bundle whole, then the next).
-pub fn sets_of(variants: &[Variant]) -> Vec<String> {
+pub(crate) fn sets_of(variants: &[Variant]) -> Vec<String> {
     variants.iter().flat_map(|v| v.sets().iter().map(|s| (*s).to_owned())).collect()
 }
 

@@ -52,7 +52,7 @@ pub trait Figure {
 }
 
 /// Writes `fig` to `stem.svg` and `stem.png` (the folder is created if needed).
-pub fn write_figure(stem: &Path, fig: &impl Figure) -> Result<Written, PlotError> {
+pub(crate) fn write_figure(stem: &Path, fig: &impl Figure) -> Result<Written, PlotError> {
     fig.check().map_err(|problem| PlotError::NoData { path: stem.to_owned(), problem })?;
     if let Some(dir) = stem.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).map_err(|source| PlotError::Folder { path: dir.to_owned(), source })?;
