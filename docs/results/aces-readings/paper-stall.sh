@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # The options agent of the paper-scale ACES experiment with the variant tf-stall-ends (a stalled
-# step also ends a TF option), on the same 2 networks as paper.sh (the TF babbling walk is the
-# same with or without the variant, so the networks are the same bytes: compare gng/ with cmp).
-# The primitive agent runs no TF option: its rows are paper.sh's. Resumable.
+# step also ends a TF option), on 2 networks. The variant also ends the babbling walk's TF options
+# at a stall, so these networks are not paper.sh's (other bytes); the primitive agent, which runs no
+# TF option, is left out to save its 300 M steps: it reached no goal on any network at paper scale.
+# Resumable.
 #   SODA=target/release/soda OUT=DIR docs/results/aces-readings/paper-stall.sh
 set -euo pipefail
 SODA=${SODA:-target/release/soda}
