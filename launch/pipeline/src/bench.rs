@@ -18,11 +18,11 @@
 //! reported. Every agent serves one network babbled in-process first; trial-steps are counted
 //! from the episode records (`steps`), time from the clocks' start to the last worker's exit.
 
-use crate::ipc::{self, Received, Receiver, Sender};
-use crate::run::{Placement, run_pipeline_placed};
-use anyhow::{Context, Result, anyhow};
+use crate::ipc::{self, IpcError, Received, Receiver, Sender};
+use crate::run::{PipelineError, Placement, run_pipeline_placed};
 use iceoryx2::service::port_factory::PortFactory as _;
-use soda_runner::spec::{Layout, RunSpec, Setting};
+use soda_runner::RunError;
+use soda_runner::spec::{Layout, RunSpec, Setting, SpecError};
 use soda_shared::NavAgent;
 use soda_shared::config::{AgentConfig, GngParams, SimConfig};
 use soda_shared::msg::{BatchHeader, MotorCommand};
@@ -31,6 +31,49 @@ use std::path::Path;
 use std::process::Command;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
+
+/// A measurement that could not be made, or whose runs disagree; says which.
+#[derive(Debug, thiserror::Error)]
+pub enum BenchError {
+    #[error("bench: no agent kinds")]
+    NoAgents,
+    #[error("bench --maps: name at least two maps to compare, got {got}")]
+    TooFewMaps { got: usize },
+    #[error(transparent)]
+    Spec(#[from] SpecError),
+    #[error(transparent)]
+    Pipeline(#[from] PipelineError),
+    #[error(transparent)]
+    Run(#[from] RunError),
+    #[error(transparent)]
+    Map(#[from] soda_sim::MapError),
+    #[error(transparent)]
+    Model(#[from] soda_perception::ModelError),
+    #[error(transparent)]
+    Ipc(#[from] IpcError),
+    /// The same trials ran a different number of steps: a fault, not noise.
+    #[error("bench: {what} ran {steps} trial-steps, {want} in the first run")]
+    Steps { what: String, steps: u64, want: u64 },
+    #[error("the ring did not close within {timeout:?}: a ring process did not start")]
+    RingOpen { timeout: Duration },
+    #[error("ring: tick {got} for {want}")]
+    RingTick { got: u64, want: u64 },
+    #[error("cannot run a ring process ({exe}): {source}")]
+    RingSpawn { exe: std::path::PathBuf, source: std::io::Error },
+    #[error("a ring process failed ({status})")]
+    RingFailed { status: std::process::ExitStatus },
+    #[error("the ring's timer printed nothing")]
+    RingSilent,
+}
+
+/// Lets a caller that held an `anyhow::Error` keep writing `one_line(e.as_ref())`.
+impl AsRef<dyn std::error::Error + 'static> for BenchError {
+    fn as_ref(&self) -> &(dyn std::error::Error + 'static) {
+        self
+    }
+}
+
+type Result<T, E = BenchError> = std::result::Result<T, E>;
 
 /// What `soda bench` measured.
 #[derive(Debug, serde::Serialize)]
@@ -106,7 +149,9 @@ pub fn spec(
     ticks: u64,
     agents: &[NavAgent],
 ) -> Result<RunSpec> {
-    anyhow::ensure!(!agents.is_empty(), "bench: no agent kinds");
+    if agents.is_empty() {
+        return Err(BenchError::NoAgents);
+    }
     let mut agent = AgentConfig::default();
     agent.nav.timeout = ticks;
     let setting = Setting { map: map.into(), seed: 1, sim: SimConfig::default(), agent, gng: GngParams::soda_laser() };
@@ -161,7 +206,10 @@ pub fn ring(a: Ring) -> Result<()> {
         .number_of_subscribers()
         == 0
     {
-        anyhow::ensure!(t0.elapsed() < Duration::from_secs(20), "the ring did not close");
+        let timeout = Duration::from_secs(20);
+        if t0.elapsed() >= timeout {
+            return Err(BenchError::RingOpen { timeout });
+        }
         std::thread::sleep(Duration::from_millis(1));
     }
     std::thread::sleep(Duration::from_millis(100));
@@ -175,7 +223,9 @@ pub fn ring(a: Ring) -> Result<()> {
             Received::Sample(s) => s,
             Received::Stop { .. } => break,
         };
-        anyhow::ensure!(s.user_header().tick == tick, "ring: tick {} for {tick}", s.user_header().tick);
+        if s.user_header().tick != tick {
+            return Err(BenchError::RingTick { got: s.user_header().tick, want: tick });
+        }
         drop(s);
         if a.role != 0 {
             out.send_with(header(tick), 1, |m| m[0].tick = tick)?;
@@ -205,19 +255,22 @@ pub(crate) fn bare_ring(exe: &Path, rounds: u64) -> Result<f64> {
                     &rounds.to_string(),
                 ])
                 .stdout(std::process::Stdio::piped())
-                .spawn()?,
+                .spawn()
+                .map_err(|source| BenchError::RingSpawn { exe: exe.to_owned(), source })?,
         );
     }
     let mut secs = None;
     for c in children {
-        let o = c.wait_with_output()?;
-        anyhow::ensure!(o.status.success(), "a ring process failed");
+        let o = c.wait_with_output().map_err(|source| BenchError::RingSpawn { exe: exe.to_owned(), source })?;
+        if !o.status.success() {
+            return Err(BenchError::RingFailed { status: o.status });
+        }
         if let Ok(s) = String::from_utf8_lossy(&o.stdout).trim().parse::<f64>() {
             secs = Some(s);
         }
     }
     crate::cleanup::retire_domain(&ring_names(run));
-    let secs = secs.context("the ring's timer printed nothing")?;
+    let secs = secs.ok_or(BenchError::RingSilent)?;
     Ok(rounds as f64 / secs)
 }
 
@@ -257,8 +310,7 @@ fn babble_model(map: &str, dir: &Path, file: &str) -> Result<std::path::PathBuf>
         1,
         0,
         20_000,
-    )
-    .map_err(|e| anyhow!("{e}"))?;
+    )?;
     let model = dir.join(file);
     soda_perception::save_model(&model, &g)?;
     eprintln!("network: {} units", g.units());
@@ -286,7 +338,9 @@ pub fn measure(plan: &Plan, dir: &Path, exe: &Path) -> Result<Figures> {
     // The same trials each time: any other count is a fault, not noise.
     let mut same = |what: &str, steps: u64| -> Result<()> {
         let want = *batched_steps.get_or_insert(steps);
-        anyhow::ensure!(steps == want, "bench: {what} ran {steps} trial-steps, the first batched run {want}");
+        if steps != want {
+            return Err(BenchError::Steps { what: what.to_owned(), steps, want });
+        }
         Ok(())
     };
     for r in 1..=n_repeats {
@@ -378,7 +432,9 @@ pub struct MapFigures {
 /// in-process batched run (`plan.slots` × `plan.pipelines` trials of the mix, `plan.batch_ticks`
 /// steps) on every map, the first map of a round rotating. `plan.map` is not used.
 pub fn measure_maps(maps: &[String], plan: &Plan, dir: &Path) -> Result<MapFigures> {
-    anyhow::ensure!(maps.len() >= 2, "bench --maps: name at least two maps to compare, got {}", maps.len());
+    if maps.len() < 2 {
+        return Err(BenchError::TooFewMaps { got: maps.len() });
+    }
     let models = maps
         .iter()
         .enumerate()
@@ -397,12 +453,9 @@ pub fn measure_maps(maps: &[String], plan: &Plan, dir: &Path) -> Result<MapFigur
             let s = spec(&run_dir, &maps[m], &models[m], trials, plan.pipelines, plan.batch_ticks, &MIX)?;
             let (steps, t, st) = in_process(&s)?;
             let want = *steps_of[m].get_or_insert(steps);
-            anyhow::ensure!(
-                steps == want,
-                "bench: {} ran {steps} trial-steps in round {}, {want} in the first",
-                maps[m],
-                r + 1
-            );
+            if steps != want {
+                return Err(BenchError::Steps { what: format!("{} in round {}", maps[m], r + 1), steps, want });
+            }
             times[m] += st;
             rates[m] = steps as f64 / t.as_secs_f64();
         }

@@ -1,10 +1,25 @@
 //! Requests to a live run's clocks (`soda ctl`), and reading their state (`soda runs`).
 
-use crate::ipc;
-use anyhow::{Result, anyhow, bail};
+use crate::ipc::{self, IpcError};
 use soda_shared::msg::{ClockControl, ClockMode, ClockOp, ClockState};
 use soda_shared::names::{PipelineNames, RunId};
 use std::time::{Duration, Instant};
+
+/// A request to a live run's clock that did not go through, or a state that did not come;
+/// says which pipeline and why.
+#[derive(Debug, thiserror::Error)]
+pub enum ControlError {
+    #[error("clock of pipeline {pipeline}: {source}")]
+    Clock { pipeline: u32, source: IpcError },
+    #[error("clock of pipeline {pipeline}: no clock state within {timeout:?}: is the run still starting?")]
+    Starting { pipeline: u32, timeout: Duration },
+    #[error("pipeline {pipeline} did not take the request within {timeout:?}")]
+    NotTaken { pipeline: u32, timeout: Duration },
+    #[error(
+        "pipeline {pipeline} of run {run_id} published no clock state within {timeout:?}; is it still running (`soda runs`)?"
+    )]
+    Silent { pipeline: u32, run_id: RunId, timeout: Duration },
+}
 
 /// True once a clock state shows that request `c` took effect (`before`: the state before).
 fn reflects(c: &ClockControl, before: &ClockState, now: &ClockState) -> bool {
@@ -26,7 +41,7 @@ fn reflects(c: &ClockControl, before: &ClockState, now: &ClockState) -> bool {
 /// until each clock shows it took effect. The publisher must live until the sim has read
 /// the request: a sample of a publisher that is gone before the subscriber connected to it
 /// is never delivered.
-pub fn send(run_id: RunId, pipelines: u32, c: ClockControl, timeout: Duration) -> Result<()> {
+pub fn send(run_id: RunId, pipelines: u32, c: ClockControl, timeout: Duration) -> Result<(), ControlError> {
     for p in 0..pipelines {
         let names = PipelineNames::new(run_id, p);
         let r = send_one(&names, c, timeout);
@@ -37,29 +52,33 @@ pub fn send(run_id: RunId, pipelines: u32, c: ClockControl, timeout: Duration) -
     Ok(())
 }
 
-fn send_one(names: &PipelineNames, c: ClockControl, timeout: Duration) -> Result<()> {
+fn send_one(names: &PipelineNames, c: ClockControl, timeout: Duration) -> Result<(), ControlError> {
     let p = names.pipeline;
+    let clock = |source: IpcError| ControlError::Clock { pipeline: p, source };
     {
-        let node = ipc::node(names, "soda-ctl")?;
-        let err = |e: String| anyhow!("clock of pipeline {p}: {e}");
-        let states = ipc::value_service::<ClockState>(&node, &names.clock(), 1)?
+        let node = ipc::node(names, "soda-ctl").map_err(clock)?;
+        let (state_service, control_service) = (names.clock(), names.clock_control());
+        let states = ipc::value_service::<ClockState>(&node, &state_service, 1)
+            .map_err(clock)?
             .subscriber_builder()
             .create()
-            .map_err(|e| err(format!("{e:?}")))?;
-        let latest = |last: &mut Option<ClockState>| -> Result<()> {
-            while let Some(s) = states.receive().map_err(|e| err(format!("{e:?}")))? {
+            .map_err(|e| clock(IpcError::port(&state_service, "subscriber", e)))?;
+        let latest = |last: &mut Option<ClockState>| -> Result<(), ControlError> {
+            while let Some(s) = states.receive().map_err(|e| clock(IpcError::port(&state_service, "receive", e)))? {
                 *last = Some(*s.payload());
             }
             Ok(())
         };
-        let publisher = ipc::value_service::<ClockControl>(&node, &names.clock_control(), 8)?
+        let publisher = ipc::value_service::<ClockControl>(&node, &control_service, 8)
+            .map_err(clock)?
             .publisher_builder()
             .create()
-            .map_err(|e| err(format!("{e:?}")))?;
-        let wake = ipc::event_service(&node, &names.clock_control())?
+            .map_err(|e| clock(IpcError::port(&control_service, "publisher", e)))?;
+        let wake = ipc::event_service(&node, &control_service)
+            .map_err(clock)?
             .notifier_builder()
             .create()
-            .map_err(|e| err(format!("{e:?}")))?;
+            .map_err(|e| clock(IpcError::port(&control_service, "notifier", e)))?;
         // The state before the request (the clock republishes it at least every 50 ms).
         let t0 = Instant::now();
         let mut before = None;
@@ -67,14 +86,13 @@ fn send_one(names: &PipelineNames, c: ClockControl, timeout: Duration) -> Result
             latest(&mut before)?;
             std::thread::sleep(Duration::from_millis(2));
         }
-        let before =
-            before.ok_or_else(|| err(format!("no clock state within {timeout:?}: is the run still starting?")))?;
-        publisher.send_copy(c).map_err(|e| err(format!("{e:?}")))?;
-        wake.notify().map_err(|e| err(format!("{e:?}")))?;
+        let before = before.ok_or(ControlError::Starting { pipeline: p, timeout })?;
+        publisher.send_copy(c).map_err(|e| clock(IpcError::port(&control_service, "send", e)))?;
+        wake.notify().map_err(|e| clock(IpcError::port(&control_service, "notify", e)))?;
         let mut now = Some(before);
         while !reflects(&c, &before, now.as_ref().expect("set")) {
             if t0.elapsed() > timeout {
-                bail!("pipeline {p} did not take the request within {timeout:?}");
+                return Err(ControlError::NotTaken { pipeline: p, timeout });
             }
             std::thread::sleep(Duration::from_millis(2));
             latest(&mut now)?;
@@ -84,31 +102,34 @@ fn send_one(names: &PipelineNames, c: ClockControl, timeout: Duration) -> Result
 }
 
 /// Reads the latest clock state of one pipeline (waits up to `timeout` for one).
-pub fn state(run_id: RunId, pipeline: u32, timeout: Duration) -> Result<ClockState> {
+pub fn state(run_id: RunId, pipeline: u32, timeout: Duration) -> Result<ClockState, ControlError> {
     let names = PipelineNames::new(run_id, pipeline);
     let r = state_of(&names, timeout);
     crate::cleanup::retire_domain(&names);
     r
 }
 
-fn state_of(names: &PipelineNames, timeout: Duration) -> Result<ClockState> {
+fn state_of(names: &PipelineNames, timeout: Duration) -> Result<ClockState, ControlError> {
     let (run_id, pipeline) = (names.run_id, names.pipeline);
-    let node = ipc::node(names, "soda-ctl")?;
-    let sub = ipc::value_service::<ClockState>(&node, &names.clock(), 1)?
+    let clock = |source: IpcError| ControlError::Clock { pipeline, source };
+    let service = names.clock();
+    let node = ipc::node(names, "soda-ctl").map_err(clock)?;
+    let sub = ipc::value_service::<ClockState>(&node, &service, 1)
+        .map_err(clock)?
         .subscriber_builder()
         .create()
-        .map_err(|e| anyhow!("clock state of pipeline {pipeline}: {e:?}"))?;
+        .map_err(|e| clock(IpcError::port(&service, "subscriber", e)))?;
     let t0 = Instant::now();
     let mut last = None;
     loop {
-        while let Some(s) = sub.receive().map_err(|e| anyhow!("clock state: {e:?}"))? {
+        while let Some(s) = sub.receive().map_err(|e| clock(IpcError::port(&service, "receive", e)))? {
             last = Some(*s.payload());
         }
         if let Some(s) = last {
             return Ok(s);
         }
         if t0.elapsed() > timeout {
-            bail!("pipeline {pipeline} of run {run_id} published no clock state within {timeout:?}");
+            return Err(ControlError::Silent { pipeline, run_id, timeout });
         }
         std::thread::sleep(Duration::from_millis(5));
     }

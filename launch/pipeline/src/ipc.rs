@@ -58,6 +58,14 @@ pub enum IpcError {
     Terminated { stage: &'static str },
 }
 
+impl IpcError {
+    /// A port of `service` that failed at `what` (creating a subscriber, receiving…), with
+    /// iceoryx2's reason.
+    pub(crate) fn port(service: &str, what: &str, e: impl std::fmt::Debug) -> Self {
+        Self::Port { service: service.to_owned(), what: format!("{what}: {e:?}") }
+    }
+}
+
 /// The iceoryx2 config of one pipeline's domain.
 pub(crate) fn domain_config(names: &PipelineNames) -> Config {
     // The built-in defaults, not a config file: every process of a run must agree.

@@ -5,8 +5,7 @@
 //! the sim never waits for it, and a result never depends on whether one is attached. It
 //! sees the newest tick at each look, so at high tick rates it samples the run.
 
-use crate::ipc::{self, Ipc};
-use anyhow::{Result, anyhow};
+use crate::ipc::{self, Ipc, IpcError};
 use iceoryx2::port::subscriber::Subscriber;
 use soda_shared::msg::{BatchHeader, ClockMode, ClockState, FeatureFrame, MotorCommand, PoseFrame, ScanFrame};
 use soda_shared::names::{PipelineNames, RunId};
@@ -51,23 +50,24 @@ impl Drop for Observer {
 }
 
 impl Observer {
-    pub fn attach(run_id: RunId, pipeline: u32, slot: u32) -> Result<Self> {
+    /// Attaches to robot `slot` of pipeline `pipeline` of a live run.
+    pub fn attach(run_id: RunId, pipeline: u32, slot: u32) -> Result<Self, IpcError> {
         let names = PipelineNames::new(run_id, pipeline);
         let node = ipc::node(&names, "soda-observer")?;
         let pose = ipc::batch_service::<PoseFrame>(&node, &names.pose())?
             .subscriber_builder()
             .buffer_size(1)
             .create()
-            .map_err(|e| anyhow!("pose stream: {e:?}"))?;
+            .map_err(|e| IpcError::port(&names.pose(), "pose stream subscriber", e))?;
         let command = ipc::batch_service::<MotorCommand>(&node, &names.command())?
             .subscriber_builder()
             .buffer_size(1)
             .create()
-            .map_err(|e| anyhow!("command stream: {e:?}"))?;
+            .map_err(|e| IpcError::port(&names.command(), "command stream subscriber", e))?;
         let clock = ipc::value_service::<soda_shared::msg::ClockState>(&node, &names.clock(), 1)?
             .subscriber_builder()
             .create()
-            .map_err(|e| anyhow!("clock state: {e:?}"))?;
+            .map_err(|e| IpcError::port(&names.clock(), "clock state subscriber", e))?;
         Ok(Self {
             ports: Some(Ports { _node: node, pose, command, clock }),
             names,
@@ -78,18 +78,21 @@ impl Observer {
     }
 
     /// The newest observation since the last look, if any.
-    pub fn look(&mut self) -> Result<Option<Observation>> {
+    pub fn look(&mut self) -> Result<Option<Observation>, IpcError> {
         let ports = self.ports.as_ref().expect("attached until dropped");
-        while let Some(s) = ports.clock.receive().map_err(|e| anyhow!("clock state: {e:?}"))? {
+        let names = &self.names;
+        while let Some(s) = ports.clock.receive().map_err(|e| IpcError::port(&names.clock(), "clock state", e))? {
             self.stopped |= s.payload().mode == ClockMode::Stopped as u8;
         }
-        while let Some(c) = ports.command.receive().map_err(|e| anyhow!("command stream: {e:?}"))? {
+        while let Some(c) =
+            ports.command.receive().map_err(|e| IpcError::port(&names.command(), "command stream", e))?
+        {
             if let Some(cmd) = c.payload().get(self.slot) {
                 self.last_command = Some((c.user_header().tick, *cmd));
             }
         }
         let mut newest = None;
-        while let Some(p) = ports.pose.receive().map_err(|e| anyhow!("pose stream: {e:?}"))? {
+        while let Some(p) = ports.pose.receive().map_err(|e| IpcError::port(&names.pose(), "pose stream", e))? {
             newest = p.payload().get(self.slot).copied();
         }
         Ok(newest.map(|p| {
@@ -119,9 +122,10 @@ pub struct Latest<T> {
 }
 
 impl<T: Copy + std::fmt::Debug + iceoryx2::prelude::ZeroCopySend + 'static> Latest<T> {
-    fn take_newest(&mut self, sub: &Subscriber<Ipc, [T], BatchHeader>, what: &str) -> Result<bool> {
+    /// Keeps the newest sample of `sub` (the service `service`); true if there was one.
+    fn take_newest(&mut self, sub: &Subscriber<Ipc, [T], BatchHeader>, service: &str) -> Result<bool, IpcError> {
         let mut fresh = false;
-        while let Some(s) = sub.receive().map_err(|e| anyhow!("{what} stream: {e:?}"))? {
+        while let Some(s) = sub.receive().map_err(|e| IpcError::port(service, "receive", e))? {
             self.tick = Some(s.user_header().tick);
             self.records.clear();
             self.records.extend_from_slice(s.payload());
@@ -164,26 +168,27 @@ impl Drop for PipelineObserver {
 }
 
 impl PipelineObserver {
-    pub fn attach(run_id: RunId, pipeline: u32) -> Result<Self> {
+    /// Attaches to every slot of pipeline `pipeline` of a live run.
+    pub fn attach(run_id: RunId, pipeline: u32) -> Result<Self, IpcError> {
         let names = PipelineNames::new(run_id, pipeline);
         let node = ipc::node(&names, "soda-web-observer")?;
         macro_rules! batch {
-            ($t:ty, $name:expr, $what:literal) => {
+            ($t:ty, $name:expr) => {
                 ipc::batch_service::<$t>(&node, &$name)?
                     .subscriber_builder()
                     .buffer_size(1)
                     .create()
-                    .map_err(|e| anyhow!(concat!($what, " stream: {:?}"), e))?
+                    .map_err(|e| IpcError::port(&$name, "subscriber", e))?
             };
         }
-        let pose = batch!(PoseFrame, names.pose(), "pose");
-        let scan = batch!(ScanFrame, names.scan(), "scan");
-        let features = batch!(FeatureFrame, names.features(), "features");
-        let command = batch!(MotorCommand, names.command(), "command");
+        let pose = batch!(PoseFrame, names.pose());
+        let scan = batch!(ScanFrame, names.scan());
+        let features = batch!(FeatureFrame, names.features());
+        let command = batch!(MotorCommand, names.command());
         let clock = ipc::value_service::<ClockState>(&node, &names.clock(), 1)?
             .subscriber_builder()
             .create()
-            .map_err(|e| anyhow!("clock state: {e:?}"))?;
+            .map_err(|e| IpcError::port(&names.clock(), "subscriber", e))?;
         Ok(Self {
             ports: Some(WidePorts { _node: node, pose, scan, features, command, clock }),
             names,
@@ -197,15 +202,16 @@ impl PipelineObserver {
     }
 
     /// Takes the newest sample of every stream since the last look; true if a new pose came.
-    pub fn look(&mut self) -> Result<bool> {
+    pub fn look(&mut self) -> Result<bool, IpcError> {
         let ports = self.ports.as_ref().expect("attached until dropped");
-        while let Some(s) = ports.clock.receive().map_err(|e| anyhow!("clock state: {e:?}"))? {
+        let names = &self.names;
+        while let Some(s) = ports.clock.receive().map_err(|e| IpcError::port(&names.clock(), "receive", e))? {
             self.stopped |= s.payload().mode == ClockMode::Stopped as u8;
             self.clock = Some(*s.payload());
         }
-        self.commands.take_newest(&ports.command, "command")?;
-        self.features.take_newest(&ports.features, "features")?;
-        self.scans.take_newest(&ports.scan, "scan")?;
-        self.poses.take_newest(&ports.pose, "pose")
+        self.commands.take_newest(&ports.command, &names.command())?;
+        self.features.take_newest(&ports.features, &names.features())?;
+        self.scans.take_newest(&ports.scan, &names.scan())?;
+        self.poses.take_newest(&ports.pose, &names.pose())
     }
 }

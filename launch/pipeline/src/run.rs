@@ -6,21 +6,59 @@
 //! episode to `episodes.csv` (flushed at once) and hands it to the caller, supervises the
 //! workers, and stops them all when one fails or a signal arrives.
 
-use crate::ipc::{self, Ipc, Receiver, signals};
+use crate::ipc::{self, Ipc, IpcError, Receiver, signals};
 use crate::progress::ProgressWriter;
 use crate::worker::{Role, WorkerCommand, worker_command};
 use crate::{cleanup, registry};
-use anyhow::{Context, Result, anyhow, bail};
 use iceoryx2::port::publisher::Publisher;
 use iceoryx2::prelude::*;
-use soda_runner::results::CsvWriter;
-use soda_runner::spec::{ClockStart, EPISODES_FILE, RunSpec, SPEC_FILE};
+use soda_runner::results::{CsvWriter, ResultsError};
+use soda_runner::spec::{ClockStart, EPISODES_FILE, RunSpec, SPEC_FILE, SpecError};
 use soda_shared::msg::{ClockControl, ClockOp, EpisodeRecord, FeatureFrame, MotorCommand, PoseFrame, ScanFrame};
 use soda_shared::names::{PipelineNames, RunId};
 use std::io::{Read, Seek, SeekFrom};
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, ExitStatus, Stdio};
 use std::time::{Duration, Instant};
+
+/// Why a pipeline run failed or stopped early; names the file, service or worker, and where
+/// the rows so far are.
+#[derive(Debug, thiserror::Error)]
+pub enum PipelineError {
+    #[error(transparent)]
+    Spec(#[from] SpecError),
+    #[error("cannot create run folder {dir}: {source}")]
+    RunFolder { dir: PathBuf, source: std::io::Error },
+    #[error("cannot locate the running executable to start the workers: {source}")]
+    Executable { source: std::io::Error },
+    #[error("cannot register the run (see `soda runs`): {source}")]
+    Register { source: std::io::Error },
+    #[error(transparent)]
+    Ipc(#[from] IpcError),
+    #[error(transparent)]
+    Results(#[from] ResultsError),
+    #[error("cannot create {path}: {source}")]
+    Log { path: PathBuf, source: std::io::Error },
+    #[error("cannot start {worker} ({program}): {source}")]
+    Spawn { worker: &'static str, program: PathBuf, source: std::io::Error },
+    /// A worker ended with an error or was killed; its log's last lines say why.
+    #[error("{worker} {status}; its last words:\n{tail}\n(full log: {log})")]
+    Worker { worker: String, status: String, tail: String, log: PathBuf },
+    #[error("the workers did not connect within {timeout:?}; see the logs in {logs}")]
+    Connect { timeout: Duration, logs: PathBuf },
+    #[error("stopped by a signal before the run started")]
+    SignalBeforeStart,
+    #[error("while stopping after a signal: {source}")]
+    WhileStopping { source: Box<PipelineError> },
+    #[error("stopped by a signal after {episodes} episodes; the rows so far are in {csv}")]
+    Signal { episodes: u64, csv: PathBuf },
+    #[error(
+        "the workers ended after {episodes} of {expected} episodes: the run was stopped (`soda ctl stop`) before every trial finished; the rows so far are in {csv}"
+    )]
+    Incomplete { episodes: u64, expected: u64, csv: PathBuf },
+}
+
+type Result<T, E = PipelineError> = std::result::Result<T, E>;
 
 /// What a finished run reports.
 #[derive(Debug, Clone)]
@@ -127,32 +165,33 @@ struct PipelineEnd {
 }
 
 impl PipelineEnd {
-    fn open(names: PipelineNames) -> Result<Self> {
+    fn open(names: PipelineNames) -> Result<Self, IpcError> {
         let node = ipc::node(&names, "soda-launcher")?;
         let episodes = Receiver::<EpisodeRecord>::episodes(&node, &names.episodes())?;
         let control = ipc::value_service::<ClockControl>(&node, &names.clock_control(), 8)?
             .publisher_builder()
             .create()
-            .map_err(|e| anyhow!("clock control publisher: {e:?}"))?;
+            .map_err(|e| IpcError::port(&names.clock_control(), "clock control publisher", e))?;
         let control_wake = ipc::event_service(&node, &names.clock_control())?
             .notifier_builder()
             .create()
-            .map_err(|e| anyhow!("clock control notifier: {e:?}"))?;
+            .map_err(|e| IpcError::port(&names.clock_control(), "clock control notifier", e))?;
         Ok(Self { names, node, episodes, control, control_wake })
     }
 
-    fn send(&self, c: ClockControl) -> Result<()> {
-        self.control.send_copy(c).map_err(|e| anyhow!("clock control: {e:?}"))?;
-        self.control_wake.notify().map_err(|e| anyhow!("clock control notify: {e:?}"))?;
+    fn send(&self, c: ClockControl) -> Result<(), IpcError> {
+        let service = || self.names.clock_control();
+        self.control.send_copy(c).map_err(|e| IpcError::port(&service(), "clock control", e))?;
+        self.control_wake.notify().map_err(|e| IpcError::port(&service(), "clock control notify", e))?;
         Ok(())
     }
 
     /// True when every worker of this pipeline has opened its ports.
-    fn connected(&self) -> Result<bool> {
+    fn connected(&self) -> Result<bool, IpcError> {
         fn counts<T: std::fmt::Debug + ZeroCopySend + 'static>(
             node: &Node<Ipc>,
             name: &str,
-        ) -> Result<(usize, usize), ipc::IpcError> {
+        ) -> Result<(usize, usize), IpcError> {
             let f = ipc::batch_service::<T>(node, name)?;
             Ok((f.dynamic_config().number_of_publishers(), f.dynamic_config().number_of_subscribers()))
         }
@@ -218,10 +257,10 @@ pub fn run_pipeline_placed(
     spec.validate()?;
     let run_id = RunId(spec.run_id);
     std::fs::create_dir_all(spec.out.join("logs"))
-        .with_context(|| format!("cannot create run folder {}", spec.out.display()))?;
+        .map_err(|source| PipelineError::RunFolder { dir: spec.out.clone(), source })?;
     let spec_path = spec.out.join(SPEC_FILE);
     let quit = signals::install();
-    let workers = worker_command()?;
+    let workers = worker_command().map_err(|source| PipelineError::Executable { source })?;
 
     cleanup::remove_dead_runs();
     let entry = registry::RunEntry {
@@ -241,10 +280,10 @@ pub fn run_pipeline_placed(
     };
     // Registered before the spec with its run id is written: whoever sees the spec (a test, a
     // script) finds the run in `soda runs`.
-    registry::register(&entry).context("cannot register the run (see `soda runs`)")?;
+    registry::register(&entry).map_err(|source| PipelineError::Register { source })?;
     let result = spec
         .save(&spec_path)
-        .map_err(anyhow::Error::from)
+        .map_err(PipelineError::from)
         .and_then(|()| launch_and_supervise(&spec, &spec_path, &workers, placement, quit, &mut on_record));
     registry::remove(&entry.run_id);
     let (episodes, running) = result?;
@@ -262,7 +301,7 @@ fn launch_and_supervise(
     let run_id = RunId(spec.run_id);
     let ends: Vec<PipelineEnd> = (0..spec.pipelines.len() as u32)
         .map(|p| PipelineEnd::open(PipelineNames::new(run_id, p)))
-        .collect::<Result<_>>()?;
+        .collect::<Result<_, IpcError>>()?;
     let mut csv = CsvWriter::append_rows::<EpisodeRecord>(&spec.out.join(EPISODES_FILE))?;
     let mut workers = Vec::new();
     let spawned = spawn_all(spec, spec_path, command, placement, &mut workers);
@@ -322,7 +361,8 @@ fn spawn_all(
         for role in Role::ALL {
             let w = role.name();
             let log = spec.out.join("logs").join(format!("p{p}-{w}.log"));
-            let file = std::fs::File::create(&log).with_context(|| format!("cannot create {}", log.display()))?;
+            let file =
+                std::fs::File::create(&log).map_err(|source| PipelineError::Log { path: log.clone(), source })?;
             let mut cmd = Command::new(&command.program);
             cmd.args(&command.args).arg(role.arg()).arg("--spec").arg(spec_path).arg("--pipeline").arg(p.to_string());
             cmd.stdin(Stdio::null()).stdout(Stdio::null()).stderr(Stdio::from(file));
@@ -340,7 +380,11 @@ fn spawn_all(
                     Ok(())
                 });
             }
-            let child = cmd.spawn().with_context(|| format!("cannot start {w} ({})", command.program.display()))?;
+            let child = cmd.spawn().map_err(|source| PipelineError::Spawn {
+                worker: w,
+                program: command.program.clone(),
+                source,
+            })?;
             workers.push(Worker { name: format!("{w} (pipeline {p})"), child, log, status: None });
         }
     }
@@ -353,7 +397,12 @@ fn check_workers(workers: &mut [Worker]) -> Result<bool> {
     for w in workers.iter_mut() {
         match w.poll() {
             Some(s) if !s.success() => {
-                bail!("{} {}; its last words:\n{}\n(full log: {})", w.name, describe(s), w.tail(), w.log.display())
+                return Err(PipelineError::Worker {
+                    worker: w.name.clone(),
+                    status: describe(s),
+                    tail: w.tail(),
+                    log: w.log.clone(),
+                });
             }
             Some(_) => {}
             None => all_done = false,
@@ -397,7 +446,7 @@ fn supervise(
     loop {
         check_workers(workers)?;
         if quit.load(Ordering::Relaxed) {
-            bail!("stopped by a signal before the run started");
+            return Err(PipelineError::SignalBeforeStart);
         }
         let mut ready = true;
         for e in ends {
@@ -407,10 +456,7 @@ fn supervise(
             break;
         }
         if t0.elapsed() > CONNECT_TIMEOUT {
-            bail!(
-                "the workers did not connect within {CONNECT_TIMEOUT:?}; see the logs in {}",
-                spec.out.join("logs").display()
-            );
+            return Err(PipelineError::Connect { timeout: CONNECT_TIMEOUT, logs: spec.out.join("logs") });
         }
         std::thread::sleep(Duration::from_millis(5));
     }
@@ -439,7 +485,7 @@ fn supervise(
         }
         let done = match check_workers(workers) {
             Ok(d) => d,
-            Err(e) if stopping => return Err(e.context("while stopping after a signal")),
+            Err(e) if stopping => return Err(PipelineError::WhileStopping { source: Box::new(e) }),
             Err(e) => return Err(e),
         };
         if done {
@@ -458,14 +504,11 @@ fn supervise(
         let _ = ends[0].episodes.listener.timed_wait(|_| (), Duration::from_millis(10));
     }
     if stopping {
-        bail!("stopped by a signal after {received} episodes; the rows so far are in {}", csv.path().display());
+        return Err(PipelineError::Signal { episodes: received, csv: csv.path().to_owned() });
     }
     let expected = spec.expected_episodes();
     if received < expected && spec.max_ticks.is_none() {
-        bail!(
-            "the workers ended after {received} of {expected} episodes: the run was stopped (`soda ctl stop`) before every trial finished; the rows so far are in {}",
-            csv.path().display()
-        );
+        return Err(PipelineError::Incomplete { episodes: received, expected, csv: csv.path().to_owned() });
     }
     Ok((received, clocks_started.elapsed()))
 }

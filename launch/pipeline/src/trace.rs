@@ -2,10 +2,21 @@
 //! Chrome trace JSON files a `--trace DIR` run writes, the time spent waiting, and each
 //! stage's share of a tick.
 
-use anyhow::{Context, Result, bail};
 use serde_json::Value;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
+
+/// A trace folder or file that cannot be read; says which and what to do.
+#[derive(Debug, thiserror::Error)]
+pub enum TraceError {
+    #[error("cannot read trace folder {dir}: {source}")]
+    Folder { dir: PathBuf, source: std::io::Error },
+    #[error("no trace files (*.json) in {dir}: run with --trace {dir}")]
+    Empty { dir: PathBuf },
+    /// Neither a whole JSON array nor one cut short by a crash.
+    #[error("not a Chrome trace JSON array: {source}")]
+    NotTrace { source: serde_json::Error },
+}
 
 /// Durations of one stage, microseconds.
 #[derive(Debug, Default, Clone)]
@@ -31,12 +42,12 @@ impl Stage {
 
 /// Parses a Chrome trace (an array of events; a file cut short by a crash is closed first)
 /// into stages: span name, with the `on` argument of wait spans (`wait:command`).
-pub fn parse(text: &str) -> Result<BTreeMap<String, Stage>> {
+pub fn parse(text: &str) -> Result<BTreeMap<String, Stage>, TraceError> {
     let events: Vec<Value> = match serde_json::from_str(text) {
         Ok(v) => v,
         Err(_) => {
             let t = text.trim_end().trim_end_matches(',');
-            serde_json::from_str(&format!("{t}]")).context("not a Chrome trace JSON array")?
+            serde_json::from_str(&format!("{t}]")).map_err(|source| TraceError::NotTrace { source })?
         }
     };
     let mut open: BTreeMap<u64, Vec<(String, f64)>> = BTreeMap::new();
@@ -101,16 +112,17 @@ pub fn report(process: &str, stages: &BTreeMap<String, Stage>) -> String {
     out
 }
 
-pub fn trace_files(dir: &Path) -> Result<Vec<PathBuf>> {
+/// The trace files (`*.json`) of a `--trace DIR` run, in name order; none is an error.
+pub fn trace_files(dir: &Path) -> Result<Vec<PathBuf>, TraceError> {
     let mut files: Vec<PathBuf> = std::fs::read_dir(dir)
-        .with_context(|| format!("cannot read trace folder {}", dir.display()))?
+        .map_err(|source| TraceError::Folder { dir: dir.to_owned(), source })?
         .flatten()
         .map(|e| e.path())
         .filter(|p| p.extension().and_then(|e| e.to_str()) == Some("json"))
         .collect();
     files.sort();
     if files.is_empty() {
-        bail!("no trace files (*.json) in {}: run with --trace {}", dir.display(), dir.display());
+        return Err(TraceError::Empty { dir: dir.to_owned() });
     }
     Ok(files)
 }

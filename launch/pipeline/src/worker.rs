@@ -4,9 +4,9 @@
 //! received batch.
 
 use crate::clock::{Clock, ClockPort};
-use crate::ipc::{self, Received, Receiver, Sender, event, signals};
-use anyhow::{Context as _, Result, bail};
-use soda_runner::spec::{RunSpec, SlotSpec};
+use crate::ipc::{self, IpcError, Received, Receiver, Sender, event, signals};
+use soda_runner::RunError;
+use soda_runner::spec::{RunSpec, SlotSpec, SpecError};
 use soda_runner::stage::{AgentStage, PerceptionStage, SimStage};
 use soda_shared::LockstepError;
 use soda_shared::msg::{BatchHeader, EpisodeRecord, FeatureFrame, MotorCommand, PoseFrame, ScanFrame};
@@ -87,12 +87,34 @@ pub fn set_worker_command(c: WorkerCommand) {
 
 /// How workers are started: as set by [`set_worker_command`], else this very executable
 /// (`soda worker …`).
-pub(crate) fn worker_command() -> Result<WorkerCommand> {
+pub(crate) fn worker_command() -> std::io::Result<WorkerCommand> {
     if let Some(c) = WORKER_COMMAND.lock().unwrap_or_else(|e| e.into_inner()).clone() {
         return Ok(c);
     }
-    let exe = std::env::current_exe().context("cannot locate the running executable")?;
-    Ok(WorkerCommand::soda(exe))
+    Ok(WorkerCommand::soda(std::env::current_exe()?))
+}
+
+/// Why a worker stopped; [`main`] prints it to the log the launcher quotes.
+#[derive(Debug, thiserror::Error)]
+enum WorkerError {
+    #[error(transparent)]
+    Spec(#[from] SpecError),
+    #[error("--pipeline {pipeline} but the spec has {pipelines} pipelines")]
+    NoPipeline { pipeline: u32, pipelines: usize },
+    #[error("cannot create trace folder {dir}: {source}")]
+    TraceFolder { dir: PathBuf, source: std::io::Error },
+    #[error(transparent)]
+    Map(#[from] soda_sim::MapError),
+    #[error(transparent)]
+    Run(#[from] RunError),
+    #[error(transparent)]
+    Ipc(#[from] IpcError),
+    #[error(transparent)]
+    Lockstep(#[from] LockstepError),
+    #[error("tick {tick}: {source}")]
+    Step { tick: u64, source: soda_sim::SimError },
+    #[error("agent: no pose for tick {tick} although its features arrived")]
+    NoPose { tick: u64 },
 }
 
 /// A worker's view of its run.
@@ -145,14 +167,12 @@ impl Context {
 /// turns an error into a message on stderr. Returns the exit code: 0, or 1 on an error.
 pub fn main(args: &WorkerArgs) -> u8 {
     let name = args.role.name();
-    let result = (|| -> anyhow::Result<()> {
+    let result = (|| -> Result<(), WorkerError> {
         let spec = RunSpec::load(&args.spec)?;
         let slots = spec
             .pipelines
             .get(args.pipeline as usize)
-            .ok_or_else(|| {
-                anyhow::anyhow!("--pipeline {} but the spec has {} pipelines", args.pipeline, spec.pipelines.len())
-            })?
+            .ok_or(WorkerError::NoPipeline { pipeline: args.pipeline, pipelines: spec.pipelines.len() })?
             .len();
         let names = PipelineNames::new(RunId(spec.run_id), args.pipeline);
         let _guard = init_tracing(&spec, args.pipeline, name)?;
@@ -167,7 +187,7 @@ pub fn main(args: &WorkerArgs) -> u8 {
     match result {
         Ok(()) => 0,
         Err(e) => {
-            eprintln!("{name} (pipeline {}): error: {e:#}", args.pipeline);
+            eprintln!("{name} (pipeline {}): error: {}", args.pipeline, soda_shared::error::one_line(&e));
             1
         }
     }
@@ -196,7 +216,7 @@ pub fn main_from(argv: impl IntoIterator<Item = OsString>) -> u8 {
 /// wait for `Command[t]`, step the world. Ends when the agent says every slot is done, when
 /// the clock is stopped, or at the spec's `max_ticks`; then tells perception no more scans
 /// will come.
-fn sim(cx: &Context) -> Result<()> {
+fn sim(cx: &Context) -> Result<(), WorkerError> {
     let spec = &cx.spec;
     let n = cx.slots;
     let quit = &signals::QUIT;
@@ -220,7 +240,7 @@ fn sim(cx: &Context) -> Result<()> {
         if !granted {
             break false;
         }
-        info_span!("publish").in_scope(|| -> Result<()> {
+        info_span!("publish").in_scope(|| -> Result<(), IpcError> {
             pose_out.send_with(cx.header(tick), n, |out| out.copy_from_slice(stage.poses()))?;
             scan_out.send_with(cx.header(tick), n, |out| out.copy_from_slice(stage.scans()))?;
             Ok(())
@@ -233,7 +253,9 @@ fn sim(cx: &Context) -> Result<()> {
             Received::Stop { complete } => break complete,
         };
         cx.check("sim", commands.user_header(), commands.payload(), tick, |c| (c.run_id, c.tick, c.slot))?;
-        info_span!("step").in_scope(|| stage.step(commands.payload())).with_context(|| format!("tick {tick}"))?;
+        info_span!("step")
+            .in_scope(|| stage.step(commands.payload()))
+            .map_err(|source| WorkerError::Step { tick, source })?;
         tick += 1;
     };
 
@@ -246,7 +268,7 @@ fn sim(cx: &Context) -> Result<()> {
 /// The perception worker. Per tick: wait for `Scan[t]`, compute `Features[t]` of every slot
 /// straight into the loaned sample, publish. When the sim says the run is complete, save the
 /// trained networks and tell the agent no more features will come.
-fn perception(cx: &Context) -> Result<()> {
+fn perception(cx: &Context) -> Result<(), WorkerError> {
     let n = cx.slots;
     let quit = &signals::QUIT;
     let mut stage = PerceptionStage::from_spec(&cx.spec, cx.slot_specs())?;
@@ -280,7 +302,7 @@ fn perception(cx: &Context) -> Result<()> {
 /// let every slot's agent act, send the finished episodes to the launcher, then publish
 /// `Command[t]`; once every slot is done, tell the sim instead (the in-process runner breaks
 /// at the same point).
-fn agent(cx: &Context) -> Result<()> {
+fn agent(cx: &Context) -> Result<(), WorkerError> {
     let n = cx.slots;
     let quit = &signals::QUIT;
     let mut agents = AgentStage::from_spec(&cx.spec, cx.slot_specs())?;
@@ -304,7 +326,7 @@ fn agent(cx: &Context) -> Result<()> {
         };
         // The sim publishes Pose[t] before Scan[t], so it is here before Features[t].
         let Some(poses) = pose_in.try_receive()? else {
-            bail!("agent: no pose for tick {tick} although its features arrived")
+            return Err(WorkerError::NoPose { tick });
         };
         cx.check("agent", features.user_header(), features.payload(), tick, |f| (f.run_id, f.tick, f.slot))?;
         cx.check("agent", poses.user_header(), poses.payload(), tick, |p| (p.run_id, p.tick, p.slot))?;
@@ -318,7 +340,7 @@ fn agent(cx: &Context) -> Result<()> {
             });
         });
         let done = agents.done();
-        info_span!("publish").in_scope(|| -> Result<()> {
+        info_span!("publish").in_scope(|| -> Result<(), IpcError> {
             if !finished.is_empty() {
                 episode_out.send_with(cx.header(tick), finished.len(), |out| out.copy_from_slice(&finished))?;
             }
@@ -341,12 +363,12 @@ fn agent(cx: &Context) -> Result<()> {
 pub struct TraceGuard(#[allow(dead_code)] Option<tracing_chrome::FlushGuard>);
 
 /// Installs the subscriber: warnings to stderr; with `spec.trace`, every span to Chrome JSON.
-pub(crate) fn init_tracing(spec: &RunSpec, pipeline: u32, name: &str) -> anyhow::Result<TraceGuard> {
+fn init_tracing(spec: &RunSpec, pipeline: u32, name: &str) -> Result<TraceGuard, WorkerError> {
     use tracing_subscriber::prelude::*;
     let warn = tracing_subscriber::filter::LevelFilter::WARN;
     match &spec.trace {
         Some(dir) => {
-            std::fs::create_dir_all(dir)?;
+            std::fs::create_dir_all(dir).map_err(|source| WorkerError::TraceFolder { dir: dir.clone(), source })?;
             let (chrome, guard) = tracing_chrome::ChromeLayerBuilder::new()
                 .file(dir.join(format!("p{pipeline}-{name}.json")))
                 .include_args(true)

@@ -172,5 +172,5 @@ fn print_maps(f: &MapFigures, ticks: u64) {
 /// One process of the bare ring (internal).
 pub fn ring(a: RingArgs) -> Result<()> {
     let run: RunId = a.run.parse().map_err(|e: String| anyhow!(e))?;
-    soda_pipeline::bench::ring(Ring { run, role: a.role, rounds: a.rounds })
+    Ok(soda_pipeline::bench::ring(Ring { run, role: a.role, rounds: a.rounds })?)
 }

@@ -315,7 +315,7 @@ pub(crate) fn run_with_progress(spec: &RunSpec, quiet: bool) -> Result<RunOutcom
     );
     let outcome = run_pipeline(spec, |_| bar.inc(1));
     bar.finish_and_clear();
-    outcome
+    Ok(outcome?)
 }
 
 fn report(o: &RunOutcome) {

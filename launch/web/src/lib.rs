@@ -50,8 +50,12 @@ pub enum WebError {
     Folder { dir: PathBuf, source: std::io::Error },
     #[error("web server: {0}")]
     Io(#[from] std::io::Error),
+    /// Attaching to the run or reading its streams.
+    #[error(transparent)]
+    Ipc(#[from] soda_pipeline::ipc::IpcError),
+    /// The thread that holds the observer's ports died or panicked.
     #[error("{0}")]
-    Observer(String),
+    Observer(&'static str),
 }
 
 /// Refuses a non-loopback address unless `public`.
@@ -128,7 +132,7 @@ pub fn serve(
                 o
             }
             Err(e) => {
-                let _ = attached_tx.send(Err(WebError::Observer(format!("{e:#}"))));
+                let _ = attached_tx.send(Err(WebError::Ipc(e)));
                 return Ok(());
             }
         };
@@ -139,7 +143,7 @@ pub fn serve(
         }
         r
     });
-    attached.recv().map_err(|_| WebError::Observer("the observer thread died".into()))??;
+    attached.recv().map_err(|_| WebError::Observer("the observer thread died"))??;
     let at = listener.local_addr()?;
     let app = host::guarded(router(app), host::Hosts::new(public, at));
     on_listen(at);
@@ -153,7 +157,7 @@ pub fn serve(
             _ = async { until(quit).await; tokio::time::sleep(Duration::from_secs(2)).await } => Ok(()),
         }
     });
-    let watched = watcher.join().map_err(|_| WebError::Observer("the observer thread panicked".into()))?;
+    let watched = watcher.join().map_err(|_| WebError::Observer("the observer thread panicked"))?;
     served?;
     watched
 }
@@ -245,7 +249,10 @@ async fn ctl(State(a): State<App>, Json(req): Json<CtlRequest>) -> Response {
     let (run, pipelines) = (a.run_id, a.pipelines);
     match tokio::task::spawn_blocking(move || control::send(run, pipelines, c, Duration::from_secs(10))).await {
         Ok(Ok(())) => Json(serde_json::json!({ "ok": true })).into_response(),
-        Ok(Err(e)) => (StatusCode::CONFLICT, Json(serde_json::json!({ "error": format!("{e:#}") }))).into_response(),
+        Ok(Err(e)) => {
+            let error = soda_shared::error::one_line(&e);
+            (StatusCode::CONFLICT, Json(serde_json::json!({ "error": error }))).into_response()
+        }
         Err(e) => {
             (StatusCode::INTERNAL_SERVER_ERROR, Json(serde_json::json!({ "error": e.to_string() }))).into_response()
         }
@@ -334,7 +341,7 @@ fn watch_run(
     let mut ended = false;
     let mut last_clock = None;
     while !quit.load(Ordering::Relaxed) && !ended {
-        let fresh = obs.look().map_err(|e| WebError::Observer(format!("{e:#}")))?;
+        let fresh = obs.look()?;
         ended = obs.stopped || !soda_pipeline::registry::pid_alive(live.launcher);
         let clock = obs.clock.map(|c| ClockView {
             mode: control::mode_name(c.mode),

@@ -84,7 +84,7 @@ fn run_stage(
             let label = format!("{}/{stage}", config.experiment.name());
             soda_pipeline::run::run_pipeline_labelled(spec, &label, on_record)
                 .map(|_| ())
-                .map_err(|e| failed(format!("{e:#}")))
+                .map_err(|e| failed(soda_shared::error::one_line(&e)))
         }
         Backend::InProcess => soda_runner::run_spec(spec, on_record).map_err(|e| failed(e.to_string())),
     }
