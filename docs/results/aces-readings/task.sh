@@ -1,17 +1,20 @@
 #!/usr/bin/env bash
-# The ACES task itself (59 m, the map's goal) at quick scale, seed 1, both agents, 1000
-# episodes (the paper's count), for Eq. 4's readings on the version-3 defaults; resumable (run
-# it again to continue).
+# The ACES task itself (the map's goal) at quick scale, seed 1, 1000 episodes (the paper's count),
+# at the version-3 defaults: Eq. 6's constants halved and a 40-unit network (options only), and
+# the hand-drawn 40 m floor (both agents). The defaults' own run is docs/results/aces-quick-1000-v3.
+# Each run is resumable: run the script again to continue.
 #   SODA=target/release/soda OUT=DIR docs/results/aces-readings/task.sh
 set -euo pipefail
 SODA=${SODA:-target/release/soda}
 OUT=${OUT:-results/aces-readings}
-sweep() { # name, then the sweep's flags
+run() { # folder, then the experiment's flags
   local name=$1; shift
-  local resume=(); [[ -f "$OUT/$name/sweep.json" ]] && resume=(--resume)
-  [[ -f "$OUT/$name/sweep.md" ]] && return 0
-  local t0=$SECONDS
-  "$SODA" sweep aces --seeds 1 --backend in-process --quiet "$@" --out "$OUT/$name" "${resume[@]}"
-  echo "$name $((SECONDS - t0)) s" >> "$OUT/times.txt"
+  [[ -f "$OUT/$name/summary.md" ]] && return 0
+  local resume=(); [[ -f "$OUT/$name/manifest.json" ]] && resume=(--resume)
+  "$SODA" experiment aces --scale quick --seed 1 --set protocol.episodes=1000 --backend in-process \
+    "$@" --out "$OUT/$name" "${resume[@]}"
 }
-sweep task-1000 --vary 'agent.hc.stop_rule="mean_abs"|"mean"' --set protocol.episodes=1000
+options=(--set 'protocol.agents=["options"]')
+run task-1000-noise-half --variant motor-noise-half "${options[@]}"
+run task-1000-units-40 --set gng.max_units=40 "${options[@]}"
+run task-1000-hand-drawn --map aces
