@@ -371,6 +371,10 @@ impl OptionsEnv {
     pub fn map(&self) -> &Arc<Map> {
         &self.task.map
     }
+    /// The tile grid ([`crate::tile_grid`]): where `Observation::tile` is `Some`, within it.
+    pub fn tiles(&self) -> Option<(u16, u16)> {
+        crate::tile_grid(&self.task.map, &self.task.cfg.sim)
+    }
 }
 
 #[cfg(test)]

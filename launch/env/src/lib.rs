@@ -15,8 +15,10 @@
 //! agent following that policy (`SlotAgent::scripted_nav`), bit for bit
 //! (`tests/agent_equality.rs`).
 
+mod config;
 mod env;
 mod error;
 
+pub use config::{apply_sets, tile_grid};
 pub use env::{EnvConfig, Observation, OptionLearning, OptionStep, OptionsEnv, load_features};
 pub use error::EnvError;

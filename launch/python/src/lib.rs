@@ -2,6 +2,8 @@
 //!
 //! - [`nav::NavCore`]: `N` robots of the navigation task stepped in Rust with the GIL released,
 //!   numpy arrays out; the Gymnasium environments wrap it.
+//! - [`options::OptionsCore`]: the same task over high-level actions (`soda_env::OptionsEnv`),
+//!   one A¹ option per robot a step; `Options-v0` wraps it.
 //! - [`gng::GngCore`]: the Growing Neural Gas with `soda gng fit`'s parameters and model file.
 //! - `experiment`: `soda experiment` itself, from a typed request
 //!   ([`soda_experiments::ExperimentRequest`]) as the CLI's flags make; its pipeline's workers
@@ -12,6 +14,7 @@
 
 pub mod gng;
 pub mod nav;
+pub mod options;
 
 use numpy::IntoPyArray;
 use pyo3::prelude::*;
@@ -113,8 +116,8 @@ fn bench_in_process(py: Python<'_>, slots: u64, ticks: u64, model: &str, dir: &s
     let spec = soda_pipeline::bench::spec(Path::new(dir), "tmaze", Path::new(model), slots, 1, ticks, &primitive)
         .map_err(|e| SodaError::new_err(soda_shared::error::one_line(e.as_ref())))?;
     let (steps, t, _) = py
-        .detach(|| soda_pipeline::bench::in_process(&spec))
-        .map_err(|e| SodaError::new_err(soda_shared::error::one_line(e.as_ref())))?;
+        .detach(|| soda_pipeline::bench::in_process(&spec).map_err(|e| soda_shared::error::one_line(e.as_ref())))
+        .map_err(SodaError::new_err)?;
     Ok((steps, t.as_secs_f64()))
 }
 
@@ -203,6 +206,7 @@ fn load_episodes<'py>(py: Python<'py>, folder: &str) -> PyResult<Bound<'py, PyDi
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("SodaError", m.py().get_type::<SodaError>())?;
     m.add_class::<nav::NavCore>()?;
+    m.add_class::<options::OptionsCore>()?;
     m.add_class::<gng::GngCore>()?;
     m.add_function(wrap_pyfunction!(nav::simulate_scans, m)?)?;
     m.add_function(wrap_pyfunction!(experiment, m)?)?;

@@ -186,8 +186,20 @@ impl NavCore {
     }
 }
 
+/// Why pickling a soda_rs environment is refused, and the fix.
+pub(crate) const NO_PICKLE: &str = "a soda_rs environment cannot be pickled: its worlds live in Rust; fix: make a new one with the same arguments and reset(seed=...), or copy.deepcopy it within this process";
+
 fn err(msg: String) -> PyErr {
     SodaError::new_err(msg)
+}
+
+/// The features of the GNG model file `path` (`gng=`), refused unless trained (2 units or more).
+pub(crate) fn network(path: &str) -> Result<FeatureMap, String> {
+    let g = load_model_expecting(Path::new(path), BEAMS).map_err(|e| soda_shared::error::one_line(&e))?;
+    if g.units() < 2 {
+        return Err(format!("{path}: the network has {} units; fix: a trained network", g.units()));
+    }
+    Ok(FeatureMap::from_gng(&g))
 }
 
 #[pymethods]
@@ -201,9 +213,7 @@ impl NavCore {
     /// Refused: the worlds' state (robots, random streams, the laser's caches) lives in Rust
     /// and has no stable serial form.
     fn __reduce__(&self) -> PyResult<()> {
-        Err(pyo3::exceptions::PyTypeError::new_err(
-            "a soda_rs environment cannot be pickled: its worlds live in Rust; fix: make a new one with the same arguments and reset(seed=...), or copy.deepcopy it within this process",
-        ))
+        Err(pyo3::exceptions::PyTypeError::new_err(NO_PICKLE))
     }
 
     /// `map`: a built-in name or a map file; `gng`: a model file (`soda gng fit`, `soda babble`);
@@ -233,12 +243,9 @@ impl NavCore {
         }
         let (perception, units) = match gng {
             Some(p) => {
-                let g = load_model_expecting(Path::new(p), BEAMS).map_err(soda_err)?;
-                if g.units() < 2 {
-                    return Err(err(format!("{p}: the network has {} units; fix: a trained network", g.units())));
-                }
-                let units = g.units();
-                (Some(PerceptionSlot::serve(FeatureMap::from_gng(&g))), units)
+                let features = network(p).map_err(err)?;
+                let units = features.units();
+                (Some(PerceptionSlot::serve(features)), units)
             }
             None => (None, 0),
         };
@@ -256,12 +263,7 @@ impl NavCore {
             Some(t) => t as usize,
             None => MAX_TOP_N.min(units),
         };
-        let tiles = sim.tile_size.or(map.tile_size).map(|size| {
-            let (x0, y0, x1, y1) = map.bounds();
-            let cells =
-                |span: f64| ((span / size + sim.tile_shift).floor() + 1.0).clamp(1.0, f64::from(u16::MAX)) as u16;
-            (cells(x1 - x0), cells(y1 - y0))
-        });
+        let tiles = soda_env::tile_grid(&map, &sim);
         let robots = (0..num_envs)
             .map(|_| Robot {
                 world: None,

@@ -6,6 +6,7 @@ import os
 import shutil
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 import soda_rs
@@ -35,3 +36,19 @@ def goal_ahead_map(tmp_path: Path) -> str:
         "[[goals]]\nrect = [[1.5, 0], [3, 1]]\n"
     )
     return os.fspath(p)
+
+
+@pytest.fixture(scope="session")
+def small_gng(tmp_path_factory) -> str:
+    """A 20-unit network of 600 T-maze scans (a random walk): enough for options to run."""
+    env = soda_rs.NavEnv(map="tmaze", timeout=601)
+    obs, _ = env.reset(seed=3)
+    rng = np.random.default_rng(3)
+    scans = [obs["ranges"]]
+    while len(scans) < 600:
+        a = int(rng.integers(4))
+        for _ in range(15):
+            scans.append(env.step(a)[0]["ranges"])
+    path = tmp_path_factory.mktemp("gng") / "small.gng"
+    soda_rs.Gng("soda-laser", max_units=20).fit(np.stack(scans)).save(path)
+    return os.fspath(path)

@@ -9,7 +9,13 @@ from ._native import (
     builtin_maps as builtin_maps,
     simulate_scans as simulate_scans,
 )
-from .env import ACTIONS as ACTIONS, NavEnv as NavEnv, NavVecEnv as NavVecEnv
+from .env import (
+    ACTIONS as ACTIONS,
+    NavEnv as NavEnv,
+    NavVecEnv as NavVecEnv,
+    OptionsEnv as OptionsEnv,
+    OptionsVecEnv as OptionsVecEnv,
+)
 
 __version__: str
 __all__: list[str]

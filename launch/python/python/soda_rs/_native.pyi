@@ -111,3 +111,62 @@ def builtin_maps() -> list[str]: ...
 def source_dir() -> str: ...
 def bench_in_process(slots: int, ticks: int, model: str, dir: str) -> tuple[int, float]:
     """The Rust in-process runner on ``soda bench``'s run: (trial-steps, seconds)."""
+
+class OptionsCore:
+    """``num_envs`` robots of the navigation task over high-level actions, each step one A1
+    option per robot run to its end in Rust (the core of ``OptionsEnv``). Bad arguments raise
+    ``ValueError``."""
+
+    def __init__(
+        self,
+        map: str,
+        gng: str,
+        num_envs: int = 1,
+        options: str = "learned",
+        frozen: bool = False,
+        autoreset: bool = False,
+        timeout: int | None = None,
+        sim_config: str | None = None,
+        sets: list[str] = ...,
+        activations: bool = False,
+        ranges: bool = False,
+    ) -> None: ...
+    @property
+    def num_envs(self) -> int: ...
+    @property
+    def units(self) -> int: ...
+    @property
+    def tiles(self) -> tuple[int, int] | None: ...
+    @property
+    def max_range(self) -> float: ...
+    @property
+    def timeout(self) -> int: ...
+    @property
+    def gamma(self) -> float:
+        """γ per primitive step of ``agent.nav.sarsa`` (of ``discounted`` and ``gamma_k``)."""
+    @property
+    def options(self) -> str:
+        """``learned``, ``macros`` or ``primitive``."""
+    @property
+    def frozen(self) -> bool: ...
+    @property
+    def has_activations(self) -> bool: ...
+    @property
+    def has_ranges(self) -> bool: ...
+    @property
+    def map_name(self) -> str: ...
+    @property
+    def rewards(self) -> tuple[float, float, float]:
+        """(step, stall, goal)."""
+    def reset(
+        self, seeds: list[int | None], mask: list[bool] | None = None
+    ) -> tuple[dict[str, npt.NDArray[Any]], dict[str, npt.NDArray[Any]]]: ...
+    def step(
+        self, actions: npt.NDArray[np.int64]
+    ) -> tuple[
+        dict[str, npt.NDArray[Any]],
+        npt.NDArray[np.float64],
+        npt.NDArray[np.bool_],
+        npt.NDArray[np.bool_],
+        dict[str, npt.NDArray[Any]],
+    ]: ...
