@@ -20,13 +20,13 @@ impl Action {
     pub const fn new(forward: f64, turn: f64) -> Self {
         Self { forward, turn }
     }
-    pub fn dot(self, o: Action) -> f64 {
+    pub(crate) fn dot(self, o: Action) -> f64 {
         self.forward * o.forward + self.turn * o.turn
     }
-    pub fn scaled(self, c: f64) -> Self {
+    pub(crate) fn scaled(self, c: f64) -> Self {
         Self::new(self.forward * c, self.turn * c)
     }
-    pub fn plus(self, o: Action) -> Self {
+    pub(crate) fn plus(self, o: Action) -> Self {
         Self::new(self.forward + o.forward, self.turn + o.turn)
     }
     /// Standing still.
@@ -38,7 +38,7 @@ pub const A0: [Action; 4] =
     [Action::new(1.0, 0.0), Action::new(-1.0, 0.0), Action::new(0.0, 1.0), Action::new(0.0, -1.0)];
 /// `A⁰[k]` as the HC options and the HC macro take it: a¹ multiplied by `forward_factor`
 /// (`HcConfig::forward_factor`; `None`, the paper, is `A⁰[k]` itself).
-pub fn hc_action(k: usize, forward_factor: Option<f64>) -> Action {
+pub(crate) fn hc_action(k: usize, forward_factor: Option<f64>) -> Action {
     let a = A0[k];
     Action::new(a.forward * forward_factor.unwrap_or(1.0), a.turn)
 }
@@ -51,7 +51,7 @@ pub const LEFT: usize = 2;
 pub const RIGHT: usize = 3;
 
 /// The index in `A⁰` of the inverse of `A⁰[i]` (forward ↔ backward, left ↔ right).
-pub const fn inverse(i: usize) -> usize {
+pub(crate) const fn inverse(i: usize) -> usize {
     i ^ 1
 }
 
@@ -61,7 +61,7 @@ pub const TF_ACTIONS: usize = 3;
 /// Eq. 3: `A_ij^TF = {a_i} ∪ {a_i + c_TF a_k : a_k ∈ A⁰, a_kᵀa_i = 0}`, the progress action
 /// first, then the corrections in `A⁰` order. For forward and c_TF = 0.1:
 /// `[1, 0], [1, 0.1], [1, −0.1]` (§4.2).
-pub fn tf_actions(progress: usize, c_tf: f64) -> [Action; TF_ACTIONS] {
+pub(crate) fn tf_actions(progress: usize, c_tf: f64) -> [Action; TF_ACTIONS] {
     let a = A0[progress];
     let mut out = [a; TF_ACTIONS];
     let mut n = 1;

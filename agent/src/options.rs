@@ -17,7 +17,7 @@ pub use window::HcWindow;
 pub type TopKey = [u16; MAX_TOP_N];
 
 /// `Topⁿ(y)` of a frame as a hashable key.
-pub fn top_key(f: &FeatureFrame, n: usize) -> TopKey {
+pub(crate) fn top_key(f: &FeatureFrame, n: usize) -> TopKey {
     let mut k = [NO_UNIT; MAX_TOP_N];
     let m = n.min(f.top_n_len as usize);
     k[..m].copy_from_slice(&f.top_n[..m]);
@@ -25,23 +25,23 @@ pub fn top_key(f: &FeatureFrame, n: usize) -> TopKey {
 }
 
 /// `f_i(y)`; 0 for a unit the frame does not have.
-pub fn feature(f: &FeatureFrame, i: u16) -> f64 {
+pub(crate) fn feature(f: &FeatureFrame, i: u16) -> f64 {
     if i < f.units { f.activations[i as usize] as f64 } else { 0.0 }
 }
 
 /// Eq. 1 (plus the stall rule of [`TfConfig::stall_terminates`]): does `TF_·j` end at `f`?
-pub fn tf_terminates(f: &FeatureFrame, j: u16, stall_terminates: bool) -> bool {
+pub(crate) fn tf_terminates(f: &FeatureFrame, j: u16, stall_terminates: bool) -> bool {
     f.winner != j || (stall_terminates && f.stall != 0)
 }
 
 /// Eq. 2: `R^TF_ij(y) = f_j(y)` if not terminal, 0 if terminal. (The paper prints `f_i`;
 /// the feature held high is the option's prototype j: i indexes the action.)
-pub fn tf_pseudo_reward(f: &FeatureFrame, j: u16, terminal: bool) -> f64 {
+pub(crate) fn tf_pseudo_reward(f: &FeatureFrame, j: u16, terminal: bool) -> f64 {
     if terminal { 0.0 } else { feature(f, j) }
 }
 
 /// Eq. 5: `R^HC_i = c_R1 Δf_i − c_R2` if not terminal, `f_i(y)` if terminal.
-pub fn hc_pseudo_reward(f_now: f64, delta: f64, terminal: bool, c_r1: f64, c_r2: f64) -> f64 {
+pub(crate) fn hc_pseudo_reward(f_now: f64, delta: f64, terminal: bool, c_r1: f64, c_r2: f64) -> f64 {
     if terminal { f_now } else { c_r1 * delta - c_r2 }
 }
 
@@ -62,7 +62,7 @@ pub struct TfOption {
 }
 
 impl TfOption {
-    pub fn new(progress: usize, prototype: u16, cfg: &TfConfig) -> Self {
+    pub(crate) fn new(progress: usize, prototype: u16, cfg: &TfConfig) -> Self {
         Self {
             progress,
             prototype,
@@ -125,7 +125,7 @@ pub struct HcOption {
 }
 
 impl HcOption {
-    pub fn new(feature: u16, cfg: &HcConfig) -> Self {
+    pub(crate) fn new(feature: u16, cfg: &HcConfig) -> Self {
         Self {
             feature,
             cfg: cfg.clone(),
@@ -241,7 +241,7 @@ pub struct HcMacro {
 }
 
 impl HcMacro {
-    pub fn new(feature: u16, cfg: &HcConfig) -> Self {
+    pub(crate) fn new(feature: u16, cfg: &HcConfig) -> Self {
         Self {
             feature,
             min_gain: cfg.macro_min_gain,

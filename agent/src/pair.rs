@@ -38,14 +38,14 @@ pub struct TfBank {
 }
 
 impl TfBank {
-    pub fn new(cfg: &TfConfig) -> Self {
+    pub(crate) fn new(cfg: &TfConfig) -> Self {
         let n = A0.len();
         Self { options: (0..(MAX_UNITS + 1) * n).map(|k| TfOption::new(k % n, slot_unit(k / n), cfg)).collect() }
     }
-    pub fn get(&self, progress: usize, prototype: u16) -> &TfOption {
+    pub(crate) fn get(&self, progress: usize, prototype: u16) -> &TfOption {
         &self.options[A0.len() * unit_slot(prototype) + progress]
     }
-    pub fn get_mut(&mut self, progress: usize, prototype: u16) -> &mut TfOption {
+    pub(crate) fn get_mut(&mut self, progress: usize, prototype: u16) -> &mut TfOption {
         &mut self.options[A0.len() * unit_slot(prototype) + progress]
     }
 }

@@ -349,7 +349,7 @@ impl<S: Copy + Eq + Hash> Sarsa<S> {
     }
 
     /// Forgets the current decision without learning from it (and clears the traces).
-    pub fn abandon(&mut self) {
+    pub(crate) fn abandon(&mut self) {
         self.current = None;
         self.traces.clear();
     }

@@ -22,26 +22,26 @@ pub struct HcWindow {
 impl HcWindow {
     /// # Panics
     /// If `c_w` is 0.
-    pub fn new(c_w: usize, rule: HcStopRule, fill: HcWindowFill) -> Self {
+    pub(crate) fn new(c_w: usize, rule: HcStopRule, fill: HcWindowFill) -> Self {
         assert!(c_w > 0, "HcWindow: c_w must be at least 1");
         Self { deltas: vec![0.0; c_w].into_boxed_slice(), len: 0, head: 0, rule, fill }
     }
-    pub fn clear(&mut self) {
+    pub(crate) fn clear(&mut self) {
         self.len = 0;
         self.head = 0;
     }
     /// Adds `Δf` of the latest step (signed; the rule takes magnitudes where it needs them).
-    pub fn push(&mut self, delta: f64) {
+    pub(crate) fn push(&mut self, delta: f64) {
         self.deltas[self.head] = delta;
         self.head = (self.head + 1) % self.deltas.len();
         self.len = (self.len + 1).min(self.deltas.len());
     }
-    pub fn is_full(&self) -> bool {
+    pub(crate) fn is_full(&self) -> bool {
         self.len == self.deltas.len()
     }
     /// The rule's average over what the window holds: the sum over `c_w` on a full-window
     /// test, over the changes held on a partial one (0 when empty).
-    pub fn mean(&self) -> f64 {
+    pub(crate) fn mean(&self) -> f64 {
         let held = &self.deltas[..self.len];
         let sum = match self.rule {
             HcStopRule::MeanAbs => held.iter().map(|d| d.abs()).sum::<f64>(),
@@ -55,7 +55,7 @@ impl HcWindow {
         sum / over as f64
     }
     /// Eq. 4.
-    pub fn terminates(&self, c_stop: f64) -> bool {
+    pub(crate) fn terminates(&self, c_stop: f64) -> bool {
         let ready = match self.fill {
             HcWindowFill::Full => self.is_full(),
             HcWindowFill::Partial => self.len > 0,

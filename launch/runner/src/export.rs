@@ -263,7 +263,7 @@ impl Sink {
 /// The header of a NumPy format 1.0 file of a C-order `rows × columns` array of little-endian
 /// `f32`: magic, version, header length, the header dictionary padded with spaces and ended by
 /// a newline so that the data start at a multiple of 64 bytes.
-pub fn npy_header(rows: u64, columns: usize) -> std::io::Result<Vec<u8>> {
+pub(crate) fn npy_header(rows: u64, columns: usize) -> std::io::Result<Vec<u8>> {
     let dict = format!("{{'descr': '<f4', 'fortran_order': False, 'shape': ({rows}, {columns}), }}");
     let unpadded = 6 + 2 + 2 + dict.len() + 1;
     let pad = (64 - unpadded % 64) % 64;

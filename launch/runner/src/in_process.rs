@@ -21,7 +21,7 @@ pub fn run_slots(
 }
 
 /// [`run_slots`], adding each stage's time to `times`.
-pub fn run_slots_timed(
+pub(crate) fn run_slots_timed(
     spec: &RunSpec,
     map: Arc<Map>,
     slots: &[spec::SlotSpec],

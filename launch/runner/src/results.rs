@@ -42,7 +42,7 @@ pub struct CsvWriter {
 impl CsvWriter {
     /// Opens `path` for appending rows with `header`: creates it with the header, or checks the
     /// header of an existing file and cuts a torn last line.
-    pub fn append(path: &Path, header: &[&str]) -> Result<Self, ResultsError> {
+    pub(crate) fn append(path: &Path, header: &[&str]) -> Result<Self, ResultsError> {
         let io = |source| ResultsError::Io { path: path.to_owned(), source };
         let expected = header.join(",");
         let mut file = OpenOptions::new().read(true).write(true).create(true).truncate(false).open(path).map_err(io)?;
@@ -137,7 +137,7 @@ fn split_line(line: &str) -> Vec<String> {
 
 /// Reads every complete row of a CSV file written by [`CsvWriter`] with `header`, as fields.
 /// A torn last line (no newline) is skipped.
-pub fn read_raw(path: &Path, header: &[&str]) -> Result<Vec<Vec<String>>, ResultsError> {
+pub(crate) fn read_raw(path: &Path, header: &[&str]) -> Result<Vec<Vec<String>>, ResultsError> {
     let io = |source| ResultsError::Io { path: path.to_owned(), source };
     let mut reader = BufReader::new(File::open(path).map_err(io)?);
     let expected = header.join(",");

@@ -168,11 +168,6 @@ impl Settings {
     pub(crate) fn default_out(kind: Kind, scale: Scale, seed: u64) -> PathBuf {
         PathBuf::from(format!("results/{kind}-{}-seed{seed}", scale.name()))
     }
-
-    /// The `--set` flags, each with a leading space, for a command line that repeats the run.
-    pub fn set_flags(&self) -> String {
-        self.sets.iter().map(|s| format!(" --set {s}")).collect()
-    }
 }
 
 /// How stages run.
