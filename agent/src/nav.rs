@@ -154,6 +154,10 @@ impl Nav {
         self.policy.learner()
     }
 
+    pub(crate) fn skill(&self) -> &NavSkill {
+        &self.skill
+    }
+
     fn key(&self, f: &FeatureFrame) -> NavKey {
         NavKey::of(f, self.nav.use_tile)
     }

@@ -76,6 +76,13 @@ impl TfOption {
     pub fn learner(&self) -> &Sarsa<TopKey> {
         &self.learner
     }
+    pub(crate) fn learner_mut(&mut self) -> &mut Sarsa<TopKey> {
+        &mut self.learner
+    }
+    /// The n of its `Top^n` states.
+    pub(crate) fn top_n(&self) -> usize {
+        self.top_n
+    }
     /// The index in `A_ij^TF` of the action last taken (0 = the pure progress action).
     pub fn last_action(&self) -> usize {
         self.last
@@ -140,9 +147,16 @@ impl HcOption {
     pub fn learner(&self) -> &Sarsa<TopKey> {
         &self.learner
     }
+    pub(crate) fn learner_mut(&mut self) -> &mut Sarsa<TopKey> {
+        &mut self.learner
+    }
     /// The index in `A⁰` of the action last taken.
     pub fn last_action(&self) -> usize {
         self.last
+    }
+    /// The n of its `Top^n` states.
+    pub(crate) fn top_n(&self) -> usize {
+        self.cfg.top_n
     }
 }
 

@@ -14,6 +14,8 @@ use soda_shared::config::{HcConfig, TfConfig};
 use soda_shared::msg::{FeatureFrame, MAX_UNITS, NO_UNIT};
 use soda_shared::seed::SodaRng;
 
+pub mod file;
+
 /// Where a prototype's options live: one slot per unit, plus one for [`NO_UNIT`].
 pub(crate) fn unit_slot(j: u16) -> usize {
     (j as usize).min(MAX_UNITS)

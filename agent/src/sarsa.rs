@@ -199,6 +199,36 @@ impl<S: Copy + Eq + Hash> Sarsa<S> {
         self.index.iter().map(|(s, &r)| (s, self.row(r)))
     }
 
+    /// Every met state with its row, sorted by state: an order that depends only on the
+    /// table's content (what a saved file is written in).
+    pub fn sorted_table(&self) -> Vec<(S, &[f64])>
+    where
+        S: Ord,
+    {
+        let mut rows: Vec<(S, &[f64])> = self.table().map(|(s, q)| (*s, q)).collect();
+        rows.sort_by_key(|r| r.0);
+        rows
+    }
+
+    /// Replaces what this learner learned by `rows` (each `n_actions` long) and the step
+    /// count `steps` (its ε clock); no decision is current and no trace is left. The
+    /// parameters stay this learner's. Returns the length of the first row of another width.
+    pub(crate) fn restore(&mut self, steps: u64, rows: &[(S, Vec<f64>)]) -> Result<(), usize> {
+        if let Some((_, bad)) = rows.iter().find(|(_, q)| q.len() != self.n_actions) {
+            return Err(bad.len());
+        }
+        self.index.clear();
+        self.q.clear();
+        self.traces.clear();
+        self.current = None;
+        self.steps = steps;
+        for (s, q) in rows {
+            let r = self.row_of(*s);
+            self.q[r as usize * self.n_actions..(r as usize + 1) * self.n_actions].copy_from_slice(q);
+        }
+        Ok(())
+    }
+
     fn row(&self, r: u32) -> &[f64] {
         let n = self.n_actions;
         &self.q[r as usize * n..(r as usize + 1) * n]

@@ -14,7 +14,8 @@
 
 use crate::actions::{Action, MotorBasis};
 use crate::babble::{Babble, BabbleKind};
-use crate::nav::{Nav, NavKey, ScriptedPolicy};
+use crate::nav::{Nav, NavKey, NavSkill, ScriptedPolicy};
+use crate::pair::PairOption;
 use crate::protocol::{HcExperiment, HcProtocol, TfExperiment, TfProtocol};
 use crate::sarsa::Sarsa;
 use soda_shared::NavAgent;
@@ -90,6 +91,8 @@ pub struct SlotAgent {
     episode: u32,
     stats: Stats,
     done: bool,
+    /// The units of the network the last frame came from.
+    units: u16,
 }
 
 impl SlotAgent {
@@ -128,6 +131,7 @@ impl SlotAgent {
             episode: 0,
             stats: Stats::default(),
             done: episodes == 0,
+            units: 0,
         })
     }
 
@@ -171,6 +175,19 @@ impl SlotAgent {
         }
     }
 
+    /// A navigation agent's learned A¹ options (the TF and HC tables, `NavAgent::Options`
+    /// only), with the units of the network its last frame came from: what
+    /// `pair::file::save_options` writes.
+    pub fn learned_options(&self) -> Option<(&PairOption, usize)> {
+        match &self.brain {
+            Brain::Nav(n) => match n.skill() {
+                NavSkill::Options(p) => Some((p, usize::from(self.units))),
+                _ => None,
+            },
+            _ => None,
+        }
+    }
+
     /// Answers frame `f` with `cmd`; returns the record of an episode that ended at `f`.
     /// `pose` is ground truth, copied into the record's `end_pose` and never learned from.
     pub fn act(&mut self, f: &FeatureFrame, pose: &PoseFrame, cmd: &mut MotorCommand) -> Option<EpisodeRecord> {
@@ -185,6 +202,7 @@ impl SlotAgent {
             cmd.reset = ResetKind::Halt as u8;
             return None;
         }
+        self.units = f.units;
         let (st, rng) = (&mut self.stats, &mut self.rng);
         let t = match &mut self.brain {
             Brain::Nav(b) => b.tick(f, st, rng),

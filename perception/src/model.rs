@@ -18,7 +18,6 @@
 use crate::gng::{Counters, Gng};
 use serde::{Deserialize, Serialize};
 use soda_shared::config::GngParams;
-use std::io::Write;
 use std::path::{Path, PathBuf};
 
 /// The first eight bytes of every model file.
@@ -120,15 +119,7 @@ pub(crate) mod codec {
     }
 }
 
-/// FNV-1a, 64 bit: `h = (h ⊕ byte) · 0x100000001b3`, starting from `0xcbf29ce484222325`.
-pub fn fnv1a64(bytes: &[u8]) -> u64 {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for &b in bytes {
-        h ^= b as u64;
-        h = h.wrapping_mul(0x0000_0100_0000_01b3);
-    }
-    h
-}
+pub use soda_shared::file::fnv1a64;
 
 /// Encodes a network as the bytes of a model file.
 pub fn to_bytes(g: &Gng) -> Vec<u8> {
@@ -215,31 +206,7 @@ pub fn from_bytes(bytes: &[u8], path: &Path, expect_dim: Option<usize>) -> Resul
 /// Saves `g` atomically: a temporary file in the same directory, fsync, rename, fsync of the
 /// directory. A reader sees the old file or the new one, never half of one.
 pub fn save_model(path: &Path, g: &Gng) -> Result<(), ModelError> {
-    let bytes = to_bytes(g);
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d.to_owned(),
-        _ => PathBuf::from("."),
-    };
-    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| "model".into());
-    let tmp = dir.join(format!(".{name}.tmp.{}", std::process::id()));
-    let write = || -> std::io::Result<()> {
-        let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(&bytes)?;
-        f.sync_all()
-    };
-    if let Err(source) = write() {
-        let _ = std::fs::remove_file(&tmp);
-        return Err(ModelError::Write { path: tmp, source });
-    }
-    if let Err(source) = std::fs::rename(&tmp, path) {
-        let _ = std::fs::remove_file(&tmp);
-        return Err(ModelError::Write { path: path.to_owned(), source });
-    }
-    // Make the rename itself durable; some filesystems cannot open a directory, which is fine.
-    if let Ok(d) = std::fs::File::open(&dir) {
-        let _ = d.sync_all();
-    }
-    Ok(())
+    soda_shared::file::write_atomic(path, &to_bytes(g)).map_err(|(path, source)| ModelError::Write { path, source })
 }
 
 /// Loads a model file of any input dimension.

@@ -8,6 +8,7 @@
 
 pub mod config;
 pub mod error;
+pub mod file;
 pub mod kind;
 pub mod msg;
 pub mod names;

@@ -4,7 +4,9 @@
 //! `World::new(map, sim, 0, s, &[0])` and its options' random stream
 //! `stream(s, 0, Purpose::Agent)`, as `SlotAgent` builds them for run seed `s`, trial 0. Its
 //! options live until its next reset with a seed; a reset without one is the trial's next
-//! episode (the robot back at the start, the options as they learned).
+//! episode (the robot back at the start, the options as they learned). With
+//! [`EnvConfig::options_file`] a reset with a seed starts the options from the file's tables
+//! and ε clocks instead of untrained ones; the world and the random stream start afresh.
 //!
 //! Within a high-level action the order of every call is the navigation agent's
 //! (`soda_agent`'s `nav.rs`): after each primitive step the reward, then the end of the
@@ -14,6 +16,7 @@
 use crate::EnvError;
 use soda_agent::actions::{A0, MotorBasis};
 use soda_agent::pair::PairLeg;
+use soda_agent::pair::file::{load_options, save_options};
 use soda_agent::sarsa::SmdpReturn;
 use soda_agent::skill::Skill;
 use soda_agent::{NavSkill, nav_reward};
@@ -23,7 +26,7 @@ use soda_shared::config::{AgentConfig, SimConfig, Validate};
 use soda_shared::msg::{BEAMS, FeatureFrame, MotorCommand, ResetKind, ScanFrame};
 use soda_shared::seed::{Purpose, SodaRng, stream};
 use soda_sim::{Map, World};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 /// Whether the options' own learners (TF's and HC's Sarsa(λ)) learn as they run.
@@ -53,6 +56,11 @@ pub struct EnvConfig {
     /// the options (`tf`, `hc`).
     pub agent: AgentConfig,
     pub sim: SimConfig,
+    /// Learned options to start every robot's from at each reset with a seed, instead of
+    /// untrained ones: a file `soda experiment` wrote (`options/trial-<id>.opt`) or
+    /// [`OptionsEnv::save_options`] did. Only with [`NavAgent::Options`]; the network must
+    /// have the file's number of units. They then learn or stay frozen as `learning` says.
+    pub options_file: Option<PathBuf>,
 }
 
 impl Default for EnvConfig {
@@ -63,6 +71,7 @@ impl Default for EnvConfig {
             autoreset: false,
             agent: AgentConfig::default(),
             sim: SimConfig::default(),
+            options_file: None,
         }
     }
 }
@@ -131,9 +140,9 @@ pub fn load_features(path: &Path) -> Result<FeatureMap, EnvError> {
 struct Task {
     map: Arc<Map>,
     cfg: EnvConfig,
-    /// `cfg.agent`, with α 0 for the options when frozen: what the options are built from.
-    options_cfg: AgentConfig,
     basis: MotorBasis,
+    /// What a reset with a seed starts the options from: untrained, or `cfg.options_file`'s.
+    start: NavSkill,
 }
 
 /// One robot: its world, its perception, its options and its episode.
@@ -162,7 +171,7 @@ impl Robot {
                 w.observe(&mut self.scan);
                 self.world = Some(w);
                 self.rng = stream(seed, 0, Purpose::Agent);
-                self.skill = NavSkill::new(task.cfg.options, &task.options_cfg);
+                self.skill = task.start.clone();
                 self.episode = 0;
             }
             None => {
@@ -267,19 +276,29 @@ impl OptionsEnv {
             options_cfg.tf.sarsa.alpha = 0.0;
             options_cfg.hc.sarsa.alpha = 0.0;
         }
+        let start = match &cfg.options_file {
+            None => NavSkill::new(cfg.options, &options_cfg),
+            Some(path) if cfg.options != NavAgent::Options => {
+                return Err(EnvError::OptionsKind { path: path.clone(), options: cfg.options });
+            }
+            Some(path) => {
+                let saved = load_options(path, Some(features.units()))?;
+                NavSkill::Options(saved.pair(&options_cfg.tf, &options_cfg.hc)?)
+            }
+        };
         let robot = Robot {
             world: None,
             scan: [ScanFrame::default()],
             frame: FeatureFrame::default(),
             perception: PerceptionSlot::serve(features.clone()),
-            skill: NavSkill::new(cfg.options, &options_cfg),
+            skill: start.clone(),
             rng: stream(0, 0, Purpose::Agent),
             episode: 0,
             steps: 0,
             ended: false,
             last: OptionStep::NOTHING,
         };
-        let task = Task { basis: MotorBasis::from_sim(&cfg.sim), map, cfg, options_cfg };
+        let task = Task { basis: MotorBasis::from_sim(&cfg.sim), map, cfg, start };
         Ok(Self { task, units: features.units(), robots: vec![robot; num_envs] })
     }
 
@@ -356,6 +375,20 @@ impl OptionsEnv {
     /// Robot `i`'s high-level actions (its learned options' tables, for inspection).
     pub fn options(&self, i: usize) -> &NavSkill {
         &self.robots[i].skill
+    }
+
+    /// Saves robot `i`'s learned options (`soda_agent::pair::file`), as a trial of
+    /// `soda experiment` saves them, for [`EnvConfig::options_file`]. What is saved: every
+    /// option's Q table and ε clock. Not saved: the robot's world and random stream, which a
+    /// reset with a seed starts afresh, and anything of an episode in flight (traces).
+    ///
+    /// # Panics
+    /// If `i` is not a robot.
+    pub fn save_options(&self, i: usize, path: &Path) -> Result<(), EnvError> {
+        match &self.robots[i].skill {
+            NavSkill::Options(p) => Ok(save_options(path, p, self.units)?),
+            _ => Err(EnvError::OptionsKind { path: path.to_owned(), options: self.task.cfg.options }),
+        }
     }
 
     pub fn num_envs(&self) -> usize {
@@ -503,5 +536,39 @@ mod tests {
             }
         }
         assert!(met > 0, "the options ran");
+    }
+
+    /// Options saved after some episodes, loaded in a fresh env: its next trial is the one the
+    /// original robot's options would give on a new world and random stream of the same seed.
+    /// The file restores the options' tables and ε clocks; the world and the random stream are
+    /// not in it (a reset with a seed starts them afresh), so the original is put on the same
+    /// fresh world and stream, keeping its options, to compare.
+    #[test]
+    fn options_from_a_file_go_on_as_the_originals() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("trial-0.opt");
+        let mut e = env(1, NavAgent::Options, 150, true);
+        e.reset(5).unwrap();
+        trace(&mut e, 60);
+        e.save_options(0, &path).unwrap();
+        let mut cfg = EnvConfig { options_file: Some(path.clone()), ..e.config().clone() };
+        let mut loaded = OptionsEnv::new(e.map().clone(), features(), 1, cfg.clone()).unwrap();
+        loaded.reset(11).unwrap();
+        let skill = e.robots[0].skill.clone();
+        let mut original = e.clone();
+        original.reset(11).unwrap();
+        original.robots[0].skill = skill;
+        assert_eq!(trace(&mut loaded, 80), trace(&mut original, 80));
+        let (a, b) = (dir.path().join("a.opt"), dir.path().join("b.opt"));
+        loaded.save_options(0, &a).unwrap();
+        original.save_options(0, &b).unwrap();
+        assert_eq!(std::fs::read(&a).unwrap(), std::fs::read(&b).unwrap(), "the same tables after");
+        cfg.options = NavAgent::Macros;
+        let err = OptionsEnv::new(e.map().clone(), features(), 1, cfg).unwrap_err().to_string();
+        assert!(err.contains("trial-0.opt") && err.contains("fix: use the learned options"), "{err}");
+        let narrow = FeatureMap::new(vec![1.0; 3 * BEAMS], BEAMS, 5.0).unwrap();
+        let cfg = EnvConfig { options_file: Some(path.clone()), ..EnvConfig::default() };
+        let err = OptionsEnv::new(Arc::new(Map::builtin("tmaze").unwrap()), narrow, 1, cfg).unwrap_err().to_string();
+        assert!(err.contains("network of 6 units, this one has 3"), "{err}");
     }
 }

@@ -1,7 +1,9 @@
 //! What can go wrong building or driving an [`crate::OptionsEnv`], and the fix.
 
+use soda_shared::NavAgent;
 use soda_shared::config::Invalid;
 use soda_shared::msg::BEAMS;
+use std::path::PathBuf;
 
 /// An environment that cannot be built, or a call it refuses (refused calls change nothing).
 #[derive(Debug, thiserror::Error)]
@@ -20,6 +22,13 @@ pub enum EnvError {
     Sim(#[from] soda_sim::SimError),
     #[error(transparent)]
     Model(#[from] soda_perception::ModelError),
+    #[error(transparent)]
+    Options(#[from] soda_agent::pair::file::OptionsFileError),
+    #[error(
+        "options file {path}: the high-level actions are {options:?}, which learn nothing; fix: use the learned \
+         options (NavAgent::Options, options=\"learned\") with an options file"
+    )]
+    OptionsKind { path: PathBuf, options: NavAgent },
     #[error("{what}: {got} for {robots} robots; fix: one per robot")]
     Count { what: &'static str, got: usize, robots: usize },
     #[error(
