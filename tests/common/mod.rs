@@ -89,6 +89,7 @@ pub fn train_spec(
         out: out.to_owned(),
         trace: None,
         clock: ClockStart::Headless,
+        options_out: None,
     }
 }
 

@@ -352,6 +352,7 @@ fn agent(cx: &Context) -> Result<(), WorkerError> {
         if done {
             // Every trial is over: the sim steps no more.
             command_out.notify(event::STOP)?;
+            agents.save()?;
             break;
         }
         tick += 1;

@@ -157,7 +157,7 @@ impl OptionsCore {
     #[new]
     #[pyo3(signature = (
         map, gng, num_envs=1, options="learned", frozen=false, autoreset=false, timeout=None,
-        sim_config=None, sets=Vec::new(), activations=false, ranges=false
+        sim_config=None, sets=Vec::new(), activations=false, ranges=false, options_file=None
     ))]
     #[allow(clippy::too_many_arguments)]
     fn new(
@@ -172,6 +172,7 @@ impl OptionsCore {
         sets: Vec<String>,
         activations: bool,
         ranges: bool,
+        options_file: Option<&str>,
     ) -> PyResult<Self> {
         let Some(&(kind, agent_kind)) = KINDS.iter().find(|(name, _)| *name == options) else {
             return Err(value_err(format!(
@@ -196,7 +197,8 @@ impl OptionsCore {
         }
         let (agent, sim) = apply_sets(&agent, &sim, &sets).map_err(|e| value_err(format!("sets: {e}")))?;
         let learning = if frozen { OptionLearning::Frozen } else { OptionLearning::Learn };
-        let cfg = EnvConfig { options: agent_kind, learning, autoreset, agent, sim };
+        let options_file = options_file.map(std::path::PathBuf::from);
+        let cfg = EnvConfig { options: agent_kind, learning, autoreset, agent, sim, options_file };
         let env = OptionsEnv::new(Arc::new(map), features, num_envs, cfg).map_err(env_err)?;
         let (n, units) = (num_envs, env.units());
         let out = Out {
@@ -218,6 +220,14 @@ impl OptionsCore {
             pose: vec![0.0; 3 * n],
         };
         Ok(Self { tiles: env.tiles(), env, kind, activations, ranges, out })
+    }
+
+    /// Saves robot `robot`'s learned options to `path`, for a later `options_file=`.
+    fn save_options(&self, robot: usize, path: &str) -> PyResult<()> {
+        if robot >= self.env.num_envs() {
+            return Err(value_err(format!("robot {robot}: fix: one of 0 to {}", self.env.num_envs() - 1)));
+        }
+        self.env.save_options(robot, Path::new(path)).map_err(env_err)
     }
 
     #[getter]

@@ -176,3 +176,47 @@ def test_bad_files_and_steps_are_refused(small_gng, tmp_path):
     for a in (4, -1):
         with pytest.raises(ValueError, match=f"action {a}.*fix: 0 \\(forward\\)"):
             env.step(a)
+
+
+def test_options_file_starts_a_trial_from_saved_options(small_gng, tmp_path):
+    """Options saved after two episodes: a fresh env started from the file goes on as the
+    original's options would (same tables, so the same next episode under one seed), learning
+    or frozen; a wrong file or network is a ValueError naming the file and the fix."""
+    sets = ["agent.nav.timeout=300"]
+    env = soda_rs.OptionsEnv(map="tmaze", gng=small_gng, sets=sets)
+    env.reset(seed=4)
+    for _ in range(2):
+        done = False
+        while not done:
+            _, _, term, trunc, _ = env.step(0)
+            done = term or trunc
+        env.reset()
+    path = tmp_path / "trial-0.opt"
+    env.core.save_options(0, str(path))
+    data = path.read_bytes()
+    assert data[:8] == b"SODAOPT\0"
+    a = gymnasium.make("soda_rs/Options-v0", map="tmaze", gng=small_gng, sets=sets, options_file=str(path))
+    b = soda_rs.OptionsEnv(map="tmaze", gng=small_gng, sets=sets, options_file=str(path))
+    fresh = soda_rs.OptionsEnv(map="tmaze", gng=small_gng, sets=sets)
+    runs = [trace(e, 9, [0, 1, 2, 3] * 5) for e in (a, b, fresh)]
+    assert repr(runs[0]) == repr(runs[1]), "one file, one seed: the same trial"
+    assert repr(runs[0]) != repr(runs[2]), "the saved options are not untrained ones"
+    b.core.save_options(0, str(tmp_path / "again.opt"))
+    frozen = soda_rs.OptionsEnv(map="tmaze", gng=small_gng, sets=sets, options_file=str(path), frozen=True)
+    frozen.reset(seed=1)
+    frozen.step(0)
+    frozen.core.save_options(0, str(tmp_path / "frozen.opt"))
+    bad = tmp_path / "bad.opt"
+    bad.write_bytes(data[:-4])
+    with pytest.raises(ValueError, match=r"bad\.opt is truncated.*save it again"):
+        soda_rs.OptionsEnv(map="tmaze", gng=small_gng, options_file=str(bad))
+    with pytest.raises(ValueError, match="not a SODA options file"):
+        soda_rs.OptionsEnv(map="tmaze", gng=small_gng, options_file=small_gng)
+    with pytest.raises(ValueError, match="learned options"):
+        soda_rs.OptionsEnv(map="tmaze", gng=small_gng, options="macros", options_file=str(path))
+    other = soda_rs.Gng.load(small_gng)
+    wrong = bytearray(data)
+    wrong[12:16] = (other.units + 1).to_bytes(4, "little")
+    (tmp_path / "units.opt").write_bytes(bytes(wrong))
+    with pytest.raises(ValueError, match=f"network of {other.units + 1} units, this one has {other.units}"):
+        soda_rs.OptionsEnv(map="tmaze", gng=small_gng, options_file=str(tmp_path / "units.opt"))

@@ -45,6 +45,8 @@ pub enum RunError {
     Spec(#[from] crate::spec::SpecError),
     #[error("slot {slot} was to train a network but holds none; fix: give it `PerceptionSpec::Train`")]
     Untrained { slot: usize },
+    #[error("trial {trial}: {source}")]
+    Options { trial: u64, source: soda_agent::pair::file::OptionsFileError },
     #[error("an in-process pipeline thread panicked")]
     Panicked,
 }
@@ -189,9 +191,11 @@ impl Slots {
         sim.tick()
     }
 
-    /// Saves each training slot's network, for slots built by [`Slots::from_spec`].
+    /// Saves each training slot's network and, with `RunSpec::options_out`, each
+    /// learned-options trial's options, for slots built by [`Slots::from_spec`].
     pub fn save(&self) -> Result<(), RunError> {
-        self.perception.save()
+        self.perception.save()?;
+        self.agents.save()
     }
 
     /// The perception slots (a training slot holds its network).

@@ -12,6 +12,11 @@ use std::path::{Path, PathBuf};
 
 /// The file name of the spec inside a run folder.
 pub const SPEC_FILE: &str = "spec.json";
+/// The file trial `trial`'s learned options are saved to in [`RunSpec::options_out`].
+pub fn options_path(dir: &Path, trial: u64) -> PathBuf {
+    dir.join(format!("trial-{trial}.opt"))
+}
+
 /// The file name of the per-episode results inside a run folder.
 pub const EPISODES_FILE: &str = "episodes.csv";
 
@@ -118,6 +123,10 @@ pub struct RunSpec {
     /// Write Chrome trace JSON per process into this folder.
     pub trace: Option<PathBuf>,
     pub clock: ClockStart,
+    /// Save each learned-options navigation trial's options here at the end of a complete run,
+    /// as `trial-<id>.opt` (`soda_agent::pair::file`); none by default.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub options_out: Option<PathBuf>,
 }
 
 /// A spec that cannot run; says what and how to fix it.
@@ -189,6 +198,7 @@ impl RunSpec {
             out,
             trace: None,
             clock: ClockStart::Headless,
+            options_out: None,
         })
     }
 
@@ -390,6 +400,7 @@ mod tests {
             out: "out".into(),
             trace: None,
             clock: ClockStart::Headless,
+            options_out: None,
         }
     }
 

@@ -136,6 +136,8 @@ impl PerceptionStage {
 /// The agent stage: one learning agent per robot.
 pub struct AgentStage {
     agents: Vec<SlotAgent>,
+    /// Where the learned options are saved at the end (`RunSpec::options_out`).
+    options_out: Option<PathBuf>,
 }
 
 impl AgentStage {
@@ -155,18 +157,34 @@ impl AgentStage {
                     .map_err(|source| RunError::Agent { slot: k, source })
             })
             .collect::<Result<_, _>>()?;
-        Ok(Self { agents })
+        Ok(Self { agents, options_out: None })
     }
 
     /// Agents built by the caller, in slot order (a scripted one, `SlotAgent::scripted_nav`).
     pub fn from_agents(agents: Vec<SlotAgent>) -> Self {
-        Self { agents }
+        Self { agents, options_out: None }
     }
 
     /// The agents of `slots` (a pipeline of `spec`).
     pub fn from_spec(spec: &RunSpec, slots: &[spec::SlotSpec]) -> Result<Self, RunError> {
         let kinds = slots.iter().map(|s| Ok((s.trial, s.agent.kind()?))).collect::<Result<Vec<_>, RunError>>()?;
-        Self::new(kinds, &spec.agent, &spec.sim, spec.seed, spec.episodes)
+        let stage = Self::new(kinds, &spec.agent, &spec.sim, spec.seed, spec.episodes)?;
+        Ok(Self { options_out: spec.options_out.clone(), ..stage })
+    }
+
+    /// With `RunSpec::options_out`, saves each learned-options navigation trial's options
+    /// (atomically) as `trial-<id>.opt` there; for a run that completed. Reads the tables
+    /// only: nothing the run computed changes.
+    pub fn save(&self) -> Result<(), RunError> {
+        let Some(dir) = &self.options_out else { return Ok(()) };
+        for a in &self.agents {
+            if let Some((options, units)) = a.learned_options() {
+                let path = spec::options_path(dir, a.trial());
+                soda_agent::pair::file::save_options(&path, options, units)
+                    .map_err(|source| RunError::Options { trial: a.trial(), source })?;
+            }
+        }
+        Ok(())
     }
 
     /// Every slot acts on `Features[t]` (and `Pose[t]`, for its records) into `Command[t]`;

@@ -7,7 +7,9 @@
 //! 1. **babbling** trains the experiment's G networks (one slot each), saved in `gng/`;
 //! 2. **units**: every trial of every agent and condition is one *unit*, one pipeline slot with
 //!    its own global trial id (the key of all its random streams), so a unit's episodes
-//!    depend only on the run seed and its id, never on which pipeline or slot ran it;
+//!    depend only on the run seed and its id, never on which pipeline or slot ran it; each
+//!    learned-options trial's TF and HC options are saved at its end in
+//!    `options/trial-<id>.opt` (`soda_agent::pair::file`);
 //! 3. **report**: figures (SVG + PNG) and `summary.md` from `episodes.csv`.
 //!
 //! Trial ids: babbling network `g` is trial `g`; unit `k` of the plan is trial `G + k`.
@@ -597,4 +599,4 @@ fn finish(config: &RunConfig, staged: &RunConfig, out: &Path, manifest: &Manifes
 
 use manifest::{check_same_config, check_same_results_version, read_manifest, write_manifest};
 use stages::{babble, canonicalise, run_units};
-pub use stages::{network_path, rows_by_unit, split_complete};
+pub use stages::{network_path, options_dir, rows_by_unit, split_complete};

@@ -5,7 +5,8 @@ use super::rows::ExpRow;
 use super::{Backend, ExperimentError, RunConfig, Settings, Unit, invocation, io_err};
 use soda_agent::BabbleKind;
 use soda_runner::results::{CsvWriter, read_rows};
-use soda_runner::spec::{Layout, PerceptionSpec, RunSpec, Setting, SlotSpec};
+use soda_runner::spec::{AgentSpec, Layout, PerceptionSpec, RunSpec, Setting, SlotSpec};
+use soda_shared::NavAgent;
 use soda_shared::msg::EpisodeRecord;
 use std::collections::{BTreeMap, HashMap};
 use std::path::{Path, PathBuf};
@@ -14,6 +15,12 @@ use std::time::Instant;
 /// The path of network `g`.
 pub fn network_path(out: &Path, g: u32) -> PathBuf {
     out.join("gng").join(format!("gng-{g}.gng"))
+}
+
+/// Where each learned-options trial's options are saved at its end: `options/trial-<id>.opt`
+/// (`soda_runner::spec::options_path`), `<id>` the unit's trial id.
+pub fn options_dir(out: &Path) -> PathBuf {
+    out.join("options")
 }
 
 /// Stage 1: babbles the networks `which` that are not yet saved.
@@ -185,13 +192,19 @@ pub(super) fn run_units(
             .collect();
         let mut failure: Option<ExperimentError> = None;
         let stage = format!("units-{episodes}");
-        let spec = RunSpec::experiment(
+        let learned = slots.iter().any(|s| s.agent == AgentSpec::Nav(NavAgent::Options));
+        let mut spec = RunSpec::experiment(
             setting(config),
             slots,
             episodes,
             settings.pipelines.max(1),
             stage_folder(settings, &stage),
         )?;
+        if learned {
+            let dir = options_dir(&settings.out);
+            std::fs::create_dir_all(&dir).map_err(io_err(&dir))?;
+            spec.options_out = Some(dir);
+        }
         run_stage(config, settings, &stage, &spec, |rec| {
             if failure.is_some() {
                 return;

@@ -130,7 +130,11 @@ class OptionsCore:
         sets: list[str] = ...,
         activations: bool = False,
         ranges: bool = False,
+        options_file: str | None = None,
     ) -> None: ...
+    def save_options(self, robot: int, path: str) -> None:
+        """Saves robot ``robot``'s learned options (their Q tables and epsilon clocks) for a
+        later ``options_file=``; ``ValueError`` for macros or primitives."""
     @property
     def num_envs(self) -> int: ...
     @property

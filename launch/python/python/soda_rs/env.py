@@ -245,7 +245,10 @@ class OptionsEnv(gymnasium.Env):
     is truncated (default 10,000); ``sim_config`` a simulator config file; ``sets`` a list of
     ``"PATH=VALUE"`` overrides of ``agent.*`` and ``sim.*`` as ``soda experiment --set`` takes
     them (applied after ``timeout`` and ``sim_config``); ``activations`` / ``ranges`` add the
-    features and the laser ranges where the option ended to the observation.
+    features and the laser ranges where the option ended to the observation; ``options_file``
+    learned options to start from at each ``reset(seed=...)`` instead of untrained ones (an
+    experiment's ``options/trial-<id>.opt``, or ``core.save_options(0, path)``), learning on
+    or ``frozen``; it needs ``options="learned"`` and the network they learned on.
 
     Observation, a ``Dict``: ``winner`` ``Discrete(units)``, ``compass`` ``Discrete(8)``,
     ``stall`` ``Discrete(2)``, ``tile`` ``MultiDiscrete([nx, ny])`` where the map has tiles;
@@ -257,7 +260,8 @@ class OptionsEnv(gymnasium.Env):
     out mid-option (the option is cut off). ``info``: ``steps`` (k, the option's primitive
     steps), ``discounted`` (sum of gamma^t r_t) and ``gamma_k`` for an SMDP learner,
     ``tf_steps`` and ``hc_steps`` (its legs), ``episode_steps`` and ``pose``.
-    ``reset(seed=s)`` starts a new trial (world, random streams, untrained options) that repeats
+    ``reset(seed=s)`` starts a new trial (world, random streams, untrained options or
+    ``options_file``'s) that repeats
     bit for bit; ``reset()`` is the trial's next episode, the options as they learned.
     Bad arguments raise ``ValueError`` naming the argument and the fix.
     """
@@ -276,10 +280,11 @@ class OptionsEnv(gymnasium.Env):
         activations: bool = False,
         ranges: bool = False,
         render_mode: str | None = None,
+        options_file: str | None = None,
     ) -> None:
         self._core = _options_core(
             1, False, render_mode, map=map, gng=gng, options=options, frozen=frozen, timeout=timeout,
-            sim_config=sim_config, sets=sets, activations=activations, ranges=ranges,
+            sim_config=sim_config, sets=sets, activations=activations, ranges=ranges, options_file=options_file,
         )  # fmt: skip
         self.observation_space = _options_space(self._core)
         self.action_space = spaces.Discrete(4)
@@ -337,10 +342,11 @@ class OptionsVecEnv(VectorEnv):
         activations: bool = False,
         ranges: bool = False,
         render_mode: str | None = None,
+        options_file: str | None = None,
     ) -> None:
         self._core = _options_core(
             num_envs, True, render_mode, map=map, gng=gng, options=options, frozen=frozen, timeout=timeout,
-            sim_config=sim_config, sets=sets, activations=activations, ranges=ranges,
+            sim_config=sim_config, sets=sets, activations=activations, ranges=ranges, options_file=options_file,
         )  # fmt: skip
         self.num_envs = num_envs
         self.single_observation_space = _options_space(self._core)
