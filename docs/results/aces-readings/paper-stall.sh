@@ -1,9 +1,9 @@
 #!/usr/bin/env bash
 # The options agent of the paper-scale ACES experiment with the variant tf-stall-ends (a stalled
 # step also ends a TF option), on 2 networks. The variant also ends the babbling walk's TF options
-# at a stall, so these networks are not paper.sh's (other bytes); the primitive agent, which runs no
-# TF option, is left out to save its 300 M steps: it reached no goal on any network at paper scale.
-# Resumable.
+# at a stall, so these networks are not paper.sh's (other bytes). The primitive agent on the same
+# networks is a run of its own (docs/results/aces-paper-2-tf-stall-ends-primitive-v3): the same
+# command with protocol.agents=["primitive"]. Resumable.
 #   SODA=target/release/soda OUT=DIR docs/results/aces-readings/paper-stall.sh
 set -euo pipefail
 SODA=${SODA:-target/release/soda}
