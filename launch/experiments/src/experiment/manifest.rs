@@ -1,8 +1,43 @@
 //! The manifest (`manifest.json`): what fixes a run's results, written before any stage and
 //! compared on `--resume`, so a folder is never continued with another config.
 
-use super::{ExperimentError, Manifest, RunConfig, io_err};
-use std::path::Path;
+use super::{Deviation, ExperimentError, RunConfig, Shard, Unit, io_err};
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+/// The manifest: the config, the plan, and how to repeat the run. It holds nothing of an
+/// invocation (command line, host, wall time: `invocation.json`), so one command, run whole or
+/// in shards and merged, gives it byte for byte.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Manifest {
+    pub config: RunConfig,
+    /// The `--set` flags the config came from, in order (for the summary's repeat line).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub sets: Vec<String>,
+    /// The share of the units this folder holds (`--shard K/N`); absent for a whole run.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub shard: Option<Shard>,
+    pub version: String,
+    /// [`soda_shared::RESULTS_VERSION`] of the build that made it (1 before it was recorded).
+    #[serde(default = "results_version_1")]
+    pub results_version: u32,
+    /// The commit the binary was built from, when the build could ask git.
+    pub git_commit: Option<String>,
+    /// The babbled networks, by index, relative to the experiment folder.
+    pub networks: Vec<PathBuf>,
+    /// Choices made from the networks (the HC experiment's features), as text.
+    pub choices: BTreeMap<String, String>,
+    /// Every choice of ours in force for the run, beside what the paper says
+    /// ([`RunConfig::deviations`]).
+    #[serde(default)]
+    pub deviations: Vec<Deviation>,
+    pub units: Vec<Unit>,
+}
+
+fn results_version_1() -> u32 {
+    1
+}
 
 pub(super) fn read_manifest(path: &Path) -> Result<Manifest, ExperimentError> {
     let text = std::fs::read_to_string(path).map_err(io_err(path))?;

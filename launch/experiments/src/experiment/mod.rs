@@ -28,6 +28,7 @@ pub mod deviation;
 mod hc;
 pub mod invocation;
 mod manifest;
+pub use manifest::Manifest;
 mod nav;
 pub mod overrides;
 pub mod protocol;
@@ -393,39 +394,6 @@ pub struct Unit {
     pub trial: u32,
     pub episodes: u32,
     pub spec: AgentSpec,
-}
-
-/// The manifest: the config, the plan, and how to repeat the run. It holds nothing of an
-/// invocation (command line, host, wall time: `invocation.json`), so one command, run whole or
-/// in shards and merged, gives it byte for byte.
-#[derive(Debug, Clone, Serialize, Deserialize)]
-pub struct Manifest {
-    pub config: RunConfig,
-    /// The `--set` flags the config came from, in order (for the summary's repeat line).
-    #[serde(default, skip_serializing_if = "Vec::is_empty")]
-    pub sets: Vec<String>,
-    /// The share of the units this folder holds (`--shard K/N`); absent for a whole run.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub shard: Option<Shard>,
-    pub version: String,
-    /// [`soda_shared::RESULTS_VERSION`] of the build that made it (1 before it was recorded).
-    #[serde(default = "results_version_1")]
-    pub results_version: u32,
-    /// The commit the binary was built from, when the build could ask git.
-    pub git_commit: Option<String>,
-    /// The babbled networks, by index, relative to the experiment folder.
-    pub networks: Vec<PathBuf>,
-    /// Choices made from the networks (the HC experiment's features), as text.
-    pub choices: BTreeMap<String, String>,
-    /// Every choice of ours in force for the run, beside what the paper says
-    /// ([`RunConfig::deviations`]).
-    #[serde(default)]
-    pub deviations: Vec<Deviation>,
-    pub units: Vec<Unit>,
-}
-
-fn results_version_1() -> u32 {
-    1
 }
 
 /// What the stages hand the report.
