@@ -66,13 +66,6 @@ pub enum BenchError {
     RingSilent,
 }
 
-/// Lets a caller that held an `anyhow::Error` keep writing `one_line(e.as_ref())`.
-impl AsRef<dyn std::error::Error + 'static> for BenchError {
-    fn as_ref(&self) -> &(dyn std::error::Error + 'static) {
-        self
-    }
-}
-
 type Result<T, E = BenchError> = std::result::Result<T, E>;
 
 /// What `soda bench` measured.

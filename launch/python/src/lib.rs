@@ -114,9 +114,9 @@ fn experiment(
 fn bench_in_process(py: Python<'_>, slots: u64, ticks: u64, model: &str, dir: &str) -> PyResult<(u64, f64)> {
     let primitive = [soda_shared::NavAgent::Primitive];
     let spec = soda_pipeline::bench::spec(Path::new(dir), "tmaze", Path::new(model), slots, 1, ticks, &primitive)
-        .map_err(|e| SodaError::new_err(soda_shared::error::one_line(e.as_ref())))?;
+        .map_err(|e| SodaError::new_err(soda_shared::error::one_line(&e)))?;
     let (steps, t, _) = py
-        .detach(|| soda_pipeline::bench::in_process(&spec).map_err(|e| soda_shared::error::one_line(e.as_ref())))
+        .detach(|| soda_pipeline::bench::in_process(&spec).map_err(|e| soda_shared::error::one_line(&e)))
         .map_err(SodaError::new_err)?;
     Ok((steps, t.as_secs_f64()))
 }
